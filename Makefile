@@ -1,0 +1,45 @@
+# numphot -- the two commands a newcomer needs are `make lab` and `make test`.
+# Everything installs into .venv beside this file; nothing is needed beforehand
+# but Python >= 3.10 and make.
+
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed
+PYTEST_ARGS ?=
+
+.PHONY: lab test exercises check-exercises clean-notebooks clean help
+
+help:
+	@echo "make lab              open the course in JupyterLab (installs on first use)"
+	@echo "make test             run the library tests and execute every notebook"
+	@echo "make exercises        regenerate exercises/ from solutions/"
+	@echo "make clean-notebooks  strip outputs and widget state from all notebooks"
+
+$(BIN)/python:
+	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info >= (3, 10) else "numphot needs Python >= 3.10; this is " + sys.version.split()[0] + ". Run: make PYTHON=python3.12 ...")'
+	$(PYTHON) -m venv $(VENV)
+
+$(STAMP): pyproject.toml | $(BIN)/python
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e ".[test]"
+	@touch $(STAMP)
+
+lab: $(STAMP)
+	$(BIN)/jupyter lab notebooks/00-introduction.ipynb
+
+test: $(STAMP)
+	$(BIN)/python tools/make_exercises.py --check
+	$(BIN)/python -m pytest $(PYTEST_ARGS)
+
+exercises: $(STAMP)
+	$(BIN)/python tools/make_exercises.py
+
+check-exercises: $(STAMP)
+	$(BIN)/python tools/make_exercises.py --check
+
+clean-notebooks: $(STAMP)
+	$(BIN)/python tools/clean_notebooks.py notebooks solutions exercises
+
+clean:
+	rm -rf $(VENV) .pytest_cache .hypothesis

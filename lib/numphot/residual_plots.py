@@ -1,0 +1,118 @@
+"""Pictures of an adjustment: the Q_vv heat map and residuals side by side.
+
+Used by the least-squares chapters and the geometric-weight widgets, so that
+every chapter draws Q_vv the same way (symmetric colour scale, point names on
+both axes).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["qvv_heatmap", "residual_bars"]
+
+
+def qvv_heatmap(ax, Qvv, names=None, *, annotate=None, cmap="RdBu_r"):
+    """Draw the cofactor matrix of the residuals as a heat map (Molnár 2.2.3.1.1).
+
+    Parameters
+    ----------
+    ax : matplotlib Axes
+    Qvv : array_like (n, n)
+        Cofactor matrix of the residuals (dimensionless for unit weights).
+    names : sequence of str, optional
+        Point names for the axes.
+    annotate : bool, optional
+        Print the values into the cells (default: when n <= 12).
+    cmap : str
+        A diverging colour map; the scale is symmetric about 0 and runs to +-1.
+
+    Returns
+    -------
+    matplotlib.image.AxesImage
+        Update it with ``im.set_data(new_Qvv)`` for a fast redraw.
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> import matplotlib.pyplot as plt
+    >>> fig, ax = plt.subplots()
+    >>> im = qvv_heatmap(ax, [[0.5, -0.5], [-0.5, 0.5]], ["a", "b"])
+    >>> im.get_clim()
+    (-1.0, 1.0)
+    >>> plt.close(fig)
+    """
+    Q = np.asarray(Qvv, dtype=float)
+    if Q.ndim != 2 or Q.shape[0] != Q.shape[1]:
+        raise ValueError(f"Qvv must be a square matrix; got shape {Q.shape}.")
+    n = Q.shape[0]
+    im = ax.imshow(Q, cmap=cmap, vmin=-1.0, vmax=1.0, interpolation="nearest")
+    ticks = np.arange(n)
+    ax.set_xticks(ticks)
+    ax.set_yticks(ticks)
+    if names is not None:
+        if len(names) != n:
+            raise ValueError(f"got {len(names)} names for a {n} x {n} matrix; give one name per row.")
+        ax.set_xticklabels(names, rotation=90, fontsize=8)
+        ax.set_yticklabels(names, fontsize=8)
+    ax.set_title(r"$Q_{vv}$")
+    if annotate is None:
+        annotate = n <= 12
+    if annotate:
+        for i in range(n):
+            for j in range(n):
+                ax.text(j, i, f"{Q[i, j]:.2f}", ha="center", va="center", fontsize=7,
+                        color="white" if abs(Q[i, j]) > 0.6 else "black")
+    return im
+
+
+def residual_bars(ax, names, series, *, unit="mm", highlight=None):
+    """Bar chart of several residual series per point, side by side.
+
+    Parameters
+    ----------
+    ax : matplotlib Axes
+    names : sequence of str
+        Point names (x axis).
+    series : dict of label -> array_like (n,)
+        E.g. ``{"v": res.v, "v scaled": res.scaled_residuals}``.
+    unit : str
+        Unit for the y-axis label.
+    highlight : int, optional
+        Index of a point to mark (e.g. where a blunder was planted).
+
+    Returns
+    -------
+    list of BarContainer
+
+    Examples
+    --------
+    >>> import matplotlib
+    >>> matplotlib.use("Agg")
+    >>> import matplotlib.pyplot as plt
+    >>> fig, ax = plt.subplots()
+    >>> bars = residual_bars(ax, ["a", "b"], {"v": [0.1, -0.1]})
+    >>> len(bars)
+    1
+    >>> plt.close(fig)
+    """
+    n = len(names)
+    k = len(series)
+    if k == 0:
+        raise ValueError("series is empty: give at least one residual series to draw.")
+    width = 0.8 / k
+    x = np.arange(n)
+    bars = []
+    for j, (label, values) in enumerate(series.items()):
+        values = np.asarray(values, dtype=float)
+        if values.shape != (n,):
+            raise ValueError(f"series {label!r} has shape {values.shape}; expected ({n},), one value per point.")
+        bars.append(ax.bar(x + (j - (k - 1) / 2) * width, values, width, label=label))
+    ax.axhline(0.0, color="0.3", lw=0.8)
+    ax.set_xticks(x)
+    ax.set_xticklabels(names, rotation=90 if n > 12 else 0)
+    ax.set_ylabel(unit)
+    if highlight is not None:
+        ax.axvspan(highlight - 0.45, highlight + 0.45, color="0.85", zorder=0)
+    ax.legend(fontsize=8)
+    return bars

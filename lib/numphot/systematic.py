@@ -1,0 +1,634 @@
+"""Systematic image errors: film deformation, radial distortion, refraction (Molnár App. I).
+
+Before a relative orientation the comparator readings are turned into image
+coordinates that are free of the known systematic errors.  This module holds
+the three corrections of Molnár's Appendix I and their inverses (the inverses
+put the errors *into* ideal coordinates, which is what a simulation needs).
+
+Sign convention (the same for every correction of this module)
+----------------------------------------------------------------
+Every ``*_correction`` function returns the amount that is **added** to the
+measured coordinates::
+
+    corrected = measured + correction
+
+The ``correct_*`` functions do exactly that, and the ``add_*`` functions are
+their inverses: ``correct_x(add_x(xy)) == xy`` to 1e-12 mm.
+
+Units: image coordinates in mm, reduced to the principal point for the
+distortion and the refraction; angles in radians; flying height and terrain
+height in km (the refraction formula (I.6) is written for km).
+
+Contents
+--------
+- :func:`affine_fiducial_transformation` -- side fiducials, linear affine
+  transformation (least squares when redundant).
+- :func:`hyperbolic_fiducial_transformation` -- four corner fiducials, the
+  hyperbolic ("bilinear") affine transformation (I.1), applied in the two stages
+  of (I.2); statistics (I.3), (I.4).
+- :func:`strip_deformation_statistics` -- systematic, standard and maximal
+  random part of a deformation figure over the photographs of a strip.
+- :func:`radial_distortion_correction` (I.5), :func:`correct_radial_distortion`,
+  :func:`add_radial_distortion`.
+- :func:`refraction_constant`, :func:`refraction_correction` (I.6),
+  :func:`correct_refraction`, :func:`add_refraction`.
+"""
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+
+from numphot.adjust import NothingCheckedWarning, adjust
+
+__all__ = [
+    "AffineTransformation",
+    "HyperbolicTransformation",
+    "affine_fiducial_transformation",
+    "hyperbolic_fiducial_transformation",
+    "strip_deformation_statistics",
+    "radial_distortion_correction",
+    "correct_radial_distortion",
+    "add_radial_distortion",
+    "refraction_constant",
+    "refraction_correction",
+    "correct_refraction",
+    "add_refraction",
+]
+
+
+# ---------------------------------------------------------------- helpers
+def _points(value, name, min_rows=1):
+    """Return ``value`` as a finite float array of shape (n, 2)."""
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be numbers (mm) of shape (n, 2); got {value!r}.") from None
+    if arr.ndim == 1 and arr.shape == (2,):
+        arr = arr[None, :]
+    if arr.ndim != 2 or arr.shape[1] != 2:
+        raise ValueError(f"{name} must have shape (n, 2) (one x, y row per point, mm); got shape {arr.shape}.")
+    if arr.shape[0] < min_rows:
+        raise ValueError(f"{name} needs at least {min_rows} points; got {arr.shape[0]}.")
+    bad = ~np.isfinite(arr)
+    if bad.any():
+        i, j = np.argwhere(bad)[0]
+        raise ValueError(
+            f"{name} has a non-finite value (NaN or inf) in row {i} ({'xy'[j]}). "
+            "Measure that point again or leave it out."
+        )
+    return arr
+
+
+def _pair(measured, calibrated, min_rows, what):
+    m = _points(measured, "measured fiducials", min_rows)
+    k = _points(calibrated, "calibrated fiducials", min_rows)
+    if m.shape != k.shape:
+        raise ValueError(
+            f"measured and calibrated fiducials must match row by row; got {m.shape[0]} measured and "
+            f"{k.shape[0]} calibrated. Give the same fiducials in the same order."
+        )
+    if m.shape[0] < min_rows:
+        raise ValueError(f"the {what} needs at least {min_rows} fiducials; got {m.shape[0]}.")
+    return m, k
+
+
+def _fit(A, L, names):
+    """Least squares of both coordinates with the same design matrix (two adjustments)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", NothingCheckedWarning)
+        fx = adjust(A, L[:, 0], names=[f"{n}(x)" for n in names])
+        fy = adjust(A, L[:, 1], names=[f"{n}(y)" for n in names])
+    return fx, fy
+
+
+def _linear_statistics(M):
+    """Scales, affinity, non-orthogonality and rotation of a 2x2 linear map ``M``."""
+    scale_x = float(np.hypot(M[0, 0], M[1, 0]))  # image of a unit step in measured x
+    scale_y = float(np.hypot(M[0, 1], M[1, 1]))
+    cos_gamma = float(M[:, 0] @ M[:, 1]) / (scale_x * scale_y)
+    non_orth = float(np.pi / 2 - np.arccos(np.clip(cos_gamma, -1.0, 1.0)))
+    rotation = float(np.arctan2(M[1, 0], M[0, 0]))
+    return scale_x, scale_y, non_orth, rotation
+
+
+def _affine_deformation(M, S):
+    """Molnár (I.3): ``(sqrt((a11²+a12²)/(a21²+a22²)) - 1) S`` in mm."""
+    return float((np.sqrt((M[0, 0] ** 2 + M[0, 1] ** 2) / (M[1, 0] ** 2 + M[1, 1] ** 2)) - 1.0) * S)
+
+
+# ------------------------------------------------------- affine (side fiducials)
+@dataclass(frozen=True)
+class AffineTransformation:
+    """Linear affine fiducial transformation ``X = t + M x`` (measured -> corrected).
+
+    Attributes
+    ----------
+    M : ndarray (2, 2)
+        Linear part ``[[a11, a12], [a21, a22]]``.
+    t : ndarray (2,)
+        Shift in mm.
+    residuals : ndarray (n, 2)
+        ``v`` on the fiducials (transformed minus calibrated, mm); zeros when r = 0.
+    r : int
+        Redundancy per coordinate (``n - 3``).
+    sigma0 : float
+        Standard error of a fiducial coordinate in mm from both coordinates
+        (NaN when r = 0).
+    """
+
+    M: np.ndarray
+    t: np.ndarray
+    residuals: np.ndarray
+    r: int
+    sigma0: float
+
+    def apply(self, xy):
+        """Corrected coordinates of measured points ``xy`` (n, 2), mm."""
+        xy = _points(xy, "xy")
+        return xy @ self.M.T + self.t
+
+    def inverse(self, XY):
+        """Measured coordinates that the transformation maps onto ``XY`` (for simulation)."""
+        XY = _points(XY, "XY")
+        return np.linalg.solve(self.M, (XY - self.t).T).T
+
+    def statistics(self, S=230.0):
+        """Deformation figures: see :func:`hyperbolic_fiducial_transformation` (no torsion here)."""
+        sx, sy, no, rot = _linear_statistics(self.M)
+        return {
+            "scale_x": sx,
+            "scale_y": sy,
+            "affinity": sx / sy - 1.0,
+            "non_orthogonality": no,
+            "rotation": rot,
+            "affine_deformation": _affine_deformation(self.M, S),
+            "sigma0": self.sigma0,
+        }
+
+
+def affine_fiducial_transformation(measured, calibrated) -> AffineTransformation:
+    """Affine transformation from side (or any >= 3) fiducials, Molnár App. I.1.
+
+    ``X = a13 + a11 x + a12 y``, ``Y = a23 + a21 x + a22 y`` maps measured
+    comparator coordinates onto calibrated (laboratory) fiducial coordinates.
+    Three fiducials determine it; with four side fiducials there are 2 redundant
+    observations per coordinate and the fit is by least squares
+    (:func:`numphot.adjust.adjust`) with residuals on the fiducials.
+
+    Parameters
+    ----------
+    measured, calibrated : array_like, shape (n, 2), n >= 3
+        Fiducial coordinates in mm, the same fiducials in the same order.
+
+    Returns
+    -------
+    AffineTransformation
+
+    Raises
+    ------
+    ValueError
+        Wrong shapes, fewer than 3 fiducials, NaN/inf, or collinear fiducials.
+
+    Examples
+    --------
+    >>> cal = [[-110.0, 0.0], [0.0, -110.0], [110.0, 0.0], [0.0, 110.0]]
+    >>> meas = [[-109.9, 0.0], [0.0, -109.8], [109.9, 0.0], [0.0, 109.8]]
+    >>> T = affine_fiducial_transformation(meas, cal)
+    >>> T.M.round(5)
+    array([[1.00091, 0.     ],
+           [0.     , 1.00182]])
+    >>> T.r
+    1
+    """
+    m, k = _pair(measured, calibrated, 3, "affine transformation")
+    centred = m - m.mean(axis=0)
+    s = np.linalg.svd(centred, compute_uv=False)
+    if s[1] <= 1e-9 * max(s[0], 1e-300):
+        raise ValueError(
+            "the fiducials are collinear (or coincide): an affine transformation cannot be determined "
+            "from points on one line. Check the fiducial readings and their order."
+        )
+    A = np.column_stack([m, np.ones(len(m))])
+    fx, fy = _fit(A, k, ["a11", "a12", "shift"])
+    M = np.array([[fx.x[0], fx.x[1]], [fy.x[0], fy.x[1]]])
+    t = np.array([fx.x[2], fy.x[2]])
+    residuals = np.column_stack([fx.v, fy.v])
+    r = fx.r
+    sigma0 = float(np.sqrt((fx.vTPv + fy.vTPv) / (2 * r))) if r > 0 else float("nan")
+    return AffineTransformation(M=M, t=t, residuals=residuals, r=r, sigma0=sigma0)
+
+
+# ----------------------------------------------- hyperbolic (corner fiducials)
+@dataclass(frozen=True)
+class HyperbolicTransformation:
+    """Hyperbolic affine transformation (I.1) of Molnár App. I, measured -> corrected.
+
+    ``[[a11 a12 a13], [a21 a22 a23]] (x - x1, y - y1, (x - x1)(y - y1)) = (X - X1, Y - Y1)``
+
+    Attributes
+    ----------
+    a : ndarray (2, 3)
+        ``[[a11, a12, a13], [a21, a22, a23]]``; a13, a23 in 1/mm.
+    x1 : ndarray (2,)
+        Measured coordinates of fiducial 1 (mm).
+    X1 : ndarray (2,)
+        Calibrated coordinates of fiducial 1 (mm).
+    residuals : ndarray (n, 2)
+        Residuals on the fiducials when more than 4 are given (zeros for 4).
+    r : int
+        Redundancy per coordinate (``n - 4``).
+    sigma0 : float
+        Standard error of a fiducial coordinate (NaN for r = 0).
+    """
+
+    a: np.ndarray
+    x1: np.ndarray
+    X1: np.ndarray
+    residuals: np.ndarray
+    r: int
+    sigma0: float
+
+    @property
+    def M(self):
+        """Linear part ``[[a11, a12], [a21, a22]]``."""
+        return self.a[:, :2]
+
+    def apply(self, xy, two_stage=True):
+        """Corrected coordinates of measured points ``xy`` (n, 2), mm.
+
+        ``two_stage=True`` follows Molnár (I.2): the linear part gives the
+        approximate values ``X0, Y0``; the hyperbolic ("torsion") corrections
+        ``dXt = a13 (X0 - X1)(Y0 - Y1)``, ``dYt = a23 (X0 - X1)(Y0 - Y1)`` are then
+        added.  ``two_stage=False`` evaluates (I.1) directly with the measured
+        product ``(x - x1)(y - y1)``.  The two differ by
+        ``a13 [(X0-X1)(Y0-Y1) - (x-x1)(y-y1)]``: micrometres times the film
+        deformation, i.e. far below a micrometre for real films.
+        """
+        xy = _points(xy, "xy")
+        d = xy - self.x1
+        if two_stage:
+            X0 = d @ self.M.T  # relative to X1
+            prod = X0[:, 0] * X0[:, 1]
+            return self.X1 + X0 + prod[:, None] * self.a[:, 2]
+        prod = d[:, 0] * d[:, 1]
+        return self.X1 + d @ self.M.T + prod[:, None] * self.a[:, 2]
+
+    def torsion(self, xy, two_stage=True):
+        """The hyperbolic corrections ``(dXt, dYt)`` of (I.2) at measured points, mm."""
+        xy = _points(xy, "xy")
+        d = xy - self.x1
+        if two_stage:
+            X0 = d @ self.M.T
+            prod = X0[:, 0] * X0[:, 1]
+        else:
+            prod = d[:, 0] * d[:, 1]
+        return prod[:, None] * self.a[:, 2]
+
+    def inverse(self, XY, two_stage=True, tol=1e-12, max_iter=50):
+        """Measured coordinates that :meth:`apply` maps onto ``XY`` (Newton iteration; for simulation)."""
+        XY = _points(XY, "XY")
+        Minv = np.linalg.inv(self.M)
+        xy = self.x1 + (XY - self.X1) @ Minv.T  # linear start
+        for _ in range(max_iter):
+            F = self.apply(xy, two_stage=two_stage) - XY
+            # Jacobian of apply w.r.t. measured xy, per point (2x2)
+            d = xy - self.x1
+            if two_stage:
+                X0 = d @ self.M.T
+                dprod = X0[:, 1:2] * self.M[0] + X0[:, 0:1] * self.M[1]  # d(X0*Y0)/d(xy)
+            else:
+                dprod = np.column_stack([d[:, 1], d[:, 0]])
+            J = self.M[None, :, :] + self.a[None, :, 2, None] * dprod[:, None, :]
+            step = np.linalg.solve(J, F[..., None])[..., 0]
+            xy = xy - step
+            if np.max(np.abs(step)) < tol:
+                return xy
+        raise ValueError(
+            "inverting the hyperbolic transformation did not converge; the torsion coefficients "
+            f"a13={self.a[0, 2]:.3g}, a23={self.a[1, 2]:.3g} 1/mm are far too large for a film deformation."
+        )
+
+    def statistics(self, S=230.0):
+        """Deformation figures of the photograph (Molnár I.3, I.4 and the linear part).
+
+        Parameters
+        ----------
+        S : float
+            Side length of the photograph in mm (23 cm format: 230).
+
+        Returns
+        -------
+        dict
+            ``scale_x, scale_y`` (factor applied to measured distances in x, y),
+            ``affinity`` (scale_x/scale_y - 1), ``non_orthogonality`` (radians: 90°
+            minus the angle between the corrected images of the measured x and y
+            axes), ``rotation`` (radians), ``affine_deformation`` (I.3, mm),
+            ``torsion_x = a13 S²``, ``torsion_y = a23 S²`` (I.4, mm) and ``sigma0``.
+        """
+        sx, sy, no, rot = _linear_statistics(self.M)
+        return {
+            "scale_x": sx,
+            "scale_y": sy,
+            "affinity": sx / sy - 1.0,
+            "non_orthogonality": no,
+            "rotation": rot,
+            "affine_deformation": _affine_deformation(self.M, S),
+            "torsion_x": float(self.a[0, 2] * S**2),
+            "torsion_y": float(self.a[1, 2] * S**2),
+            "sigma0": self.sigma0,
+        }
+
+
+def hyperbolic_fiducial_transformation(measured, calibrated) -> HyperbolicTransformation:
+    """Hyperbolic affine transformation from corner fiducials, Molnár (I.1).
+
+    Row 0 is fiducial 1, the origin of (I.1): it is mapped exactly onto its
+    calibrated position.  (I.1) written for fiducials 2-4, separately in x and
+    y, gives two systems of three linear equations for ``a11 a12 a13`` and
+    ``a21 a22 a23``.  With more than four fiducials (corner plus side) the
+    same equations are solved by least squares and residuals are returned.
+    Along every line ``x = const`` or ``y = const`` the transformation is
+    linear: it interpolates the film deformation linearly between fiducials.
+
+    Parameters
+    ----------
+    measured, calibrated : array_like, shape (n, 2), n >= 4
+        Fiducial coordinates in mm; row 0 is fiducial 1.
+
+    Returns
+    -------
+    HyperbolicTransformation
+
+    Raises
+    ------
+    ValueError
+        Wrong shape, fewer than 4 fiducials, NaN/inf, or a layout that does
+        not determine the six coefficients (e.g. collinear fiducials).
+
+    Examples
+    --------
+    >>> cal = [[-106.0, -106.0], [106.0, -106.0], [106.0, 106.0], [-106.0, 106.0]]
+    >>> meas = [[-105.95, -105.9], [105.95, -105.9], [105.96, 105.9], [-105.95, 105.9]]
+    >>> T = hyperbolic_fiducial_transformation(meas, cal)
+    >>> bool(np.allclose(T.apply(meas), cal, atol=1e-12))
+    True
+    >>> round(T.statistics(S=230)["torsion_x"] * 1000, 1)  # micrometres
+    -11.8
+    """
+    m, k = _pair(measured, calibrated, 4, "hyperbolic transformation")
+    d = m[1:] - m[0]
+    D = k[1:] - k[0]
+    A = np.column_stack([d[:, 0], d[:, 1], d[:, 0] * d[:, 1]])
+    col = np.linalg.norm(A, axis=0)
+    if np.any(col == 0):
+        raise ValueError(
+            "the fiducials do not determine the hyperbolic transformation: all of them lie on one "
+            "line through fiducial 1. Use four corner fiducials (fiducial 1 first)."
+        )
+    s = np.linalg.svd(A / col, compute_uv=False)
+    if s[-1] <= 1e-8 * s[0]:
+        raise ValueError(
+            "the fiducials do not determine the hyperbolic transformation (I.1): they are collinear or "
+            "three of them lie on a line through fiducial 1. Use four corner fiducials (fiducial 1 first)."
+        )
+    fx, fy = _fit(A, D, ["a11", "a12", "a13"])
+    a = np.vstack([fx.x, fy.x])
+    r = fx.r
+    residuals = np.vstack([[0.0, 0.0], np.column_stack([fx.v, fy.v])])
+    sigma0 = float(np.sqrt((fx.vTPv + fy.vTPv) / (2 * r))) if r > 0 else float("nan")
+    return HyperbolicTransformation(a=a, x1=m[0].copy(), X1=k[0].copy(), residuals=residuals, r=r, sigma0=sigma0)
+
+
+def strip_deformation_statistics(values, photos=None):
+    """Systematic, standard and maximal random part of one deformation figure over a strip.
+
+    Program PHOTO reports, for each figure (torsion in x, torsion in y, affine
+    deformation), the mean over the photographs of a strip ("systematic"),
+    the standard deviation about it ("standard") and the largest deviation
+    from the mean with the photograph it occurs on ("maximal random"), see the
+    REPORT of Molnár App. II.
+
+    Parameters
+    ----------
+    values : array_like, shape (n,), n >= 2
+        The figure for each photograph (mm).
+    photos : sequence, optional
+        Photograph names (default 0, 1, ...).
+
+    Returns
+    -------
+    dict
+        ``systematic``, ``standard``, ``maximal_random`` (signed) and ``photo``.
+
+    Examples
+    --------
+    >>> strip_deformation_statistics([0.004, 0.006, -0.004, 0.014], photos=[61, 62, 63, 64])
+    {'systematic': 0.005, 'standard': 0.0073937, 'maximal_random': -0.009, 'photo': 63}
+    """
+    v = np.asarray(values, dtype=float)
+    if v.ndim != 1 or v.size < 2:
+        raise ValueError(f"need one value per photograph for at least 2 photographs; got shape {v.shape}.")
+    if not np.all(np.isfinite(v)):
+        raise ValueError("a deformation figure is NaN or inf; repeat that fiducial transformation.")
+    photos = list(range(v.size)) if photos is None else list(photos)
+    if len(photos) != v.size:
+        raise ValueError(f"got {v.size} values but {len(photos)} photograph names.")
+    mean = float(v.mean())
+    dev = v - mean
+    i = int(np.argmax(np.abs(dev)))
+    return {
+        "systematic": round(mean, 7),
+        "standard": round(float(v.std(ddof=1)), 7),
+        "maximal_random": round(float(dev[i]), 7),
+        "photo": photos[i],
+    }
+
+
+# ------------------------------------------------------------ radial distortion
+def _coeffs(c1, c3, c5, c7, a, b):
+    vals = np.array([c1, c3, c5, c7, a, b], dtype=float)
+    if not np.all(np.isfinite(vals)):
+        raise ValueError("the distortion coefficients c1, c3, c5, c7, a, b must be finite numbers.")
+    return vals
+
+
+def radial_distortion_correction(xy, c1=0.0, c3=0.0, c5=0.0, c7=0.0, a=0.0, b=0.0):
+    """Correction for radial distortion, Molnár (I.5); to be ADDED to the measured coordinates.
+
+    With ``r = sqrt(x² + y²)``,
+
+    ``dr = r (c1 + c3 r² + c5 r⁴ + c7 r⁶ + a y + b x)``,  ``r_c = r + dr``,
+
+    and the point moves along its radius, so the correction of the
+    coordinates is ``(dx, dy) = (x, y) dr / r``.  The coefficients describe the
+    *correction*; the distortion of the lens is ``-dr``.  The ``a y + b x`` term
+    (``r (a sin α + b cos α)``, α the direction angle from the x axis) makes the
+    radial correction depend on the direction: an asymmetric part.
+
+    Parameters
+    ----------
+    xy : array_like, shape (n, 2)
+        Image coordinates in mm, reduced to the principal point.
+    c1 : float
+        Dimensionless (a scale change of the image).
+    c3, c5, c7 : float
+        In mm⁻², mm⁻⁴, mm⁻⁶.
+    a, b : float
+        In mm⁻¹.
+
+    Returns
+    -------
+    ndarray, shape (n, 2)
+        ``(dx, dy)`` in mm.
+
+    Examples
+    --------
+    >>> radial_distortion_correction([[100.0, 0.0]], c3=-1e-9).round(6)
+    array([[-0.001,  0.   ]])
+    """
+    xy = _points(xy, "xy")
+    c1, c3, c5, c7, a, b = _coeffs(c1, c3, c5, c7, a, b)
+    r2 = np.sum(xy**2, axis=1)
+    factor = c1 + r2 * (c3 + r2 * (c5 + r2 * c7)) + a * xy[:, 1] + b * xy[:, 0]
+    return xy * factor[:, None]
+
+
+def correct_radial_distortion(xy, **coefficients):
+    """Measured coordinates corrected for radial distortion: ``xy + correction`` (I.5).
+
+    Examples
+    --------
+    >>> correct_radial_distortion([[60.0, 80.0]], c3=-1e-9).round(6)
+    array([[59.9994, 79.9992]])
+    """
+    xy = _points(xy, "xy")
+    return xy + radial_distortion_correction(xy, **coefficients)
+
+
+def add_radial_distortion(XY, tol=1e-12, max_iter=100, **coefficients):
+    """Distorted (as-measured) coordinates whose correction (I.5) gives back ``XY``.
+
+    The inverse of :func:`correct_radial_distortion`, found by fixed-point
+    iteration ``x <- XY - correction(x)``; used to simulate a lens.
+
+    Raises
+    ------
+    ValueError
+        If the iteration does not converge (distortion unrealistically large).
+
+    Examples
+    --------
+    >>> xy = add_radial_distortion([[100.0, 0.0]], c3=-1e-9)
+    >>> xy.round(6)
+    array([[100.001,   0.   ]])
+    >>> correct_radial_distortion(xy, c3=-1e-9).round(9)
+    array([[100.,   0.]])
+    """
+    XY = _points(XY, "XY")
+    xy = XY.copy()
+    for _ in range(max_iter):
+        new = XY - radial_distortion_correction(xy, **coefficients)
+        if np.max(np.abs(new - xy)) < tol:
+            return new
+        xy = new
+    raise ValueError(
+        "adding the radial distortion did not converge: the correction changes too fast with r "
+        "(|d(correction)/dr| >= 1). Check the units of the coefficients (mm^-2, mm^-4, mm^-6)."
+    )
+
+
+# -------------------------------------------------------- atmospheric refraction
+def refraction_constant(H, h=0.0):
+    """Refraction constant K of Molnár (I.6) in radians (negative).
+
+    ``K = -(2410 H / (H² - 6 H + 250) - 2410 h / (h² - 6 h + 250) · h / H) · 10⁻⁶``
+
+    with the flying height ``H`` and the terrain height ``h`` in km above sea
+    level.  The OCR of (I.6) lost the bracket: the factor 10⁻⁶ and the leading
+    minus belong to the whole difference (the second term is the part of the
+    refraction that the air below the terrain would cause and that does not
+    happen).  K < 0 because refraction displaces image points *outwards*; the
+    correction K r (1 + r²/c²) is therefore negative and is added to r.
+
+    Examples
+    --------
+    >>> round(refraction_constant(3.5, 0.6) * 1e6, 3)  # micro-radians, App. II flight
+    -33.959
+    """
+    H = float(H)
+    h = float(h)
+    if not (np.isfinite(H) and np.isfinite(h)):
+        raise ValueError("flying height H and terrain height h must be finite numbers in km.")
+    if H <= 0:
+        raise ValueError(f"flying height H must be positive (km above sea level); got {H}. Metres? Divide by 1000.")
+    if H > 50:
+        raise ValueError(f"flying height H = {H} km is outside the validity of (I.6); give H in km, not metres.")
+    if h >= H:
+        raise ValueError(f"terrain height h = {h} km must lie below the flying height H = {H} km.")
+    k = 2410.0 * H / (H * H - 6.0 * H + 250.0) - 2410.0 * h / (h * h - 6.0 * h + 250.0) * h / H
+    return -k * 1e-6
+
+
+def refraction_correction(xy, c, H, h=0.0):
+    """Correction for atmospheric refraction, Molnár (I.6); to be ADDED to the coordinates.
+
+    A ray at the angle θ to the camera axis (``tan θ = r / c``) is bent by
+    ``dθ = K tan θ``; in the image this moves the point radially by
+    ``dr = c d(tan θ) = c (1 + tan² θ) dθ = K r (1 + r²/c²)``.  The printed
+    ``r_c = K (1 + r²/c²)`` lost the factor ``r``: without it the right side
+    is an angle, not a length.  ``(dx, dy) = (x, y) K (1 + r²/c²)``.
+
+    Parameters
+    ----------
+    xy : array_like, shape (n, 2)
+        Image coordinates in mm reduced to the principal point.
+    c : float
+        Principal distance in mm.
+    H, h : float
+        Flying and terrain height in km above sea level.
+
+    Examples
+    --------
+    >>> refraction_correction([[100.0, 0.0]], c=152.67, H=3.5, h=0.6).round(5)
+    array([[-0.00485,  0.     ]])
+    """
+    xy = _points(xy, "xy")
+    c = float(c)
+    if not np.isfinite(c) or c <= 0:
+        raise ValueError(f"principal distance c must be positive (mm); got {c}.")
+    K = refraction_constant(H, h)
+    r2 = np.sum(xy**2, axis=1)
+    return xy * (K * (1.0 + r2 / c**2))[:, None]
+
+
+def correct_refraction(xy, c, H, h=0.0):
+    """Coordinates corrected for refraction: ``xy + refraction_correction(xy, c, H, h)``.
+
+    Examples
+    --------
+    >>> correct_refraction([[100.0, 0.0]], c=152.67, H=3.5).round(5)
+    array([[99.995,  0.   ]])
+    """
+    xy = _points(xy, "xy")
+    return xy + refraction_correction(xy, c, H, h)
+
+
+def add_refraction(XY, c, H, h=0.0, tol=1e-12, max_iter=100):
+    """Refracted (as-imaged) coordinates; the inverse of :func:`correct_refraction`.
+
+    Examples
+    --------
+    >>> xy = add_refraction([[100.0, 0.0]], c=152.67, H=3.5)
+    >>> correct_refraction(xy, c=152.67, H=3.5).round(9)
+    array([[100.,   0.]])
+    """
+    XY = _points(XY, "XY")
+    xy = XY.copy()
+    for _ in range(max_iter):
+        new = XY - refraction_correction(xy, c, H, h)
+        if np.max(np.abs(new - xy)) < tol:
+            return new
+        xy = new
+    raise ValueError("adding refraction did not converge; check that c is in mm and H, h in km.")

@@ -1,0 +1,77 @@
+"""Common pieces of the course widgets: an error panel and a guarded callback.
+
+A widget callback must never leave a student with a traceback and a frozen
+picture.  :class:`ErrorPanel` wraps the callback: a ``ValueError`` (or any other
+exception) raised by the library is caught and its message is shown in red in
+the panel, the last good picture stays, and the values the student typed stay
+in their controls.
+"""
+from __future__ import annotations
+
+import functools
+import html
+
+import ipywidgets as w
+
+__all__ = ["ErrorPanel"]
+
+
+class ErrorPanel:
+    """A message line for a widget, plus a decorator that guards callbacks.
+
+    Attributes
+    ----------
+    widget : ipywidgets.HTML
+        Put it into the widget's layout.
+    message : str
+        The text now shown ('' when the last update succeeded). Tests read it.
+
+    Examples
+    --------
+    >>> panel = ErrorPanel()
+    >>> @panel.guard
+    ... def update(change=None):
+    ...     raise ValueError("need at least 5 points; got 4")
+    >>> update()
+    >>> panel.message
+    'need at least 5 points; got 4'
+    >>> panel.clear(); panel.message
+    ''
+    """
+
+    def __init__(self):
+        self.widget = w.HTML(value="")
+        self.message = ""
+
+    def show(self, text: str, kind: str = "error") -> None:
+        """Show ``text``; ``kind`` is 'error' (red) or 'warning' (orange)."""
+        color = {"error": "#b00020", "warning": "#b35c00"}.get(kind, "#333")
+        self.message = str(text)
+        self.widget.value = (
+            f'<span style="color:{color}">{html.escape(self.message)}</span>'
+        )
+
+    def clear(self) -> None:
+        """Remove the message."""
+        self.message = ""
+        self.widget.value = ""
+
+    def guard(self, func):
+        """Decorate a callback so that exceptions become messages.
+
+        The panel is cleared before the call (so the callback may show a
+        warning of its own); on failure the message of the exception is shown
+        and ``None`` is returned.
+        """
+
+        @functools.wraps(func)
+        def wrapper(*args, **kwargs):
+            self.clear()
+            try:
+                return func(*args, **kwargs)
+            except Exception as exc:  # noqa: BLE001 - shown to the student
+                name = "" if isinstance(exc, ValueError) else f"{type(exc).__name__}: "
+                self.show(f"{name}{exc}")
+                return None
+
+        return wrapper

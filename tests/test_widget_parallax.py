@@ -1,0 +1,144 @@
+"""Drive ParallaxFieldWidget from Python: the numbers it shows, its errors, its state."""
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+from numphot.parallax import POINTS15, design_matrix, point_xy  # noqa: E402
+from numphot.widgets.parallax import ELEMENTS, SLIDER_UNITS, ParallaxFieldWidget  # noqa: E402
+
+B, D, H = 100.0, 100.0, 150.0
+
+
+@pytest.fixture
+def wdg():
+    widget = ParallaxFieldWidget(b=B, d=D, h=H)
+    yield widget
+    plt.close(widget.fig)
+
+
+def set_sliders(widget, slider_values):
+    for elem, val in slider_values.items():
+        widget.sliders[elem].value = val
+
+
+def shown(widget):
+    return np.array([widget.parallaxes[n] for n in POINTS15])
+
+
+def test_starts_at_zero_without_message(wdg):
+    assert wdg.panel.message == ""
+    assert wdg.values == dict.fromkeys(ELEMENTS, 0.0)
+    assert set(wdg.parallaxes) == set(POINTS15)
+    assert not np.any(shown(wdg))
+    for elem, (unit, _) in SLIDER_UNITS.items():
+        assert f"({unit})" in wdg.sliders[elem].description
+
+
+def test_values_are_in_library_units(wdg):
+    set_sliders(wdg, {"dby": 0.25, "dkappa": 3.0, "domega": -1.5})
+    assert wdg.values["dby"] == pytest.approx(0.25)
+    assert wdg.values["dkappa"] == pytest.approx(3.0e-3)  # mrad on the slider, rad inside
+    assert wdg.values["domega"] == pytest.approx(-1.5e-3)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_displayed_parallaxes_equal_design_matrix_times_values(wdg, seed):
+    rng = np.random.default_rng(seed)
+    setting = {e: float(np.round(rng.uniform(-0.8, 0.8) * s.max, 1)) for e, s in wdg.sliders.items()}
+    set_sliders(wdg, setting)
+    x = np.array([wdg.values[e] for e in ELEMENTS])
+    expected = design_matrix(list(POINTS15), B, D, H) @ x
+    np.testing.assert_allclose(shown(wdg), expected, rtol=1e-12, atol=1e-15)
+    # the arrows and the numbers on the figure show the same values
+    np.testing.assert_allclose(wdg._field.artist.V, expected, atol=1e-15)
+    assert [t.get_text() for t in wdg._field.values] == [f"{v:+.3f}" for v in expected]
+    # and so does the readout table
+    for name, val in zip(POINTS15, expected):
+        assert f"{name}: {val:+.3f}" in wdg.readout_text
+
+
+def test_slider_moves_update_artists_in_place(wdg):
+    artist = wdg._field.artist
+    n_children = len(wdg.ax.get_children())
+    wdg.sliders["dphi"].value = 4.0
+    wdg.sliders["dbz"].value = -0.5
+    assert wdg._field.artist is artist
+    assert len(wdg.ax.get_children()) == n_children
+
+
+@pytest.mark.parametrize("elem, untouched", [
+    ("dkappa", {"13", "23", "33", "43", "53"}),   # rotation about the right centre: x = b
+    ("dbz", {"31", "32", "33"}),                   # the row y = 0
+    ("dphi", {"13", "23", "33", "43", "53", "31", "32"}),
+    ("dby", set()),
+    ("domega", set()),
+])
+def test_unaffected_points_are_shown_and_ringed(wdg, elem, untouched):
+    wdg.sliders[elem].value = 2.0
+    assert set(wdg.unaffected_points()[elem]) == untouched
+    ringed = {n for n, s in zip(POINTS15, wdg._points.highlight.get_sizes()) if s > 0}
+    assert ringed == untouched
+    line = [ln for ln in wdg.readout_text.splitlines() if ln.strip().startswith(f"{elem}:")][0]
+    assert all(n in line for n in untouched)
+    # and those points really show no y-parallax
+    for n in untouched:
+        assert wdg.parallaxes[n] == pytest.approx(0.0, abs=1e-15)
+
+
+def test_reset_button(wdg):
+    set_sliders(wdg, {"dby": 0.3, "dphi": -2.0})
+    wdg.geometry["h"].value = 200.0
+    wdg.reset_button.click()
+    assert wdg.values == dict.fromkeys(ELEMENTS, 0.0)
+    assert not np.any(shown(wdg))
+    assert wdg.geometry["h"].value == 200.0  # the typed geometry is kept
+
+
+@pytest.mark.parametrize("key, bad", [("h", -150.0), ("d", 0.0), ("b", -1.0)])
+def test_bad_geometry_shows_message_and_keeps_everything(wdg, key, bad):
+    set_sliders(wdg, {"dkappa": 2.0, "dbz": 0.4})
+    before = dict(wdg.parallaxes)
+    wdg.geometry[key].value = bad  # must not raise
+    assert wdg.panel.message.startswith(f"{key} must be positive")
+    assert "Type a positive" in wdg.panel.message
+    assert wdg.geometry[key].value == bad            # what was typed stays
+    assert wdg.sliders["dkappa"].value == 2.0        # and so do the sliders
+    assert wdg.parallaxes == before                  # the last good field stays
+    wdg.sliders["dby"].value = 0.1                   # still an error, still no exception
+    assert wdg.panel.message.startswith(f"{key} must be positive")
+    assert wdg.orient() is None and "must be positive" in wdg.panel.message
+    wdg.geometry[key].value = 120.0                  # repaired: the message goes
+    assert wdg.panel.message == ""
+    geom = {"b": B, "d": D, "h": H, key: 120.0}
+    expected = design_matrix(list(POINTS15), geom["b"], geom["d"], geom["h"]) @ np.array(
+        [wdg.values[e] for e in ELEMENTS])
+    np.testing.assert_allclose(shown(wdg), expected, rtol=1e-12, atol=1e-15)
+
+
+def test_new_base_moves_the_points(wdg):
+    wdg.geometry["b"].value = 80.0
+    np.testing.assert_allclose(wdg._points.points.get_offsets(),
+                               point_xy(list(POINTS15), 80.0, D))
+
+
+def test_orient_from_six_points_recovers_the_sliders(wdg):
+    set_sliders(wdg, {"dby": 0.12, "dbz": -0.8, "dkappa": 2.5, "dphi": -3.0, "domega": 1.7})
+    wdg.orient_button.click()
+    assert wdg.panel.message == ""
+    res = wdg.orientation
+    for e in ELEMENTS:
+        assert getattr(res, e) == pytest.approx(wdg.values[e], rel=1e-9, abs=1e-15)
+    assert res.vv == pytest.approx(0.0, abs=1e-20)  # an exact field leaves no residual
+    assert "redundancy 1" in wdg.orientation_text
+    assert "dkappa: slider +2.500 mrad, recovered +2.500 mrad" in wdg.orientation_text
+    wdg.sliders["dby"].value = 0.0  # a new field makes the old result stale
+    assert wdg.orientation is None and wdg.orientation_text == ""
+
+
+def test_displaying_the_object_gives_the_widget(wdg):
+    bundle = wdg._repr_mimebundle_()
+    assert "application/vnd.jupyter.widget-view+json" in bundle

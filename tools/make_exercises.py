@@ -1,0 +1,208 @@
+#!/usr/bin/env python3
+"""Generate the exercise notebooks from the solution notebooks.
+
+``solutions/`` is the single source.  For every ``solutions/NN-name.ipynb``
+this script writes ``exercises/NN-name.ipynb``:
+
+* in code cells, every region from a ``### BEGIN SOLUTION`` line to the next
+  ``### END SOLUTION`` line becomes ``# YOUR CODE HERE`` and
+  ``raise NotImplementedError()`` (at the indentation of the marker);
+* in markdown cells, such a region becomes ``YOUR ANSWER HERE``;
+* the cells that hold a placeholder, and every later code cell that uses a
+  name the student's code defines (followed from cell to cell), get the cell
+  tag ``raises-exception`` so that ``pytest --nbval-lax`` expects their
+  exception; a solution cell may also carry the tag ``needs-answer`` to be
+  marked by hand;
+* outputs, execution counts and widget state are removed.
+
+Usage::
+
+    python tools/make_exercises.py           # (re)write exercises/
+    python tools/make_exercises.py --check   # exit 1 if exercises/ is stale
+"""
+from __future__ import annotations
+
+import argparse
+import ast
+import copy
+import json
+import re
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+BEGIN = re.compile(r"^(\s*)### BEGIN SOLUTION\s*$")
+END = re.compile(r"^\s*### END SOLUTION\s*$")
+CODE_PLACEHOLDER = ["# YOUR CODE HERE", "raise NotImplementedError()"]
+TEXT_PLACEHOLDER = "YOUR ANSWER HERE"
+RAISES = "raises-exception"
+NEEDS = "needs-answer"
+
+
+class MarkerError(ValueError):
+    """A solution notebook has unbalanced solution markers."""
+
+
+def _source(cell) -> str:
+    src = cell.get("source", "")
+    return "".join(src) if isinstance(src, list) else src
+
+
+def _strip_magics(src: str) -> str:
+    """Replace IPython magics and shell escapes by blank lines so ``ast`` can parse."""
+    return "\n".join("" if ln.lstrip().startswith(("%", "!")) else ln for ln in src.splitlines())
+
+
+def _names(src: str) -> tuple[set[str], set[str]]:
+    """Return (names stored, names loaded) of a code cell; empty sets if it does not parse."""
+    try:
+        tree = ast.parse(_strip_magics(src))
+    except SyntaxError:
+        return set(), set()
+    stored, loaded = set(), set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Name):
+            (stored if isinstance(node.ctx, (ast.Store, ast.Del)) else loaded).add(node.id)
+        elif isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+            stored.add(node.name)
+        elif isinstance(node, (ast.Import, ast.ImportFrom)):
+            for alias in node.names:
+                stored.add((alias.asname or alias.name).split(".")[0])
+        elif isinstance(node, ast.arg):
+            stored.add(node.arg)
+    return stored, loaded
+
+
+def split_solution(src: str, where: str):
+    """Split ``src`` at its solution markers.
+
+    Returns ``(parts, chunks)``: ``parts`` is the list of lines outside the
+    solution regions, with one ``(indent,)`` tuple standing where each region
+    was, or None when the cell has no markers; ``chunks`` holds the text of
+    each region.  ``where`` names the cell in error messages.
+    """
+    out, chunks, chunk, inside = [], [], [], False
+    for i, ln in enumerate(src.splitlines(), 1):
+        m = BEGIN.match(ln)
+        if m:
+            if inside:
+                raise MarkerError(f"{where}, line {i}: BEGIN SOLUTION inside another solution region.")
+            inside, chunk = True, []
+            out.append((m.group(1),))
+        elif END.match(ln):
+            if not inside:
+                raise MarkerError(f"{where}, line {i}: END SOLUTION without BEGIN SOLUTION.")
+            inside = False
+            chunks.append("\n".join(chunk))
+        elif inside:
+            chunk.append(ln)
+        else:
+            out.append(ln)
+    if inside:
+        raise MarkerError(f"{where}: BEGIN SOLUTION without END SOLUTION.")
+    return (out if chunks else None), chunks
+
+
+def _join(lines: list[str]) -> list[str]:
+    """Notebook JSON source: a list of lines, each but the last ending in a newline."""
+    text = "\n".join(lines)
+    parts = text.splitlines(keepends=True)
+    return parts
+
+
+def make_exercise(nb: dict, where: str = "notebook") -> dict:
+    """Return the exercise notebook (a new dict) for the solution notebook ``nb``."""
+    ex = copy.deepcopy(nb)
+    meta = ex.setdefault("metadata", {})
+    meta.pop("widgets", None)
+    tainted: set[str] = set()
+    for k, cell in enumerate(ex.get("cells", [])):
+        src = _source(cell)
+        cwhere = f"{where}, cell {k}"
+        cmeta = cell.setdefault("metadata", {})
+        tags = [t for t in cmeta.get("tags", []) if t not in (RAISES, NEEDS)]
+        hand_marked = NEEDS in cmeta.get("tags", [])
+        if cell.get("cell_type") == "code":
+            cell["outputs"] = []
+            cell["execution_count"] = None
+            parts, chunks = split_solution(src, cwhere)
+            marked = hand_marked
+            if parts is not None:
+                marked = True
+                new = []
+                for ln in parts:
+                    if isinstance(ln, tuple):
+                        new.extend(ln[0] + p for p in CODE_PLACEHOLDER)
+                    else:
+                        new.append(ln)
+                cell["source"] = _join(new)
+                # everything the cell defines depends on the student's code
+                tainted |= _names(src)[0]
+            else:
+                stored, loaded = _names(src)
+                if loaded & tainted:
+                    marked = True
+                if marked:
+                    tainted |= stored
+            if marked:
+                tags.append(RAISES)
+        elif cell.get("cell_type") == "markdown":
+            parts, _ = split_solution(src, cwhere)
+            if parts is not None:
+                cell["source"] = _join([TEXT_PLACEHOLDER if isinstance(ln, tuple) else ln for ln in parts])
+        if tags:
+            cmeta["tags"] = tags
+        else:
+            cmeta.pop("tags", None)
+    return ex
+
+
+def dumps(nb: dict) -> str:
+    """Serialize like Jupyter does (indent 1, sorted keys, trailing newline)."""
+    return json.dumps(nb, indent=1, sort_keys=True, ensure_ascii=False) + "\n"
+
+
+def generate(root: Path = ROOT) -> dict[Path, str]:
+    """Map each exercise path to the text it must have."""
+    result = {}
+    for sol in sorted((root / "solutions").glob("*.ipynb")):
+        nb = json.loads(sol.read_text(encoding="utf-8"))
+        result[root / "exercises" / sol.name] = dumps(make_exercise(nb, where=str(sol.relative_to(root))))
+    return result
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--check", action="store_true", help="only report stale or missing exercises")
+    args = ap.parse_args(argv)
+    try:
+        wanted = generate()
+    except MarkerError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    existing = set((ROOT / "exercises").glob("*.ipynb"))
+    stale = [p for p, text in wanted.items() if not p.exists() or p.read_text(encoding="utf-8") != text]
+    orphans = sorted(existing - set(wanted))
+    if args.check:
+        for p in stale:
+            print(f"stale: {p.relative_to(ROOT)} differs from what its solution generates")
+        for p in orphans:
+            print(f"orphan: {p.relative_to(ROOT)} has no solution notebook")
+        if stale or orphans:
+            print("run `make exercises` and commit the result", file=sys.stderr)
+            return 1
+        print(f"{len(wanted)} exercise notebook(s) up to date")
+        return 0
+    (ROOT / "exercises").mkdir(exist_ok=True)
+    for p in stale:
+        p.write_text(wanted[p], encoding="utf-8")
+        print(f"wrote {p.relative_to(ROOT)}")
+    for p in orphans:
+        p.unlink()
+        print(f"removed {p.relative_to(ROOT)} (no solution)")
+    print(f"{len(wanted)} exercise notebook(s) up to date")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
