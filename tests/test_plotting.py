@@ -127,7 +127,7 @@ def test_field_lengths_follow_scale_and_update_in_place(style):
     assert f.artist is artist and artist in changed
     assert len(ax.get_children()) == n_children  # nothing new was plotted
     np.testing.assert_allclose(tips(f), xy + np.column_stack([0 * p, 250.0 * p2]))
-    assert [t.get_text() for t in f.values] == [f"{v:+.3f}" for v in p2]
+    assert [t.get_text() for t in f.values] == [npl.format_value(v) for v in p2]
     np.testing.assert_allclose(np.asarray(f.artist.get_array()).ravel(), p2)
 
 
@@ -217,3 +217,35 @@ def test_dependent_pair_sketch():
     assert len(art["elements"]) == 5  # by, bz, kappa, phi, omega
     with pytest.raises(ValueError, match="h must be a positive"):
         npl.draw_dependent_pair(new_ax(projection="3d"), B, D, 0.0)
+
+
+def _rot(axis, a):
+    c, s = np.cos(a), np.sin(a)
+    i, j = {"x": (1, 2), "y": (2, 0), "z": (0, 1)}[axis]  # right-hand rule: i -> j
+    R = np.eye(3)
+    R[i, i] = R[j, j] = c
+    R[i, j], R[j, i] = -s, s
+    return R
+
+
+def test_sketched_senses_reproduce_the_design_matrix_signs():
+    """p = y' - y'': intersect the turned/shifted right bundle with the model plane.
+
+    draw_dependent_pair draws by, bz along +y, +z, kappa and phi by the right-hand
+    rule and omega against it; with those senses a numerical ray intersection gives
+    exactly the columns of design_matrix (to first order).
+    """
+    xy = np.asarray(point_xy(list(POINTS15), B, D))
+    rays = np.column_stack([xy[:, 0] - B, xy[:, 1], np.full(15, -H)])  # right bundle, O'' = (b, 0, h)
+
+    def y_right(by=0.0, bz=0.0, R=np.eye(3)):
+        r = rays @ R.T
+        return by + (H + bz) / -r[:, 2] * r[:, 1]
+
+    e = 1e-7
+    y0 = y_right()  # = y' of the left ray: without orientation errors the rays meet
+    moves = [dict(by=e), dict(bz=e), dict(R=_rot("z", e)), dict(R=_rot("y", e)),
+             dict(R=_rot("x", -e))]  # omega: clockwise seen from +x
+    A = design_matrix(list(POINTS15), B, D, H)
+    for j, mv in enumerate(moves):
+        np.testing.assert_allclose((y0 - y_right(**mv)) / e, A[:, j], atol=2e-4)

@@ -130,3 +130,12 @@ def test_strip_transfer_errors_only_off_home_photo():
         strip(2, blunders={(1, "3010"): 0.1})
     with pytest.raises(ValueError, match="at least one model"):
         strip(0)
+
+
+def test_systematic_hook_integration():
+    systematic = pytest.importorskip("numphot.systematic")
+    hook = systematic.image_error_hook(distortion={"c3": -1e-9})
+    p = pair(seed=3, image_error=hook)
+    assert np.max(np.abs(p.right - p.right_true)) > 1e-4           # the distortion is there
+    fixed = systematic.correct_image_coordinates(p.right, distortion={"c3": -1e-9})
+    np.testing.assert_allclose(fixed, p.right_true, atol=1e-9)

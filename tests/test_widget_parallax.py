@@ -8,6 +8,7 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 from numphot.parallax import POINTS15, design_matrix, point_xy  # noqa: E402
+from numphot.plotting import format_value  # noqa: E402
 from numphot.widgets.parallax import ELEMENTS, SLIDER_UNITS, ParallaxFieldWidget  # noqa: E402
 
 B, D, H = 100.0, 100.0, 150.0
@@ -55,10 +56,10 @@ def test_displayed_parallaxes_equal_design_matrix_times_values(wdg, seed):
     np.testing.assert_allclose(shown(wdg), expected, rtol=1e-12, atol=1e-15)
     # the arrows and the numbers on the figure show the same values
     np.testing.assert_allclose(wdg._field.artist.V, expected, atol=1e-15)
-    assert [t.get_text() for t in wdg._field.values] == [f"{v:+.3f}" for v in expected]
+    assert [t.get_text() for t in wdg._field.values] == [format_value(v) for v in expected]
     # and so does the readout table
     for name, val in zip(POINTS15, expected):
-        assert f"{name}: {val:+.3f}" in wdg.readout_text
+        assert f"{name}: {format_value(val)}" in wdg.readout_text
 
 
 def test_slider_moves_update_artists_in_place(wdg):
@@ -87,6 +88,7 @@ def test_unaffected_points_are_shown_and_ringed(wdg, elem, untouched):
     # and those points really show no y-parallax
     for n in untouched:
         assert wdg.parallaxes[n] == pytest.approx(0.0, abs=1e-15)
+    assert "-0.000" not in wdg.readout_text  # a zero is shown as +0.000, never with a minus
 
 
 def test_reset_button(wdg):
@@ -142,3 +144,16 @@ def test_orient_from_six_points_recovers_the_sliders(wdg):
 def test_displaying_the_object_gives_the_widget(wdg):
     bundle = wdg._repr_mimebundle_()
     assert "application/vnd.jupyter.widget-view+json" in bundle
+
+
+def test_bad_geometry_at_start_is_a_message_not_an_exception():
+    widget = ParallaxFieldWidget(b=100.0, d=-90.0, h=150.0)
+    try:
+        assert widget.panel.message.startswith("d must be positive")
+        assert widget.parallaxes == {}
+        widget.sliders["dby"].value = 0.5          # moving a slider is safe, too
+        widget.geometry["d"].value = 90.0          # repaired: the field appears
+        assert widget.panel.message == ""
+        assert widget.parallaxes["11"] == pytest.approx(-0.5)  # dby alone: p = -dby everywhere
+    finally:
+        plt.close(widget.fig)

@@ -140,7 +140,8 @@ def make_exercise(nb: dict, where: str = "notebook") -> dict:
                 tainted |= _names(src)[0]
             else:
                 stored, loaded = _names(src)
-                if loaded & tainted:
+                # names the cell assigns itself (loop variables, ...) do not count as uses
+                if (loaded - stored) & tainted:
                     marked = True
                 if marked:
                     tainted |= stored

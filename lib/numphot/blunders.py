@@ -20,8 +20,11 @@ strategies of Molnár 2.2 into functions:
 * the tolerance system of programs PHOTO and MODEL (2.2.3.2: ``3t``, (2.18),
   (2.19) of that section);
 * Table 2.6 re-run at any sample size (:func:`table_2_6`), with Wilson
-  confidence intervals (:func:`wilson_interval`), and single experiments laid
-  out like tables 2.2-2.5, 2.7 and 2.8 (:func:`blunder_table`).
+  confidence intervals (:func:`wilson_interval`, :func:`table_2_6_intervals`),
+  the printed table as data (:func:`printed_table_2_6`), the large-blunder
+  plateaus that ``Qvv`` alone predicts (:func:`asymptotic_mistake_rates`), and
+  single experiments laid out like tables 2.2-2.5, 2.7 and 2.8
+  (:func:`blunder_table`, :func:`printed_table`).
 
 Sign convention: ``v = A x - l`` (computed minus observed, as in
 :mod:`numphot.adjust`); in relative orientation ``l = y' - y''`` (Molnár 1.21),
@@ -79,12 +82,24 @@ __all__ = [
     "LocationExperiment",
     "location_experiment",
     "table_2_6",
+    "asymptotic_mistake_rates",
+    "probability_of_printed",
     "wilson_interval",
+    "printed_p_values",
+    "table_2_6_intervals",
+    "table_2_6_html",
+    "minimal_detectable_blunders_by_layout",
+    "plot_mdb",
     "printed_table_2_6",
     "BlunderTable",
     "blunder_table",
     "PRINTED_TABLES",
+    "printed_table",
+    "comparison_html",
+    "indication_frequencies",
+    "plot_layout_weights",
     "layout_qvv",
+    "most_dependent_pair",
     "plot_table_2_6",
     "plot_f_test_versus_location",
 ]
@@ -101,8 +116,17 @@ INDICATOR_LABELS = {
 
 #: ``q_ii`` below this is taken as zero: the observation is not checked at all.
 Q_TOL = 1e-10
-#: Relative tolerance below which two absolute indicator values are a tie.
-TIE_RTOL = 1e-6
+#: Two absolute indicator values that agree to this relative tolerance are a tie: the
+#: indicator cannot tell the points apart (to three digits, as printed, they look equal;
+#: exactly dependent residuals -- singular 2x2 blocks of Qvv -- differ only by rounding
+#: or by second-order effects of the nonlinear orientation).
+TIE_RTOL = 1e-3
+
+#: A group whose correlation matrix (from Qvv) has a singular value below this is
+#: treated as singular: for a pair, ``1 - |rho| < 1e-3``.  Such residuals are
+#: dependent for every practical purpose (Molnár's "D": 1030-2030); a blunder in
+#: one cannot be told from one in the other, whatever the blunder size.
+SINGULAR_RTOL = 1e-3
 
 _LAYOUT_ORDER = ("A", "B", "C", "D", "E", "F1", "F2")
 
@@ -217,7 +241,7 @@ def leave_one_out_residuals_batch(v, Qvv):
     --------
     >>> import numpy as np
     >>> leave_one_out_residuals_batch([0.004, -0.002], np.diag([0.25, 0.64])).round(5)
-    array([ 0.016  , -0.00313])
+    array([ 0.016  , -0.00312])
     """
     v2, Q, single = _batch_arrays(v, Qvv)
     out = v2 / _diag_q(Q, v2.shape)
@@ -302,8 +326,8 @@ def max_abs_loo(adjustment: Adjustment) -> int:
     >>> from numphot.adjust import adjust
     >>> A = np.column_stack([np.ones(5), np.arange(5.0)])
     >>> l = np.array([0.0, 1.0, 2.0, 3.5, 4.0])
-    >>> max_abs_loo(adjust(A, l))
-    3
+    >>> max_abs_loo(adjust(A, l))   # the weakly checked end point, not the blunder in row 3
+    4
     """
     _check_adjustment(adjustment)
     return int(np.argmax(np.abs(adjustment.leave_one_out_residuals())))
@@ -322,8 +346,8 @@ def indicate(adjustment: Adjustment) -> dict:
     >>> import numpy as np
     >>> from numphot.adjust import adjust
     >>> A = np.column_stack([np.ones(5), np.arange(5.0)])
-    >>> indicate(adjust(A, np.array([0.0, 1.0, 2.0, 3.5, 4.0])))
-    {'max_abs_scaled': 3, 'max_abs_loo': 3, 'max_abs_v': 3}
+    >>> indicate(adjust(A, np.array([0.0, 1.0, 2.0, 3.5, 4.0])))   # v_minus is misled by the end point
+    {'max_abs_scaled': 3, 'max_abs_loo': 4, 'max_abs_v': 3}
     """
     return {
         "max_abs_scaled": max_abs_scaled(adjustment),
@@ -632,7 +656,6 @@ def error_and_trial_relative_orientation(left, right, c, *, delta, names=None, *
 
     Examples
     --------
-    >>> from numphot.layouts import molnar
     >>> names, left, right = normal_case_pair("C", seed=1, sigma=0.01, blunder=0.08, point="2020")
     >>> res = error_and_trial_relative_orientation(left, right, 152.0, delta=0.03, names=names)
     >>> res.excluded_names
@@ -697,32 +720,12 @@ def error_and_trial_relative_orientation(left, right, c, *, delta, names=None, *
 
 def _ro_rows(st, res, left, right, c):
     """Rows of (1.21) and residuals of extra points at the final elements of ``res``."""
-    if hasattr(st, "observation_equations"):
-        A_rows, l_rows = st.observation_equations(left, right, c, res.omega, res.phi, res.kappa)
-    else:  # Molnár (1.2), (1.21): transform the right image, then evaluate the rows
-        A_rows, l_rows = _rows_1_21(left, right, c, res.omega, res.phi, res.kappa)
+    from numphot.rotation import project
+
+    right_t = project(res.A, right, c)  # (1.1), (1.2) with the final angles
+    A_rows, l_rows = st.observation_equations(left, right_t, c)
     x = np.array([0.0, 0.0, 0.0, res.tan_tau, res.tan_nu])
     return A_rows, A_rows @ x - l_rows
-
-
-def _rows_1_21(left, right, c, omega, phi, kappa):
-    """Molnár (1.21) rows (d_omega, d_phi, d_kappa, tan_tau, tan_nu) and l = y' - y''_t."""
-    so, co = np.sin(omega), np.cos(omega)
-    sp, cp = np.sin(phi), np.cos(phi)
-    sk, ck = np.sin(kappa), np.cos(kappa)
-    R = np.array(
-        [
-            [cp * ck, -cp * sk, sp],
-            [co * sk + so * sp * ck, co * ck - so * sp * sk, -so * cp],
-            [so * sk - co * sp * ck, so * ck + co * sp * sk, co * cp],
-        ]
-    )
-    xyz = np.column_stack([right[:, 0], right[:, 1], np.full(len(right), -c)]) @ R.T
-    xt = -c * xyz[:, 0] / xyz[:, 2]
-    yt = -c * xyz[:, 1] / xyz[:, 2]
-    x1, y1 = left[:, 0], left[:, 1]
-    A_rows = np.column_stack([c + yt**2 / c, -xt * yt / c, xt, (x1 * yt - xt * y1) / c, x1 - xt])
-    return A_rows, y1 - yt
 
 
 # --------------------------------------------------------------------------- Stefanovic
@@ -743,7 +746,9 @@ class StefanovicResult:
     tolerance_Delta, tolerance_rest : dict
         k -> tolerances ``sigma^2 chi2_{1-alpha}(k)`` and ``sigma^2 chi2_{1-alpha}(r-k)``.
     singular : dict
-        k -> list of groups whose submatrix of Qvv is singular (cannot be separated).
+        k -> list of groups whose submatrix of Qvv is singular (cannot be
+        separated): the correlation matrix of the group has a singular value
+        below ``SINGULAR_RTOL`` (for a pair: ``1 - |rho| < 1e-3``).
     blunders : list of tuple
         The groups of smallest size k with Delta above and rest below tolerance
         (empty if none).
@@ -782,9 +787,9 @@ def stefanovic(adjustment: Adjustment, sigma, *, k_max=2, alpha=0.05, names=None
     give), are compared with tolerances from the chi-square distribution with
     the a-priori ``sigma``: ``Delta > sigma^2 chi2_{1-alpha}(k)`` and
     ``q_bar^2 <= sigma^2 chi2_{1-alpha}(r - k)``; ``chi2(f)/f`` is ``F(f, inf)``.
-    "All observations are blunders in those test groups of the smallest size"
-    passing both.  k runs from 1 to ``k_max`` and stops at the first k that
-    finds groups.
+    The blunders are the members of the groups that pass both tests, taken at
+    the least group size k for which any group passes: k runs from 1 to
+    ``k_max`` and stops there.
 
     Parameters
     ----------
@@ -846,7 +851,7 @@ def stefanovic(adjustment: Adjustment, sigma, *, k_max=2, alpha=0.05, names=None
         with np.errstate(divide="ignore", invalid="ignore"):
             corr = blocks / (d[:, :, None] * d[:, None, :])
         sv = np.linalg.svd(np.nan_to_num(corr), compute_uv=False)
-        sing = (d.min(axis=1) <= np.sqrt(Q_TOL)) | (sv.min(axis=1) <= 1e-8)
+        sing = (d.min(axis=1) <= np.sqrt(Q_TOL)) | (sv.min(axis=1) <= SINGULAR_RTOL)
         Delta = np.full(len(combos), np.nan)
         ok = ~sing
         if ok.any():
@@ -967,7 +972,7 @@ def w_test(adjustment: Adjustment, sigma, *, alpha=0.001, beta=0.80) -> WTest:
     >>> l[3] += 0.08
     >>> res = w_test(adjust(A, l), 0.01)
     >>> res.indicated, round(res.critical, 2), res.mdb.round(3)[:2]
-    (3, 3.29, array([0.062, 0.053]))
+    (3, 3.29, array([0.054, 0.048]))
     """
     _check_adjustment(adjustment)
     sigma = _positive(sigma, "sigma")
@@ -1175,16 +1180,14 @@ def _layout(name, b=90.0, d=90.0):
     return tuple(str(s) for s in names), np.asarray(xy, dtype=float)
 
 
+#: Principal distance (mm) of the simulated normal-case pairs.  ``Qvv`` of the
+#: normal case does not depend on it (:mod:`numphot.layouts`); 152 mm is the
+#: standard wide-angle camera of Molnár 2.2.3.2 d.
+C_MM = 152.0
+
+
 def _principal_distance():
-    return float(getattr(_layouts(), "C", getattr(_layouts(), "c", 152.0)))
-
-
-def _design_matrix_1_21(left, right, c):
-    """(1.21) rows at omega = phi = kappa = 0 for stacks (..., n, 2); returns (A, l)."""
-    x1, y1 = left[..., 0], left[..., 1]
-    x2, y2 = right[..., 0], right[..., 1]
-    A = np.stack([c + y2**2 / c, -x2 * y2 / c, x2, (x1 * y2 - x2 * y1) / c, x1 - x2], axis=-1)
-    return A, y1 - y2
+    return C_MM
 
 
 def layout_qvv(layout, *, b=90.0, d=90.0):
@@ -1211,9 +1214,36 @@ def layout_qvv(layout, *, b=90.0, d=90.0):
     (8, 3.0)
     """
     names, xy = _layout(layout, b, d)
-    c = _principal_distance()
-    A, l = _design_matrix_1_21(xy, xy - np.array([b, 0.0]), c)
+    A = _layouts().normal_case_design_matrix(xy, b, _principal_distance())
     return names, adjust(A, np.zeros(len(names))).Qvv
+
+
+def most_dependent_pair(layout, *, b=90.0, d=90.0):
+    """The two points of a layout whose residuals are most strongly correlated.
+
+    ``rho_ij = q_ij / sqrt(q_ii q_jj)``; ``|rho| = 1`` means a singular 2 x 2
+    submatrix of Qvv (Molnár 2.1, 2.2.3.1.1 "D"): the two residuals are
+    functionally dependent and a blunder in one cannot be told from one in the
+    other.
+
+    Returns
+    -------
+    (str, str, float)
+        The two point names and ``rho``.
+
+    Examples
+    --------
+    >>> i, j, rho = most_dependent_pair("D")
+    >>> i, j, round(rho, 3)
+    ('1030', '2030', -1.0)
+    """
+    names, Q = layout_qvv(layout, b=b, d=d)
+    s = np.sqrt(np.diag(Q))
+    R = Q / np.outer(s, s)
+    np.fill_diagonal(R, 0.0)
+    i, j = np.unravel_index(np.argmax(np.abs(R)), R.shape)
+    i, j = sorted((int(i), int(j)))
+    return names[i], names[j], float(R[i, j])
 
 
 def normal_case_pair(layout, *, sigma=0.01, seed=0, point=None, blunder=0.0, noise_on_blunder=True, b=90.0, d=90.0):
@@ -1305,6 +1335,17 @@ class LocationExperiment:
     orientations : int
         ``trials * n`` per blunder size.
     r : int
+        Redundancy ``n - 5``.
+    per_trial : dict
+        indicator -> ndarray (len(blunders), trials): mistakes in each trial, i.e.
+        in each repetition of the paper's round of ``n`` orientations.
+    scaled_rejections : ndarray (len(blunders),)
+        How often the test (2.13), ``max|v_bar| > delta * sigma``, rejected.
+    found_but_f_silent : ndarray (len(blunders),)
+        How often max|v_bar| was at the blundered point while the F test did
+        not reject (the blunders the global test misses but (2.13) points at).
+    delta : float
+        Multiplier of sigma in (2.13) (Molnár: 3).
     """
 
     layout: str
@@ -1316,10 +1357,20 @@ class LocationExperiment:
     f_rejections: np.ndarray
     orientations: int
     r: int
+    per_trial: dict = field(default_factory=dict)
+    scaled_rejections: np.ndarray | None = None
+    found_but_f_silent: np.ndarray | None = None
+    delta: float = 3.0
 
     def rates(self):
         """indicator -> fraction of wrongly located blunders per blunder size."""
         return {k: self.mistakes[k] / self.orientations for k in INDICATORS}
+
+    def found_given_f_silent(self):
+        """Fraction of the orientations not rejected by the F test in which max|v_bar| is at the blunder."""
+        quiet = self.orientations - self.f_rejections
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.where(quiet > 0, self.found_but_f_silent / np.maximum(quiet, 1), np.nan)
 
     def intervals(self, confidence=0.95):
         """indicator -> (low, high) Wilson intervals of the rates."""
@@ -1336,6 +1387,8 @@ def location_experiment(
     model="nonlinear",
     ties="share",
     alpha=0.05,
+    common_noise=False,
+    delta=3.0,
     b=90.0,
     d=90.0,
     chunk=20000,
@@ -1371,6 +1424,13 @@ def location_experiment(
         mistake, or as numpy's argmax decides.
     alpha : float
         Level of the F test of sigma0 that is counted alongside.
+    delta : float
+        Tolerance of (2.13) in units of sigma (Molnár 2.2.3.2 c: 3), for the
+        counts ``scaled_rejections`` and ``found_but_f_silent``.
+    common_noise : bool
+        False: new random errors for every blunder size.  True: the same random
+        errors for all sizes of a trial (the rounds of one trial then differ
+        only in the blunder, like a program that re-seeds its generator).
     b, d : float
         Base and half width of the layout (mm).
     chunk : int
@@ -1409,21 +1469,28 @@ def location_experiment(
     rng = np.random.default_rng([int(seed), _LAYOUT_ORDER.index(layout)])
     f_crit = stats.chi2.ppf(1 - alpha, r) / r
     m_all = trials * n
-    true_idx = np.tile(np.arange(n), trials)  # orientation k distorts point k % n
+    true_idx = np.tile(np.arange(n), trials)  # orientation k distorts point k % n, in trial k // n
     mistakes = {k: np.zeros(bl.size) for k in INDICATORS}
     per_point = {k: np.zeros((bl.size, n)) for k in INDICATORS}
+    per_trial = {k: np.zeros((bl.size, trials)) for k in INDICATORS}
     f_rej = np.zeros(bl.size)
+    t_rej = np.zeros(bl.size)
+    silent = np.zeros(bl.size)
     eye = np.eye(n, dtype=bool)
-    for ib, size in enumerate(bl):
-        for start in range(0, m_all, chunk):
-            stop = min(start + chunk, m_all)
-            m = stop - start
-            j = true_idx[start:stop]
-            e = rng.normal(0.0, sigma, (m, n))
+    chunk = max(n, int(chunk) // n * n)
+    delta = _positive(delta, "delta")
+    for start in range(0, m_all, chunk):
+        stop = min(start + chunk, m_all)
+        m = stop - start
+        j = true_idx[start:stop]
+        t = np.arange(start, stop) // n
+        left = np.broadcast_to(xy, (m, n, 2))
+        right0 = left - np.array([b, 0.0])
+        e0 = rng.normal(0.0, sigma, (m, n)) if common_noise else None
+        for ib, size in enumerate(bl):
+            e = e0.copy() if common_noise else rng.normal(0.0, sigma, (m, n))
             e[eye[j]] = size * sigma
-            left = np.broadcast_to(xy, (m, n, 2))
-            right = left - np.array([b, 0.0])
-            right = right.copy()
+            right = right0.copy()
             right[..., 1] += e
             v, Q = _solve_batch(left, right, c, model, Q_lin)
             q = np.diagonal(Q, axis1=1, axis2=2)
@@ -1432,9 +1499,98 @@ def location_experiment(
                 w = _mistakes(values[k], j, ties)
                 mistakes[k][ib] += w.sum()
                 per_point[k][ib] += np.bincount(j, weights=w, minlength=n)
+                per_trial[k][ib] += np.bincount(t, weights=w, minlength=trials)
             s0sq = np.einsum("mi,mi->m", v, v) / r
-            f_rej[ib] += np.count_nonzero(s0sq / sigma**2 > f_crit)
-    return LocationExperiment(layout, names, bl, trials, mistakes, per_point, f_rej, m_all, r)
+            f_hit = s0sq / sigma**2 > f_crit
+            f_rej[ib] += np.count_nonzero(f_hit)
+            vb = np.abs(values["max_abs_scaled"])
+            t_hit = vb.max(axis=1) > delta * sigma
+            t_rej[ib] += np.count_nonzero(t_hit)
+            found = np.argmax(vb, axis=1) == j
+            silent[ib] += np.count_nonzero(found & ~f_hit)
+    return LocationExperiment(layout, names, bl, trials, mistakes, per_point, f_rej, m_all, r, per_trial,
+                              t_rej, silent, delta)
+
+
+def asymptotic_mistake_rates(Qvv, *, ties="share"):
+    """Mistake rates of the three indicators for a blunder much larger than the noise.
+
+    When the blunder ``nabla`` in point ``j`` dominates, ``v = nabla Qvv[:, j]``
+    (2.2), so the indicators point at ``argmax_i |q_ij|`` (2.15),
+    ``argmax_i |q_ij| / q_ii`` (2.16) and ``argmax_i |q_ij| / sqrt(q_ii)`` (2.13)
+    -- the last is always ``j`` by (2.20), ``|q_ij| <= sqrt(q_ii q_jj)``, except
+    for ties with points whose residuals are fully dependent on ``j``'s.  The
+    fraction of points ``j`` with a wrong indication is the plateau that the
+    rates of Table 2.6 approach for large blunders.
+
+    Parameters
+    ----------
+    Qvv : array_like (n, n)
+    ties : {'share', 'mistake', 'first'}
+        As in :func:`location_experiment`.
+
+    Returns
+    -------
+    dict
+        indicator -> fraction of points wrongly indicated.
+
+    Examples
+    --------
+    >>> names, Q = layout_qvv("C")
+    >>> {k: round(val, 2) for k, val in asymptotic_mistake_rates(Q).items()}
+    {'max_abs_scaled': 0.0, 'max_abs_loo': 0.4, 'max_abs_v': 0.4}
+    """
+    Q = np.asarray(Qvv, dtype=float)
+    if Q.ndim != 2 or Q.shape[0] != Q.shape[1]:
+        raise ValueError(f"Qvv must be a square (n, n) matrix; got shape {Q.shape}.")
+    n = Q.shape[0]
+    v = Q.T  # row j: residuals for a unit blunder in point j
+    Qs = np.broadcast_to(Q, (n, n, n))
+    j = np.arange(n)
+    values = {
+        "max_abs_scaled": scaled_residuals_batch(v, Qs),
+        "max_abs_loo": leave_one_out_residuals_batch(v, Qs),
+        "max_abs_v": v,
+    }
+    return {k: float(_mistakes(values[k], j, ties).mean()) for k in INDICATORS}
+
+
+def probability_of_printed(experiment, printed, *, from_sigma=5.0):
+    """Probability that one of the paper's rounds shows no more mistakes than printed.
+
+    Each trial of ``experiment`` is one repetition of Molnár's round (one
+    orientation per point and blunder size).  Returned is, per indicator, the
+    fraction of trials whose mistake counts are at most the printed counts for
+    every blunder size ``>= from_sigma`` -- how likely the printed row pattern
+    is under the simulated design.
+
+    Parameters
+    ----------
+    experiment : LocationExperiment
+    printed : dict
+        One layout of :func:`printed_table_2_6`.
+    from_sigma : float
+
+    Returns
+    -------
+    dict
+        indicator -> probability.
+
+    Examples
+    --------
+    >>> ex = location_experiment("B", trials=20, model="linear")
+    >>> p = probability_of_printed(ex, printed_table_2_6()["B"])
+    >>> 0.0 <= p["max_abs_scaled"] <= 1.0
+    True
+    """
+    sel_e = experiment.blunders >= from_sigma
+    pb = np.asarray(printed["blunders"], dtype=float)
+    out = {}
+    for k in INDICATORS:
+        counts = np.array([printed[k][np.flatnonzero(pb == s)[0]] for s in experiment.blunders[sel_e]])
+        within = experiment.per_trial[k][sel_e] <= counts[:, None] + 1e-9
+        out[k] = float(np.all(within, axis=0).mean())
+    return out
 
 
 def table_2_6(layouts=("B", "C", "D", "E", "F1"), blunders=(3, 4, 5, 6, 7, 8, 9, 10), trials=100, sigma=0.01, seed=0, **kwargs):
@@ -1477,6 +1633,188 @@ def table_2_6(layouts=("B", "C", "D", "E", "F1"), blunders=(3, 4, 5, 6, 7, 8, 9,
         ex = location_experiment(lay, blunders, trials, sigma=sigma, seed=seed, **kwargs)
         out[lay] = ex.rates()
     return out
+
+
+def printed_p_values(table, printed=None):
+    """How surprising each printed count of Table 2.6 is, given the re-run rate.
+
+    For a cell with re-run rate ``p`` and ``n`` points, the printed count ``k``
+    of one round is compared with Binomial(n, p): the two-sided p-value
+    ``min(1, 2 min(P(X <= k), P(X >= k)))``.  Small values (say < 0.01) mark
+    printed counts that the simulated design hardly ever produces.  (The
+    rounds of one layout are treated as independent.)
+
+    Parameters
+    ----------
+    table : dict
+        Result of :func:`table_2_6` (with the printed blunder sizes).
+    printed : dict, optional
+        :func:`printed_table_2_6` (default).
+
+    Returns
+    -------
+    dict
+        ``{layout: {indicator: ndarray of p-values}}``.
+
+    Examples
+    --------
+    >>> t = table_2_6(layouts=("C",), trials=20, model="linear")
+    >>> p = printed_p_values(t)["C"]
+    >>> bool(p["max_abs_v"].min() > 0.01)      # max|v|: 4 of 10 is what the design gives
+    True
+    """
+    printed = printed_table_2_6() if printed is None else printed
+    out = {}
+    for lay, rates in table.items():
+        pt = printed[lay]
+        n = pt["n"]
+        out[lay] = {}
+        for k in INDICATORS:
+            p = np.clip(np.asarray(rates[k], dtype=float), 0.0, 1.0)
+            cnt = np.asarray(pt[k])
+            lo = stats.binom.cdf(cnt, n, p)
+            hi = stats.binom.sf(cnt - 1, n, p)
+            out[lay][k] = np.minimum(1.0, 2 * np.minimum(lo, hi))
+    return out
+
+
+def table_2_6_intervals(table, *, trials, confidence=0.95):
+    """Wilson intervals for every rate of :func:`table_2_6`.
+
+    Each rate of layout L rests on ``trials * n_L`` orientations.
+
+    Parameters
+    ----------
+    table : dict
+        Result of :func:`table_2_6`.
+    trials : int
+        The ``trials`` it was run with.
+    confidence : float
+
+    Returns
+    -------
+    dict
+        ``{layout: {indicator: (low, high)}}`` with arrays like the rates.
+
+    Examples
+    --------
+    >>> t = table_2_6(layouts=("B",), blunders=(10,), trials=10)
+    >>> lo, hi = table_2_6_intervals(t, trials=10)["B"]["max_abs_scaled"]
+    >>> float(lo[0]), round(float(hi[0]), 3)
+    (0.0, 0.025)
+    """
+    out = {}
+    for lay, rates in table.items():
+        n = int(trials) * len(_layout(lay)[0])
+        out[lay] = {k: wilson_interval(np.asarray(r) * n, n, confidence) for k, r in rates.items()}
+    return out
+
+
+def table_2_6_html(table, *, trials, blunders=(3, 4, 5, 6, 7, 8, 9, 10), printed=None, confidence=0.95):
+    """Table 2.6 as HTML: re-run rates with Wilson intervals next to the printed counts.
+
+    Each cell: ``re-run % [low-high]`` and, if given, ``(printed count, %)``.
+
+    Examples
+    --------
+    >>> t = table_2_6(layouts=("B",), blunders=(10,), trials=2)
+    >>> "<table" in table_2_6_html(t, trials=2, blunders=(10,))
+    True
+    """
+    ci = table_2_6_intervals(table, trials=trials, confidence=confidence)
+    head = "<tr><th>layout</th><th>n</th><th>blunder</th>" + "".join(
+        f"<th>{_html_escape(INDICATOR_LABELS[k])}</th>" for k in INDICATORS) + "</tr>"
+    rows = []
+    for lay, rates in table.items():
+        n = len(_layout(lay)[0])
+        for ib, size in enumerate(blunders):
+            cells = []
+            for k in INDICATORS:
+                txt = f"{100 * rates[k][ib]:.1f}% [{100 * ci[lay][k][0][ib]:.1f}–{100 * ci[lay][k][1][ib]:.1f}]"
+                if printed is not None and lay in printed:
+                    pb = list(printed[lay]["blunders"])
+                    if float(size) in pb:
+                        cnt = printed[lay][k][pb.index(float(size))]
+                        txt += f" <i>({cnt}, {int(100 * cnt / printed[lay]['n'])}%)</i>"
+                cells.append(f"<td>{txt}</td>")
+            first = f"<td>{lay}</td><td>{n}</td>" if ib == 0 else "<td></td><td></td>"
+            rows.append(f"<tr>{first}<td>{size:g}σ</td>{''.join(cells)}</tr>")
+    note = (f"<p>{trials} trials per point: {trials}·n orientations per cell; brackets: "
+            f"{100 * confidence:g}% Wilson interval; italics: printed (count of n, %).</p>")
+    return f"<table style='font-size:85%'>{head}{''.join(rows)}</table>{note}"
+
+
+def minimal_detectable_blunders_by_layout(layouts=("B", "C", "D", "E", "F1"), *, sigma=0.01, alpha=0.001, beta=0.80):
+    """Minimal detectable blunder of every point of each layout: (2.14) and Baarda's.
+
+    Parameters
+    ----------
+    layouts : sequence of str
+    sigma : float
+        A-priori standard error of y'' (mm).
+    alpha, beta : float
+        Significance level and power of Baarda's w-test.
+
+    Returns
+    -------
+    dict
+        ``{layout: {"names": names, "mdb_3sigma": ndarray, "mdb_baarda": ndarray}}`` (mm).
+
+    Examples
+    --------
+    >>> m = minimal_detectable_blunders_by_layout(("C",))
+    >>> round(float(m["C"]["mdb_3sigma"].max()), 3), round(float(m["C"]["mdb_baarda"].max()), 3)
+    (0.063, 0.087)
+    """
+    out = {}
+    for lay in layouts:
+        names, Q = layout_qvv(lay)
+        out[lay] = {
+            "names": names,
+            "mdb_3sigma": minimal_detectable_blunder(Q, sigma, k=3.0),
+            "mdb_baarda": minimal_detectable_blunder(Q, sigma, alpha=alpha, beta=beta),
+        }
+    return out
+
+
+def plot_mdb(mdb, *, ax=None):
+    """Bar chart of the minimal detectable blunders of :func:`minimal_detectable_blunders_by_layout`.
+
+    Parameters
+    ----------
+    mdb : dict
+        Result of :func:`minimal_detectable_blunders_by_layout`.
+    ax : matplotlib Axes, optional
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> fig = plot_mdb(minimal_detectable_blunders_by_layout(("C", "E")))
+    >>> len(fig.axes[0].patches)
+    36
+    """
+    import matplotlib.pyplot as plt
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(8, 3.2))
+    x0 = 0
+    ticks, labels = [], []
+    for lay, m in mdb.items():
+        n = len(m["names"])
+        x = x0 + np.arange(n)
+        ax.bar(x, m["mdb_baarda"], color="C1", label="Baarda δ0 σ/√q" if x0 == 0 else None)
+        ax.bar(x, m["mdb_3sigma"], color="C0", label="(2.14): 3σ/√q" if x0 == 0 else None)
+        ticks.append(x0 + (n - 1) / 2)
+        labels.append(f'"{lay}"')
+        x0 += n + 2
+    ax.set_xticks(ticks, labels)
+    ax.set_ylabel("minimal detectable blunder (mm)")
+    ax.legend(fontsize=8)
+    return ax.figure
 
 
 def wilson_interval(successes, n, confidence=0.95):
@@ -1554,8 +1892,8 @@ def printed_table_2_6():
 
 # --------------------------------------------------------------------------- tables 2.2-2.5, 2.7, 2.8
 #: The printed example tables of Molnár 2.2.3.1.2-3 (columns N, v, sqrt(q_ii), v_bar; mm).
-#: Table 2.3 names no layout: its sqrt(q_ii) are those of the six points of "E"
-#: without 1011 and 1051 (von Gruber's six points).
+#: Table 2.3 names no layout: its sqrt(q_ii) are those of von Gruber's six points, "F1"
+#: without its centre point 1031.
 PRINTED_TABLES = {
     "2.2": dict(layout="E", point="2010", blunder=0.05,
                 names=("1010", "1030", "1050", "1011", "1051", "2010", "2030", "2050"),
@@ -1563,7 +1901,7 @@ PRINTED_TABLES = {
                 sqrt_q=(.49, .56, .50, .82, .82, .50, .59, .51),
                 v_bar=(.009, .007, .001, -.016, -.006, .017, -.007, .009),
                 sigma0=.010, f_ratio=1.0, f_critical=2.6),
-    "2.3": dict(layout="E", drop=("1011", "1051"), point="1010", blunder=0.05,
+    "2.3": dict(layout="F1", drop=("1031",), point="1010", blunder=0.05,
                 names=("1010", "1030", "1050", "2010", "2030", "2050"),
                 v=(.004, -.007, .004, -.004, .008, -.004),
                 sqrt_q=(.28, .56, .28, .28, .56, .28),
@@ -1615,6 +1953,9 @@ class BlunderTable:
     f_test : FTest
     indicated : dict
         indicator -> name of the point it points at.
+    adjustment : numphot.adjust.Adjustment
+        The (last linearization of the) orientation, for further tests
+        (:func:`w_test`, :func:`stefanovic`).
     """
 
     layout: str
@@ -1629,6 +1970,7 @@ class BlunderTable:
     sigma0: float
     f_test: FTest
     indicated: dict
+    adjustment: Adjustment | None = None
 
     @property
     def rows(self):
@@ -1658,7 +2000,7 @@ class BlunderTable:
                 f"<td>{row['sqrt_q']:.3f}</td><td>{cells[1]}</td><td>{cells[2]}</td><td>{note}</td></tr>"
             )
         foot = (
-            f"<p>σ<sub>0</sub> = ±{self.sigma0:.3f} mm; {html_escape(str(self.f_test))}: "
+            f"<p>σ<sub>0</sub> = ±{self.sigma0:.3f} mm; {_html_escape(str(self.f_test))}: "
             f"{'rejected' if self.f_test.rejected else 'not rejected'}</p>"
         )
         return (
@@ -1667,10 +2009,28 @@ class BlunderTable:
         )
 
 
-def html_escape(text):
+def _html_escape(text):
     import html
 
     return html.escape(text)
+
+
+def _orientation_adjustment(left, right, c):
+    """Molnár's iterated relative orientation of one pair, as the Adjustment of its last linearization.
+
+    Solved with :func:`numphot.stereogram.relative_orientation_batch` (which,
+    unlike the single solver, accepts the double points of layout "D"); then
+    (1.21) is set up once more at the final angles, so that the residuals,
+    ``Qvv`` and the diagnostics of :mod:`numphot.adjust` are those of the
+    converged orientation.
+    """
+    from numphot.rotation import project, rotation_matrix
+
+    st = _stereogram()
+    res = st.relative_orientation_batch(left[None], right[None], c)
+    right_t = project(rotation_matrix(res.omega[0], res.phi[0], res.kappa[0]), right, c)
+    A, l = st.observation_equations(left, right_t, c)
+    return adjust(A, l)
 
 
 def blunder_table(layout, point, blunder, *, sigma=0.01, seed=0, unit="mm", drop=(), model="nonlinear",
@@ -1707,9 +2067,11 @@ def blunder_table(layout, point, blunder, *, sigma=0.01, seed=0, unit="mm", drop
 
     Examples
     --------
-    >>> t = blunder_table("E", "2010", 0.05, seed=3, model="linear")
-    >>> t.sqrt_q.round(2)[:3], t.indicated["max_abs_scaled"]
-    (array([0.5 , 0.58, 0.5 ]), '2010')
+    >>> t = blunder_table("E", "2010", 8, unit="sigma", seed=0, model="linear")
+    >>> t.sqrt_q.round(2)[:3], round(t.blunder, 3)
+    (array([0.49, 0.56, 0.5 ]), 0.08)
+    >>> t.indicated        # max|v| is drawn to 1011, whose q_ij with 2010 exceeds q_jj
+    {'max_abs_scaled': '2010', 'max_abs_loo': '2010', 'max_abs_v': '1011'}
     """
     if unit not in ("mm", "sigma"):
         raise ValueError(f"unit must be 'mm' or 'sigma'; got {unit!r}.")
@@ -1736,9 +2098,9 @@ def blunder_table(layout, point, blunder, *, sigma=0.01, seed=0, unit="mm", drop
     left, right = left[keep], right[keep]
     c = _principal_distance()
     if model == "nonlinear":
-        adj = _stereogram().relative_orientation(left, right, c).adjustment
+        adj = _orientation_adjustment(left, right, c)
     else:
-        A, l = _design_matrix_1_21(left, right, c)
+        A, l = _stereogram().observation_equations(left, right, c)  # (1.21) at omega = phi = kappa = 0
         adj = adjust(A, l)
     _check_adjustment(adj)
     q = np.diag(adj.Qvv)
@@ -1746,65 +2108,261 @@ def blunder_table(layout, point, blunder, *, sigma=0.01, seed=0, unit="mm", drop
     ft = f_test_sigma0(adj.sigma0, sigma, adj.r, alpha=alpha)
     return BlunderTable(layout, str(point), blunder_mm, names, adj.v.copy(), np.sqrt(q), adj.scaled_residuals.copy(),
                         adj.leave_one_out_residuals(), sigma, adj.sigma0, ft,
-                        {k: names[i] for k, i in idx.items()})
+                        {k: names[i] for k, i in idx.items()}, adj)
 
 
-# --------------------------------------------------------------------------- plots
-def plot_table_2_6(experiments, printed=None, *, confidence=0.95, axes=None):
-    """Plot mistake rates with Wilson intervals per layout, with the printed Table 2.6 as markers.
+def printed_table(table_id, *, seed=0, model="nonlinear"):
+    """Re-create one of Molnár's tables 2.2-2.5, 2.7, 2.8 with new random errors.
+
+    The layout, distorted point and blunder are those of the paper (see
+    :data:`PRINTED_TABLES`), ``sigma = 0.01`` mm, every y'' with a normal error.
 
     Parameters
     ----------
-    experiments : dict
-        layout -> :class:`LocationExperiment`.
-    printed : dict, optional
-        :func:`printed_table_2_6`.
-    confidence : float
-    axes : sequence of matplotlib Axes, optional
-        One per layout.
+    table_id : {'2.2', '2.3', '2.4', '2.5', '2.7', '2.8'}
+    seed : int
+    model : {'nonlinear', 'linear'}
+
+    Returns
+    -------
+    BlunderTable
+
+    Examples
+    --------
+    >>> t = printed_table("2.7", seed=1)
+    >>> t.layout, t.point, t.blunder, len(t.names)
+    ('C', '1010', 0.1, 10)
+    """
+    if table_id not in PRINTED_TABLES:
+        raise ValueError(f"unknown table {table_id!r}; choose one of {', '.join(PRINTED_TABLES)}.")
+    p = PRINTED_TABLES[table_id]
+    return blunder_table(p["layout"], p["point"], p["blunder"], sigma=0.01, seed=seed,
+                         drop=p.get("drop", ()), model=model)
+
+
+def comparison_html(table_id, *, seed=0):
+    """Our re-run of a printed table next to the printed columns (HTML).
+
+    Columns: N, printed v, our v, printed sqrt(q_ii), ours, printed v_bar, ours,
+    and where each indicator points (``<`` for max|v_bar|).
+
+    Examples
+    --------
+    >>> "printed" in comparison_html("2.2")
+    True
+    """
+    p = PRINTED_TABLES[table_id]
+    t = printed_table(table_id, seed=seed)
+    printed_max = p["names"][int(np.argmax(np.abs(p["v_bar"])))]
+    rows = []
+    for i, nm in enumerate(t.names):
+        mark_p = "&lt;--" if nm == printed_max else ""
+        mark_o = "&lt;--" if nm == t.indicated["max_abs_scaled"] else ""
+        rows.append(
+            f"<tr><td>{'xxx' if nm == t.point else ''}</td><td>{nm}</td>"
+            f"<td>{p['v'][i]:.3f}</td><td>{t.v[i]:.3f}</td>"
+            f"<td>{p['sqrt_q'][i]:.3f}</td><td>{t.sqrt_q[i]:.3f}</td>"
+            f"<td>{p['v_bar'][i]:.3f} {mark_p}</td><td>{t.v_bar[i]:.3f} {mark_o}</td></tr>"
+        )
+    head = ("<tr><th></th><th>N</th><th>v printed</th><th>v ours</th><th>√q printed</th><th>√q ours</th>"
+            "<th>v̄ printed</th><th>v̄ ours</th></tr>")
+    foot = f"<p>ours: σ<sub>0</sub> = ±{t.sigma0:.3f} mm, {_html_escape(str(t.f_test))}"
+    if p["sigma0"] is not None:
+        foot += f"; printed: σ<sub>0</sub> = ±{p['sigma0']:.3f} mm ({p['f_ratio']} vs {p['f_critical']})"
+    return (f"<p><b>Table {table_id}</b>: layout \"{t.layout}\", y'' of {t.point} + {t.blunder:.3f} mm "
+            f"(seed {seed})</p><table style='font-family:monospace'>{head}{''.join(rows)}</table>{foot}</p>")
+
+
+def indication_frequencies(table_id, *, trials=1000, seed=0, ties="share"):
+    """How often each point is indicated when a printed table's experiment is repeated.
+
+    The experiment of :func:`printed_table` (layout, point, blunder of the
+    paper; sigma = 0.01 mm on every y'') is repeated ``trials`` times with the
+    batched nonlinear orientation.
+
+    Parameters
+    ----------
+    table_id : str
+    trials : int
+    seed : int
+    ties : {'share', 'mistake', 'first'}
+        A tie among k points gives each 1/k (share), or goes to numpy's argmax.
+
+    Returns
+    -------
+    dict
+        indicator -> {point name: fraction of the trials}.
+
+    Examples
+    --------
+    >>> f = indication_frequencies("2.4", trials=200)
+    >>> max(f["max_abs_scaled"], key=f["max_abs_scaled"].get)
+    '1010'
+    """
+    if table_id not in PRINTED_TABLES:
+        raise ValueError(f"unknown table {table_id!r}; choose one of {', '.join(PRINTED_TABLES)}.")
+    p = PRINTED_TABLES[table_id]
+    trials = int(trials)
+    if trials < 1:
+        raise ValueError(f"trials must be a positive integer; got {trials}.")
+    names, xy = _layout(p["layout"])
+    keep = np.array([nm not in p.get("drop", ()) for nm in names])
+    names = tuple(nm for nm, k in zip(names, keep) if k)
+    xy = xy[keep]
+    n = len(names)
+    j = names.index(p["point"])
+    rng = np.random.default_rng(seed)
+    left = np.broadcast_to(xy, (trials, n, 2))
+    right = (left - np.array([90.0, 0.0])).copy()
+    right[..., 1] += rng.normal(0.0, 0.01, (trials, n))
+    right[:, j, 1] += p["blunder"]
+    res = _stereogram().relative_orientation_batch(left, right, _principal_distance())
+    q = np.diagonal(res.Qvv, axis1=1, axis2=2)
+    values = {"max_abs_scaled": res.v / np.sqrt(q), "max_abs_loo": res.v / q, "max_abs_v": res.v}
+    out = {}
+    for k in INDICATORS:
+        a = np.abs(values[k])
+        if ties == "first":
+            w = np.eye(n)[np.argmax(a, axis=1)]
+        else:
+            top = a >= a.max(axis=1, keepdims=True) * (1 - TIE_RTOL)
+            w = top / top.sum(axis=1, keepdims=True)
+        out[k] = dict(zip(names, (w.sum(axis=0) / trials).tolist()))
+    return out
+
+
+def plot_layout_weights(layouts=("B", "C", "D", "E", "F1"), *, axes=None):
+    """Scheme of each point distribution with ``sqrt(q_ii)`` written at the points (Molnár 2.2.3.1.1).
+
+    Marker area grows with the geometric weight ``1 - q_ii`` (small ``q_ii``:
+    strong absorption of the point's own error).
 
     Returns
     -------
     matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> len(plot_layout_weights(("D", "E")).axes)
+    2
     """
     import matplotlib.pyplot as plt
 
-    lays = list(experiments)
     if axes is None:
-        fig, axes = plt.subplots(1, len(lays), figsize=(3.2 * len(lays), 3.2), sharey=True, squeeze=False)
+        fig, axes = plt.subplots(1, len(layouts), figsize=(2.4 * len(layouts), 2.9), squeeze=False)
+        axes = axes[0]
+    for ax, lay in zip(axes, layouts):
+        names, xy = _layout(lay)
+        _, Q = layout_qvv(lay)
+        q = np.diag(Q)
+        ax.scatter(xy[:, 0], xy[:, 1], s=20 + 200 * (1 - q), c=np.sqrt(q), cmap="viridis", vmin=0.2, vmax=1.0)
+        seen = {}
+        for (x, y), s_ in zip(xy, np.sqrt(q)):
+            key = (round(x, 6), round(y, 6))
+            seen[key] = seen.get(key, []) + [s_]
+        for (x, y), vals in seen.items():  # points at one place (layout "D") get one label
+            txt = f"{vals[0]:.2f}" + (f" ×{len(vals)}" if len(vals) > 1 else "")
+            ax.annotate(txt, (x, y), fontsize=7, xytext=(4, 4), textcoords="offset points")
+        ax.set_xlim(-30, 125)
+        ax.set_ylim(-110, 110)
+        ax.set_aspect("equal")
+        ax.set_xticks([])
+        ax.set_yticks([])
+        ax.set_title(f'"{lay}": n = {len(names)}, r = {len(names) - 5}', fontsize=9)
+    fig = axes[0].figure
+    fig.suptitle("√q_ii at the points (marker size ~ geometric weight 1 − q_ii)", fontsize=9)
+    fig.tight_layout()
+    return fig
+
+
+# --------------------------------------------------------------------------- plots
+def plot_table_2_6(table, *, trials, blunders=(3, 4, 5, 6, 7, 8, 9, 10), printed=None, confidence=0.95, axes=None):
+    """Plot the rates of :func:`table_2_6` with Wilson intervals, one panel per layout,
+    the printed Table 2.6 as open circles.
+
+    Parameters
+    ----------
+    table : dict
+        Result of :func:`table_2_6`.
+    trials : int
+        The ``trials`` it was run with.
+    blunders : sequence of float
+        Its blunder sizes (sigma).
+    printed : dict, optional
+        :func:`printed_table_2_6`.
+    confidence : float
+    axes : sequence of Axes, optional
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> t = table_2_6(layouts=("B", "E"), blunders=(5, 10), trials=2, model="linear")
+    >>> len(plot_table_2_6(t, trials=2, blunders=(5, 10), printed=printed_table_2_6()).axes)
+    2
+    """
+    import matplotlib.pyplot as plt
+
+    lays = list(table)
+    if axes is None:
+        fig, axes = plt.subplots(1, len(lays), figsize=(3.0 * len(lays), 3.2), sharey=True, squeeze=False)
         axes = axes[0]
     fig = axes[0].figure
     colors = {"max_abs_scaled": "C0", "max_abs_loo": "C1", "max_abs_v": "C2"}
+    bl = np.asarray(blunders, dtype=float)
+    ci = table_2_6_intervals(table, trials=trials, confidence=confidence)
     for ax, lay in zip(axes, lays):
-        ex = experiments[lay]
-        ci = ex.intervals(confidence)
         for k in INDICATORS:
-            rate = ex.rates()[k]
-            ax.fill_between(ex.blunders, ci[k][0], ci[k][1], color=colors[k], alpha=0.2)
-            ax.plot(ex.blunders, rate, "-", color=colors[k], label=INDICATOR_LABELS[k])
+            ax.fill_between(bl, ci[lay][k][0], ci[lay][k][1], color=colors[k], alpha=0.25)
+            ax.plot(bl, table[lay][k], "-", color=colors[k], label=INDICATOR_LABELS[k])
             if printed is not None and lay in printed:
                 pt = printed[lay]
                 ax.plot(pt["blunders"], pt[k] / pt["n"], "o", color=colors[k], mfc="none")
-        ax.set_title(f'"{lay}" (n = {len(ex.names)})')
+        ax.set_title(f'"{lay}" (n = {len(_layout(lay)[0])})', fontsize=9)
         ax.set_xlabel("blunder / σ")
     axes[0].set_ylabel("fraction wrongly located")
-    axes[0].legend(fontsize=7)
+    axes[0].legend(fontsize=7, title="line: re-run; o: printed", title_fontsize=7)
     fig.tight_layout()
     return fig
 
 
 def plot_f_test_versus_location(experiment, ax=None):
-    """Plot, per blunder size, how often the F test rejects and how often max|v_bar| locates correctly."""
+    """Plot, per blunder size, how often the F test on sigma0 rejects, how often (2.13)
+    (``max|v_bar| > 3 sigma``) rejects, and how often max|v_bar| is at the blundered point.
+
+    Parameters
+    ----------
+    experiment : LocationExperiment
+    ax : matplotlib Axes, optional
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> ex = location_experiment("E", blunders=(0, 5), trials=3, model="linear")
+    >>> len(plot_f_test_versus_location(ex).axes[0].lines)
+    4
+    """
     import matplotlib.pyplot as plt
 
     if ax is None:
-        _, ax = plt.subplots(figsize=(4.5, 3.2))
+        _, ax = plt.subplots(figsize=(4.8, 3.4))
     ex = experiment
-    ax.plot(ex.blunders, ex.f_rejections / ex.orientations, "s-", label="F test on σ0 rejects")
-    ax.plot(ex.blunders, 1 - ex.rates()["max_abs_scaled"], "o-", label="max|v̄| finds the point")
+    m = ex.orientations
+    ax.plot(ex.blunders, ex.f_rejections / m, "s-", label="F test on σ0 rejects")
+    ax.plot(ex.blunders, ex.scaled_rejections / m, "^-", label=f"(2.13): max|v̄| > {ex.delta:g}σ")
+    ax.plot(ex.blunders, 1 - ex.rates()["max_abs_scaled"], "o-", label="max|v̄| at the blunder")
+    ax.plot(ex.blunders, ex.found_but_f_silent / m, "k:", label="max|v̄| at the blunder, F silent")
     ax.set_xlabel("blunder / σ")
     ax.set_ylabel("fraction of orientations")
     ax.set_ylim(0, 1.02)
-    ax.set_title(f'layout "{ex.layout}"')
-    ax.legend(fontsize=8)
+    ax.set_title(f'layout "{ex.layout}" (n = {len(ex.names)}, r = {ex.r})')
+    ax.legend(fontsize=7)
     return ax.figure

@@ -44,6 +44,7 @@ __all__ = [
     "ParallaxField",
     "draw_parallax_field",
     "nice_length",
+    "format_value",
     "draw_element_patterns",
     "draw_dependent_pair",
 ]
@@ -382,6 +383,17 @@ def draw_layout_molnar(ax, names, xy, *, labels=True, outline=False, **kwargs):
     return out
 
 
+def format_value(value, decimals=3):
+    """Format a signed number for a readout: ``'+0.250'``; a negative zero prints as ``'+0.000'``.
+
+    Examples
+    --------
+    >>> format_value(0.25), format_value(-0.0), format_value(-1.23456, 2)
+    ('+0.250', '+0.000', '-1.23')
+    """
+    return f"{float(value) + 0.0:+.{decimals}f}"
+
+
 def nice_length(value):
     """Round a positive length to 1, 2 or 5 times a power of ten (for scale bars).
 
@@ -415,6 +427,8 @@ class ParallaxField:
     style : str
         ``"arrows"`` or ``"bars"``.
     artist : Quiver or LineCollection
+    norm : matplotlib.colors.Normalize
+        Colour scale of the values (fixed at drawing time).
     values : list of Text
         The numbers written next to the points (empty unless asked for).
     scalebar : list of artists
@@ -462,7 +476,7 @@ class ParallaxField:
             self.artist.set_segments(self._segments(p))
             self.artist.set_array(p)
         for t, val in zip(self.values, p):
-            t.set_text(f"{val:+.3f}")
+            t.set_text(format_value(val))
         return [self.artist, *self.values]
 
 
@@ -560,7 +574,7 @@ def draw_parallax_field(ax, xy, p, *, scale=None, style="arrows", ref=None,
         art.set_segments(field_._segments(p))
         art.set_array(p)
     if values:
-        field_.values = [ax.annotate(f"{v:+.3f}", (x, y), xytext=(4, -11),
+        field_.values = [ax.annotate(format_value(v), (x, y), xytext=(4, -11),
                                      textcoords="offset points", fontsize=fontsize,
                                      color="0.25", zorder=5)
                          for (x, y), v in zip(xy, p)]
@@ -664,10 +678,19 @@ def draw_dependent_pair(ax, b, d, h, *, names="15"):
     ``(0, 0, h)``; the right one has its centre ``O''`` at ``(b, 0, h)``.
     The model plane is ``z = 0`` with the points of ``names``.  At ``O''``
     arrows show the translations ``by`` (along ``y``) and ``bz`` (along
-    ``z``), and circular arrows the rotations ``kappa`` (about the vertical
-    axis), ``phi`` (about the ``y`` axis) and ``omega`` (about the ``x``
-    axis), each drawn counter-clockwise when looking from the positive
-    end of its axis towards ``O''`` (right-hand rule).
+    ``z``), and circular arrows the rotations of the right bundle
+    ``kappa`` (about the vertical axis), ``phi`` (about the ``y`` axis) and
+    ``omega`` (about the ``x`` axis), each in its positive sense.
+
+    The senses are those implied by the signs of
+    :func:`numphot.parallax.design_matrix` (fixed by Hallert's printed
+    formulas) when the y-parallax is read as ``p = y' - y''``, the ``y`` of
+    the left ray minus that of the right ray where they meet the model
+    plane: ``by``, ``bz`` move ``O''`` along ``+y``, ``+z``; ``kappa`` and
+    ``phi`` turn the bundle counter-clockwise seen from the positive end of
+    their axes (right-hand rule); ``omega`` turns it clockwise seen from
+    ``+x``.  ``tests/test_plotting.py`` checks this by intersecting turned
+    rays with the plane.
 
     Parameters
     ----------
@@ -730,7 +753,7 @@ def draw_dependent_pair(ax, b, d, h, *, names="15"):
     arcs = {  # (centre offset from O'', arc coordinates, label)
         "kappa": ((0, 0, 1.5 * L), (c, s_, 0 * t), "κ"),     # about z: x -> y
         "phi": ((0, -1.3 * L, 0), (s_, 0 * t, c), "φ"),      # about y: z -> x
-        "omega": ((1.0 * L, 0, 0), (0 * t, c, s_), "ω"),     # about x: y -> z
+        "omega": ((1.0 * L, 0, 0), (0 * t, s_, c), "ω"),     # about x: z -> y (see above)
     }
     for key, (off, (ux, uy, uz), lab) in arcs.items():
         centre = O2 + np.array(off, dtype=float)

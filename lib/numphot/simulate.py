@@ -33,6 +33,8 @@ returning the error in mm (shape like ``xy``) that is *added* to the true image
 coordinates of photograph ``photo`` (``"left"``/``"right"`` for a pair, the photograph
 number for a strip). It is applied to the points and to the four corner fiducials, so
 that a fiducial transformation can recover the film deformation.
+:func:`numphot.systematic.image_error_hook` builds such a callable from a film
+deformation, radial distortion coefficients and refraction parameters.
 """
 from __future__ import annotations
 
@@ -378,6 +380,16 @@ class StereoPair:
         """The five elements of relative orientation, as a dict (radians, ratios)."""
         return {"omega": self.omega, "phi": self.phi, "kappa": self.kappa,
                 "tan_tau": self.tan_tau, "tan_nu": self.tan_nu}
+
+    @property
+    def normal_true(self):
+        """Error-free ``(x''_0, y''_0)`` (n, 2) of the normal photograph from ``S''_0 = (Bx, 0, 0)``.
+
+        The central projection of the ground points into a photograph parallel to the
+        left one with centre on the model x axis (Molnár Fig. 1); ``y''_0 = y'`` (1.6).
+        """
+        G = self.ground
+        return np.column_stack([-self.c * (G[:, 0] - self.Bx) / G[:, 2], -self.c * G[:, 1] / G[:, 2]])
 
     def index(self, name):
         """Row of point ``name``; ValueError naming the known points otherwise."""

@@ -48,6 +48,7 @@ __all__ = [
     "affine_fiducial_transformation",
     "hyperbolic_fiducial_transformation",
     "strip_deformation_statistics",
+    "strip_film_statistics",
     "radial_distortion_correction",
     "correct_radial_distortion",
     "add_radial_distortion",
@@ -55,6 +56,15 @@ __all__ = [
     "refraction_correction",
     "correct_refraction",
     "add_refraction",
+    "random_film_deformation",
+    "image_error_hook",
+    "correct_image_coordinates",
+    "distortion_y_parallaxes",
+    "hallert_to_molnar_name",
+    "distortion_orientation_errors",
+    "plot_film_deformation",
+    "plot_radial_correction",
+    "plot_orientation_errors",
 ]
 
 
@@ -70,7 +80,7 @@ def _points(value, name, min_rows=1):
     if arr.ndim != 2 or arr.shape[1] != 2:
         raise ValueError(f"{name} must have shape (n, 2) (one x, y row per point, mm); got shape {arr.shape}.")
     if arr.shape[0] < min_rows:
-        raise ValueError(f"{name} needs at least {min_rows} points; got {arr.shape[0]}.")
+        raise ValueError(f"{name}: need at least {min_rows} points; got {arr.shape[0]}.")
     bad = ~np.isfinite(arr)
     if bad.any():
         i, j = np.argwhere(bad)[0]
@@ -324,7 +334,7 @@ class HyperbolicTransformation:
             ``scale_x, scale_y`` (factor applied to measured distances in x, y),
             ``affinity`` (scale_x/scale_y - 1), ``non_orthogonality`` (radians: 90°
             minus the angle between the corrected images of the measured x and y
-            axes), ``rotation`` (radians), ``affine_deformation`` (I.3, mm),
+            axes; positive when they enclose less than 90°), ``rotation`` (radians), ``affine_deformation`` (I.3, mm),
             ``torsion_x = a13 S²``, ``torsion_y = a23 S²`` (I.4, mm) and ``sigma0``.
         """
         sx, sy, no, rot = _linear_statistics(self.M)
@@ -446,6 +456,62 @@ def strip_deformation_statistics(values, photos=None):
     }
 
 
+def strip_film_statistics(measured_fiducials, calibrated, S=230.0):
+    """Fiducial transformations of all photographs of a strip and their statistics (App. I, II).
+
+    Every photograph gets its hyperbolic transformation (I.1); torsion in x and y
+    (I.4) and the affine deformation (I.3) are then summarised over the strip by
+    :func:`strip_deformation_statistics`, as program PHOTO reports them.
+
+    Parameters
+    ----------
+    measured_fiducials : mapping photo -> array (n, 2)
+        Measured fiducials of each photograph (fiducial 1 first), mm.
+    calibrated : array_like (n, 2)
+        Calibrated fiducial coordinates (mm).
+    S : float
+        Side length of the photograph (mm).
+
+    Returns
+    -------
+    dict
+        ``"transformations"`` (photo -> HyperbolicTransformation) and, for
+        ``"torsion_x"``, ``"torsion_y"``, ``"affine_deformation"``, the dict of
+        :func:`strip_deformation_statistics` (mm).
+
+    Raises
+    ------
+    ValueError
+        Fewer than 2 photographs, or a photograph whose fiducials are unusable
+        (the message names it).
+
+    Examples
+    --------
+    >>> from numphot.simulate import FIDUCIALS
+    >>> films = {ph: random_film_deformation(ph, torsion_mean=(1e-7, 0.0)) for ph in (1, 2, 3)}
+    >>> meas = {ph: T.inverse(FIDUCIALS, two_stage=False) for ph, T in films.items()}
+    >>> st = strip_film_statistics(meas, FIDUCIALS)
+    >>> sorted(st), st["torsion_x"]["photo"] in (1, 2, 3)
+    (['affine_deformation', 'torsion_x', 'torsion_y', 'transformations'], True)
+    """
+    photos = list(measured_fiducials)
+    if len(photos) < 2:
+        raise ValueError(f"strip statistics need at least 2 photographs; got {len(photos)}.")
+    trans, figs = {}, {"torsion_x": [], "torsion_y": [], "affine_deformation": []}
+    for ph in photos:
+        try:
+            T = hyperbolic_fiducial_transformation(measured_fiducials[ph], calibrated)
+        except ValueError as exc:
+            raise ValueError(f"photograph {ph}: {exc}") from None
+        trans[ph] = T
+        st = T.statistics(S)
+        for k in figs:
+            figs[k].append(st[k])
+    out = {k: strip_deformation_statistics(v, photos) for k, v in figs.items()}
+    out["transformations"] = trans
+    return out
+
+
 # ------------------------------------------------------------ radial distortion
 def _coeffs(c1, c3, c5, c7, a, b):
     vals = np.array([c1, c3, c5, c7, a, b], dtype=float)
@@ -527,12 +593,16 @@ def add_radial_distortion(XY, tol=1e-12, max_iter=100, **coefficients):
     array([[100.,   0.]])
     """
     XY = _points(XY, "XY")
+    radial_distortion_correction(XY, **coefficients)  # validates the coefficients
     xy = XY.copy()
-    for _ in range(max_iter):
-        new = XY - radial_distortion_correction(xy, **coefficients)
-        if np.max(np.abs(new - xy)) < tol:
-            return new
-        xy = new
+    with np.errstate(over="ignore", invalid="ignore"):
+        for _ in range(max_iter):
+            new = XY - radial_distortion_correction(xy, **coefficients)
+            if not np.all(np.isfinite(new)):
+                break
+            if np.max(np.abs(new - xy)) < tol:
+                return new
+            xy = new
     raise ValueError(
         "adding the radial distortion did not converge: the correction changes too fast with r "
         "(|d(correction)/dr| >= 1). Check the units of the coefficients (mm^-2, mm^-4, mm^-6)."
@@ -628,7 +698,319 @@ def add_refraction(XY, c, H, h=0.0, tol=1e-12, max_iter=100):
     xy = XY.copy()
     for _ in range(max_iter):
         new = XY - refraction_correction(xy, c, H, h)
+        if not np.all(np.isfinite(new)):
+            break
         if np.max(np.abs(new - xy)) < tol:
             return new
         xy = new
     raise ValueError("adding refraction did not converge; check that c is in mm and H, h in km.")
+
+
+# ------------------------------------------------------------- whole pipeline
+def random_film_deformation(seed, *, scale_sd=2e-4, shear_sd=1e-4, torsion_sd=1e-7, torsion_mean=(0.0, 0.0),
+                            fiducials=None):
+    """A seeded film deformation, given as its correcting hyperbolic transformation.
+
+    The linear part is ``I`` plus normal scale changes (``scale_sd``), a shear and
+    a small rotation (``shear_sd``); ``a13, a23`` are normal with ``torsion_sd`` (1/mm;
+    1e-7 gives torsions ``a13 S²`` of about 5 µm on a 23 cm photograph).  Fiducial 1
+    is ``fiducials[0]`` (default: the corner fiducials of :mod:`numphot.simulate`).
+
+    Returns
+    -------
+    HyperbolicTransformation
+        Maps measured (deformed) coordinates onto true ones; its :meth:`inverse`
+        deforms true coordinates.
+
+    Examples
+    --------
+    >>> T = random_film_deformation(1)
+    >>> bool(abs(T.a[0, 0] - 1) < 1e-3), T.r
+    (True, 0)
+    """
+    from numphot.simulate import FIDUCIALS
+
+    fid = FIDUCIALS if fiducials is None else _points(fiducials, "fiducials", 4)
+    rng = np.random.default_rng(seed)
+    sx, sy = rng.normal(0, scale_sd, 2)
+    g1, g2 = rng.normal(0, shear_sd, 2)
+    t1, t2 = rng.normal(0, torsion_sd, 2) + np.asarray(torsion_mean, dtype=float)
+    a = np.array([[1.0 + sx, g1, t1], [g2, 1.0 + sy, t2]])
+    X1 = fid[0].copy()
+    # measured fiducial 1 lies where the deformation put it: pick a small shift
+    x1 = X1 + rng.normal(0, 0.01, 2)
+    return HyperbolicTransformation(a=a, x1=x1, X1=X1, residuals=np.zeros((len(fid), 2)), r=0,
+                                    sigma0=float("nan"))
+
+
+def image_error_hook(film=None, distortion=None, refraction=None):
+    """Build an ``image_error(xy, photo) -> dxy`` callable for :mod:`numphot.simulate`.
+
+    The true image coordinates are disturbed in the order in which nature does it:
+    refraction in the air, distortion in the lens, deformation of the film; the
+    returned ``dxy`` is *measured minus true* (mm).  :func:`correct_image_coordinates`
+    undoes the three in the opposite order.
+
+    Parameters
+    ----------
+    film : HyperbolicTransformation or AffineTransformation or mapping, optional
+        The correcting transformation of the film deformation; a mapping
+        ``photo -> transformation`` gives every photograph its own film.
+    distortion : mapping, optional
+        Keyword arguments of :func:`radial_distortion_correction` (``c3=...``).
+    refraction : mapping, optional
+        ``{"c": ..., "H": ..., "h": ...}`` for :func:`refraction_correction`.
+
+    Examples
+    --------
+    >>> hook = image_error_hook(distortion={"c3": -1e-9})
+    >>> hook(np.array([[100.0, 0.0]]), "left").round(6)
+    array([[0.001, 0.   ]])
+    """
+
+    def hook(xy, photo):
+        xy = _points(xy, "xy")
+        out = xy.copy()
+        if refraction is not None:
+            out = add_refraction(out, **refraction)
+        if distortion is not None:
+            out = add_radial_distortion(out, **distortion)
+        if film is not None:
+            T = film[photo] if isinstance(film, dict) else film
+            # deform exactly by (I.1), so that four fiducials recover the film exactly
+            out = T.inverse(out, two_stage=False) if isinstance(T, HyperbolicTransformation) else T.inverse(out)
+        return out - xy
+
+    return hook
+
+
+def correct_image_coordinates(xy, film=None, distortion=None, refraction=None, two_stage=True):
+    """Correct measured image coordinates for film deformation, distortion and refraction.
+
+    Program PHOTO's order (Molnár 1.1.1, App. I): the fiducial transformation first
+    (it also brings the coordinates into the calibrated system, principal point at
+    the origin), then radial distortion (I.5), then refraction (I.6).  Every
+    correction is added (module docstring).
+
+    Parameters
+    ----------
+    xy : array_like (n, 2)
+        Measured coordinates (mm).
+    film : transformation, optional
+        From :func:`hyperbolic_fiducial_transformation` or :func:`affine_fiducial_transformation`.
+    distortion, refraction : mapping, optional
+        As in :func:`image_error_hook`.
+    two_stage : bool
+        Apply a hyperbolic film transformation in the two stages of (I.2) (default)
+        or directly by (I.1).
+
+    Examples
+    --------
+    >>> hook = image_error_hook(distortion={"c3": -1e-9}, refraction={"c": 152.0, "H": 3.0})
+    >>> xy = np.array([[80.0, -60.0]])
+    >>> measured = xy + hook(xy, 1)
+    >>> correct_image_coordinates(measured, distortion={"c3": -1e-9},
+    ...                           refraction={"c": 152.0, "H": 3.0}).round(9)
+    array([[ 80., -60.]])
+    """
+    out = _points(xy, "xy")
+    if film is not None:
+        out = film.apply(out, two_stage=two_stage) if isinstance(film, HyperbolicTransformation) else film.apply(out)
+    if distortion is not None:
+        out = correct_radial_distortion(out, **distortion)
+    if refraction is not None:
+        out = correct_refraction(out, **refraction)
+    return out
+
+
+def distortion_y_parallaxes(b, d, c, names=("11", "13", "31", "33", "51", "53"), **coefficients):
+    """y-parallaxes that radial distortion causes in Hallert's orientation points.
+
+    A vertical normal pair (base ``b`` along x, principal distance ``c``, photo
+    scale) over flat ground: point ``"rc"`` (row r = 1..5 at ``y = d, d/2, 0, -d/2, -d``,
+    column c = 1, 2, 3 at ``x = 0, b/2, b``) is imaged at ``(x, y)`` in the left and at
+    ``(x - b, y)`` in the right photograph.  The lens moves both images by its
+    distortion (the negative of the correction (I.5)); the y-parallax is
+    ``p = y'' - y'`` (right minus left, mm): the convention of :mod:`numphot.parallax`,
+    where moving the right projection centre by ``+dby`` gives ``p = -dby``.  With it
+    Hallert's six-point ``dphi`` and ``dbz`` equal Molnár's ``phi`` and ``Bz`` of the
+    same distorted pair (chapter 10).
+
+    Parameters
+    ----------
+    b, d, c : float
+        Base, half model width, principal distance (mm).
+    names : sequence of str
+        Hallert point names.
+    **coefficients
+        Of :func:`radial_distortion_correction` (e.g. ``c3=-3e-9``).
+
+    Returns
+    -------
+    dict
+        Point name -> y-parallax (mm).
+
+    Examples
+    --------
+    >>> p = distortion_y_parallaxes(90.0, 80.0, 152.0, c3=-3e-9)
+    >>> {k: round(v * 1000, 2) for k, v in p.items()}   # micrometres
+    {'11': 1.94, '13': -1.94, '31': 0.0, '33': 0.0, '51': -1.94, '53': 1.94}
+    """
+    rows = {"1": 1.0, "2": 0.5, "3": 0.0, "4": -0.5, "5": -1.0}
+    cols = {"1": 0.0, "2": 0.5, "3": 1.0}
+    for n in names:
+        if len(str(n)) != 2 or str(n)[0] not in rows or str(n)[1] not in cols:
+            raise ValueError(f"unknown Hallert point {n!r}; use names '11' ... '53'.")
+    xy = np.array([[cols[str(n)[1]] * b, rows[str(n)[0]] * d] for n in names])
+    left = add_radial_distortion(xy, **coefficients)
+    right = add_radial_distortion(xy - [b, 0.0], **coefficients)
+    return {str(n): float(v) + 0.0 for n, v in zip(names, right[:, 1] - left[:, 1])}
+
+
+def hallert_to_molnar_name(name):
+    """Molnár's number of one of Hallert's points: ``"11" -> "1010"``, ``"12" -> "1011"``, ``"13" -> "2010"``.
+
+    Examples
+    --------
+    >>> [hallert_to_molnar_name(n) for n in ("11", "32", "53")]
+    ['1010', '1031', '2050']
+    """
+    n = str(name)
+    if len(n) != 2 or n[0] not in "12345" or n[1] not in "123":
+        raise ValueError(f"unknown Hallert point {name!r}; use names '11' ... '53'.")
+    r, col = int(n[0]), n[1]
+    return str({"1": 1010, "2": 1011, "3": 2010}[col] + 10 * (r - 1))
+
+
+def distortion_orientation_errors(b=90.0, d=80.0, c=152.0, *, names=("11", "13", "31", "33", "51", "53"),
+                                  **coefficients):
+    """Errors of relative orientation caused by radial distortion, by Hallert's and Molnár's method.
+
+    Hallert (section 4): the y-parallaxes that the distortion causes
+    (:func:`distortion_y_parallaxes`) are absorbed mainly by ``phi`` and ``bz``.  Here
+    both methods see the same vertical pair over flat ground:
+
+    * Hallert: :func:`numphot.parallax.relative_orientation` of the distortion
+      y-parallaxes (six points: his closed forms (1)-(5));
+    * Molnár: :func:`numphot.stereogram.relative_orientation` of the simulated
+      distorted pair minus that of the undistorted pair, same points.
+
+    Returns
+    -------
+    dict
+        ``"hallert"`` and ``"molnar"``: dicts ``omega, phi, kappa`` (rad), ``by, bz`` (mm,
+        Molnár's ``tan_nu b``, ``tan_tau b``); ``"names"`` (Molnár numbers);
+        ``"model_error"``: (n, 3) model coordinates of the distorted pair minus the
+        truth (mm), ``"model_error_corrected"``: the same after correcting the images
+        with (I.5).
+
+    Examples
+    --------
+    >>> e = distortion_orientation_errors(c3=-3e-9)
+    >>> round(e["hallert"]["phi"] * 1e6, 1), round(e["molnar"]["phi"] * 1e6, 1)
+    (-82.1, -82.1)
+    """
+    from numphot import parallax, stereogram
+    from numphot.simulate import pair
+
+    names = tuple(str(n) for n in names)
+    p = distortion_y_parallaxes(b, d, c, names=names, **coefficients)
+    H = parallax.relative_orientation(p, b, d, c)
+    mnames = [hallert_to_molnar_name(n) for n in names]
+    kw = dict(names=mnames, b=b, d=d, c=c, omega=0.0, phi=0.0, kappa=0.0, By=0.0, Bz=0.0, terrain="flat", seed=0)
+    p0 = pair(**kw)
+    p1 = pair(image_error=image_error_hook(distortion=coefficients), **kw)
+    r0 = stereogram.relative_orientation(p0.left, p0.right, c)
+    r1 = stereogram.relative_orientation(p1.left, p1.right, c)
+    e = r1.elements - r0.elements
+    X1 = stereogram.model_coordinates(r1, p1.left, p1.right, c, Bx=b)
+    left_c = correct_radial_distortion(p1.left, **coefficients)
+    right_c = correct_radial_distortion(p1.right, **coefficients)
+    rc = stereogram.relative_orientation(left_c, right_c, c)
+    Xc = stereogram.model_coordinates(rc, left_c, right_c, c, Bx=b)
+    return {
+        "hallert": {"omega": float(H.domega), "phi": float(H.dphi), "kappa": float(H.dkappa),
+                    "by": float(H.dby), "bz": float(H.dbz)},
+        "molnar": {"omega": float(e[0]), "phi": float(e[1]), "kappa": float(e[2]),
+                   "by": float(e[4] * b), "bz": float(e[3] * b)},
+        "names": mnames,
+        "model_error": X1 - p0.ground,
+        "model_error_corrected": Xc - p0.ground,
+    }
+
+
+# ------------------------------------------------------------------ plotting
+def plot_film_deformation(ax, transformation, half_size=110.0, n=9, exaggeration=2000.0, fiducials=None):
+    """Arrows of the film deformation over the photograph (measured minus corrected).
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+    transformation : HyperbolicTransformation or AffineTransformation
+    half_size : float
+        Half the side of the drawn area (mm).
+    n : int
+        Grid points per side.
+    exaggeration : float
+        Arrow length factor (the deformation is a few micrometres).
+    fiducials : array_like (k, 2), optional
+        Drawn as red crosses.
+
+    Returns
+    -------
+    matplotlib.quiver.Quiver
+    """
+    g = np.linspace(-half_size, half_size, n)
+    X = np.stack(np.meshgrid(g, g), -1).reshape(-1, 2)
+    x = transformation.inverse(X)
+    d = x - X
+    q = ax.quiver(X[:, 0], X[:, 1], d[:, 0], d[:, 1], angles="xy", scale_units="xy",
+                  scale=1.0 / exaggeration, color="tab:blue")
+    if fiducials is not None:
+        f = _points(fiducials, "fiducials")
+        ax.plot(f[:, 0], f[:, 1], "r+", ms=12, mew=2)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (mm)")
+    ax.set_ylabel("y (mm)")
+    ax.set_title(f"film deformation, arrows x{exaggeration:g}", fontsize=10)
+    return q
+
+
+def plot_radial_correction(ax, r_max=150.0, **coefficients):
+    """The radial correction ``dr(r)`` of (I.5) along the x axis, in micrometres.
+
+    Returns the Line2D.
+    """
+    r = np.linspace(0.0, r_max, 151)
+    xy = np.column_stack([r, np.zeros_like(r)])
+    dr = radial_distortion_correction(xy, **coefficients)[:, 0]
+    (line,) = ax.plot(r, dr * 1000.0)
+    ax.axhline(0, color="k", lw=0.5)
+    ax.set_xlabel("r (mm)")
+    ax.set_ylabel("correction dr (µm), added to r")
+    return line
+
+
+def plot_orientation_errors(ax, errors, scale=None):
+    """Bars of the orientation errors of :func:`distortion_orientation_errors` for both methods.
+
+    Every element is drawn as the largest y-parallax (µm) it causes at the model
+    corners (photo scale, ``b = 90``, ``d = 80``, ``c = 152`` mm), so that angles and
+    base components compare: ``omega: c (1 + d²/c²)``, ``phi: b d / c``,
+    ``kappa: b``, ``by: 1``, ``bz: d / c``.
+
+    Returns a dict of the two bar containers.
+    """
+    b, d, c = 90.0, 80.0, 152.0
+    lever = {"omega": c * (1 + d**2 / c**2), "phi": b * d / c, "kappa": b, "by": 1.0, "bz": d / c}
+    keys = list(lever)
+    x = np.arange(len(keys))
+    out = {}
+    for off, method in ((-0.2, "hallert"), (0.2, "molnar")):
+        vals = [abs(errors[method][k]) * lever[k] * 1000.0 for k in keys]
+        out[method] = ax.bar(x + off, vals, 0.4, label=f"{method.capitalize()}")
+    ax.set_xticks(x)
+    ax.set_xticklabels(keys)
+    ax.set_ylabel("largest y-parallax caused (µm)")
+    ax.legend()
+    return out

@@ -22,7 +22,7 @@ import ipywidgets as w
 import numpy as np
 
 from numphot.parallax import ELEMENTS, POINTS6, POINTS15, design_matrix, relative_orientation
-from numphot.plotting import draw_layout_hallert, draw_parallax_field
+from numphot.plotting import draw_layout_hallert, draw_parallax_field, format_value
 from numphot.widgets.base import ErrorPanel
 
 __all__ = ["ParallaxFieldWidget", "ELEMENTS", "SLIDER_UNITS"]
@@ -191,7 +191,7 @@ class ParallaxFieldWidget:
         self.last_element = None
         self.update()
 
-    def _draw_axes(self, b, d, h):
+    def _draw_axes(self, b, d, h, A):
         """Draw points and arrows afresh (only when b, d or h changed)."""
         ax = self.ax
         ax.clear()
@@ -199,22 +199,19 @@ class ParallaxFieldWidget:
         scale = self._scale if self._scale is not None else d
         self._field = draw_parallax_field(ax, self._points.points.get_offsets(),
                                           np.zeros(len(self.names)), scale=scale,
-                                          ref=0.5, vmax=1.0, values=True)
+                                          ref=0.5, vmax=0.5, values=True)
         ax.set_aspect("equal", adjustable="box")  # fixed window: the box adapts
         ax.set_xlim(-0.35 * b, 1.55 * b)
         ax.set_ylim(-1.6 * d, 1.6 * d)
         ax.set_autoscale_on(False)
         ax.set_title("y-parallax p = A x (arrows; numbers in mm)", fontsize=10)
-        self._geom = (b, d, h)
-        self._A = design_matrix(list(self.names), b, d, h)
+        self._geom, self._A = (b, d, h), A
 
     def _update(self, change=None):
         b, d, h = self._read_geometry()
         if self._geom != (b, d, h):
-            # compute first, so that a failing library call leaves the old picture
-            design_matrix(list(self.names), b, d, h)
-            self._draw_axes(b, d, h)
-            self.orientation, self.orientation_text, self.orient_out.value = None, "", ""
+            # the library call comes first: if it fails, the old picture stays
+            self._draw_axes(b, d, h, design_matrix(list(self.names), b, d, h))
         p = self._A @ self._x()
         self._field.update(p)
         self.parallaxes = dict(zip(self.names, p.tolist()))
@@ -247,9 +244,9 @@ class ParallaxFieldWidget:
         cells = []
         for r in rows:
             vals = [self.parallaxes[f"{r}{c}"] for c in cols]
-            lines.append("  ".join(f"{r}{c}: {v:+.3f}" for c, v in zip(cols, vals)))
+            lines.append("  ".join(f"{r}{c}: {format_value(v)}" for c, v in zip(cols, vals)))
             cells.append("<tr>" + "".join(
-                f"<td style='padding:1px 8px'><b>{r}{c}</b> {v:+.3f}</td>"
+                f"<td style='padding:1px 8px'><b>{r}{c}</b> {format_value(v)}</td>"
                 for c, v in zip(cols, vals)) + "</tr>")
         lines.append("points an element does not affect:")
         items = []
@@ -269,7 +266,7 @@ class ParallaxFieldWidget:
         b, d, h = self._read_geometry()
         if self._geom != (b, d, h):
             self._update()
-        self.orientation = None
+        self.orientation, self.orientation_text, self.orient_out.value = None, "", ""
         res = relative_orientation(dict(self.parallaxes), b, d, h, use=list(POINTS6))
         true = self.values
         got = {e: float(getattr(res, e)) for e in ELEMENTS}
@@ -279,9 +276,10 @@ class ParallaxFieldWidget:
         cells = []
         for e in ELEMENTS:
             unit, f = SLIDER_UNITS[e]
-            lines.append(f"  {e}: slider {true[e] / f:+.3f} {unit}, recovered {got[e] / f:+.3f} {unit}")
-            cells.append(f"<tr><td>{_SYMBOL[e]}</td><td>{true[e] / f:+.3f}</td>"
-                         f"<td>{got[e] / f:+.3f}</td><td>{unit}</td></tr>")
+            lines.append(f"  {e}: slider {format_value(true[e] / f)} {unit}, "
+                         f"recovered {format_value(got[e] / f)} {unit}")
+            cells.append(f"<tr><td>{_SYMBOL[e]}</td><td>{format_value(true[e] / f)}</td>"
+                         f"<td>{format_value(got[e] / f)}</td><td>{unit}</td></tr>")
         vv = float(res.vv)
         lines.append(f"  [vv] = {vv:.3g} mm^2 (the field is exact, so nothing is left over)")
         self.orientation_text = "\n".join(lines)

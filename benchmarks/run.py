@@ -1,0 +1,415 @@
+"""numphot benchmarks: accuracy and speed against the tools a user would pick instead.
+
+Usage (from the repository root, in an environment with the ``bench`` extra)::
+
+    python benchmarks/run.py            # the full run; writes benchmarks/RESULTS.md
+    python benchmarks/run.py --quick    # a short run; writes RESULTS-quick.md in the temp dir
+
+Parts (README.md beside this file explains each):
+
+1. relative orientation, accuracy: numphot (normal stereogram), the rigorous bundle
+   (scipy least_squares), OpenCV, pycolmap on the same seeded noisy pairs;
+2. relative orientation, speed: time per orientation, numphot one at a time and batched;
+3. residual diagnostics: numphot.adjust against statsmodels' OLSInfluence and brute force;
+4. Monte Carlo: Table 2.6 (numphot.blunders.table_2_6) batched against one at a time;
+5. the course: execution time of every notebook, the Q_vv explorer's response.
+
+The exit status is 1 if an accuracy comparison fails (part 1 or the agreement of
+part 3), 0 otherwise; speed targets are reported as met or missed but do not fail
+the run (they depend on the machine).
+
+BLAS threads: unless ``--blas-threads`` says otherwise the run pins OpenBLAS/MKL/OpenMP
+to one thread *before* numpy is imported, and OpenCV to one thread. Every method then
+runs on one core, which is fair, reproducible and on small matrices also fastest (a
+multi-threaded BLAS on 5 x 5 systems spends its time waking threads; on a loaded
+2-core machine this made one orientation ~15 times slower).
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+
+
+def parse_args(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--quick", action="store_true", help="small counts (a few minutes or less)")
+    p.add_argument("--pairs", type=int, default=None, help="pairs per terrain (default 1000; quick 40)")
+    p.add_argument("--workers", type=int, default=None,
+                   help="processes for the accuracy part (default: all cores); timings use one")
+    p.add_argument("--course", dest="course", action="store_true", default=None,
+                   help="execute the notebooks (default: on, off with --quick)")
+    p.add_argument("--no-course", dest="course", action="store_false")
+    p.add_argument("--blas-threads", default="1", help="BLAS threads (default 1; 'default' leaves it alone)")
+    p.add_argument("--output", type=Path, default=None,
+                   help="where to write the results (default benchmarks/RESULTS.md; quick: temp dir)")
+    return p.parse_args(argv)
+
+
+ARGS = parse_args() if __name__ == "__main__" else None
+if ARGS is not None and ARGS.blas_threads != "default":
+    for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ[var] = str(ARGS.blas_threads)
+os.environ.setdefault("MPLBACKEND", "Agg")
+sys.path.insert(0, str(HERE))
+
+import numpy as np  # noqa: E402
+
+import bench_accuracy as acc  # noqa: E402
+import bench_common as bc  # noqa: E402
+import bench_methods  # noqa: E402
+from bench_common import Check, fmt, md_table  # noqa: E402
+
+SCALE = 1e6                # RMS errors in the tables: micro-radians and 1e-6 of Bx
+PER_ELEMENT = list(acc.ELEMENTS)
+
+
+def log(msg):
+    print(f"[{time.strftime('%H:%M:%S')}] {msg}", flush=True)
+
+
+def settings(args):
+    q = args.quick
+    s = {
+        "pairs": args.pairs or (40 if q else 1000),
+        "workers": args.workers or acc.default_workers(),
+        "course": (not q) if args.course is None else args.course,
+        "k_numphot": 20 if q else 200, "k_bundle": 5 if q else 30, "k_opencv": 20 if q else 300,
+        "k_pycolmap": 10 if q else 60, "big_batch": 2000 if q else 20000,
+        "diag_ro": 20 if q else 200, "diag_random": 10 if q else 100,
+        "mc_trials": 5 if q else 100, "mc_single": 30 if q else 400,
+        "explorer_repeat": 20 if q else 200, "noise_free": 5 if q else 50,
+    }
+    return s
+
+
+# ----------------------------------------------------------------------------- part 1
+def part1(s, checks, methods):
+    log("part 1: accuracy")
+    out = {"terrains": {}}
+    for terrain in ("flat", "hilly"):
+        seed0 = 0 if terrain == "flat" else 100000
+        d = acc.simulate(s["pairs"], terrain, seed0=seed0)
+        est = {}
+        for name in ["numphot", "numphot batched", "bundle"] + list(methods):
+            t0 = time.perf_counter()
+            est[name] = acc.estimate(name, d["L"], d["R"], workers=1 if name.startswith("numphot") else s["workers"])
+            log(f"  {terrain:5s} {name:16s} {time.perf_counter() - t0:7.1f} s")
+        truth = d["truth"]
+        ref = acc.rms(est["bundle"], truth)
+        rows = {}
+        for name, e in est.items():
+            ok = np.all(np.isfinite(e), axis=1)
+            rows[name] = {"rms": acc.rms(e, truth), "no_solution": int(np.count_nonzero(~ok)),
+                          "gross": acc.gross_failures(e, truth, ref),
+                          "median": np.nanmedian(np.abs(e - truth), axis=0)}
+        # numphot against the bundle, element by element
+        ratio, ok = acc.compare_with_bundle(rows["numphot"]["rms"], ref)
+        checks.append(Check("1", f"numphot RMS = bundle RMS within 5 % ({terrain})", ok.all(),
+                            "numphot/bundle - 1: " + ", ".join(f"{e} {r * 100:+.2f} %" for e, r in zip(PER_ELEMENT, ratio)),
+                            fatal=True))
+        diff = est["numphot"] - est["bundle"]
+        agree = np.sqrt(np.nanmean(diff ** 2, axis=0)) / ref
+        # numphot against each CV method: on the pairs that method solved without a gross error
+        cv = {}
+        for name in methods:
+            e = est[name]
+            good = np.all(np.isfinite(e), axis=1)
+            with np.errstate(invalid="ignore"):
+                good &= ~np.any(np.abs(e - truth) > 10 * ref, axis=1)
+            if good.sum() < 10:
+                cv[name] = (np.full(5, np.nan), int(good.sum()))
+                checks.append(Check("1", f"numphot no worse than {name} ({terrain})", True,
+                                    f"{name} solved only {int(good.sum())} of {len(e)} pairs without a gross error",
+                                    fatal=True))
+                continue
+            r_np = acc.rms(est["numphot"][good], truth[good])
+            r_cv = acc.rms(e[good], truth[good])
+            rat, okc = acc.compare_with_cv(r_np, r_cv)
+            cv[name] = (rat, int(good.sum()))
+            gross = len(e) - int(good.sum())
+            checks.append(Check("1", f"numphot no worse than {name} ({terrain})", okc.all(),
+                                f"on the {int(good.sum())} pairs {name} got right ({gross} failed or gross): numphot/{name} - 1: "
+                                + ", ".join(f"{el} {r * 100:+.1f} %" for el, r in zip(PER_ELEMENT, rat)), fatal=True))
+        # error-free pairs: every method must give the truth
+        nf = {}
+        k = s["noise_free"]
+        for name in ["numphot", "bundle"] + list(methods):
+            e = acc.estimate(name, d["L_true"][:k], d["R_true"][:k])
+            good = np.all(np.isfinite(e), axis=1)
+            with np.errstate(invalid="ignore"):
+                err = np.abs(e - truth[:k])
+            nf[name] = (float(np.max(err[good])) if good.any() else np.nan,
+                        int(np.count_nonzero(~good)),
+                        int(np.count_nonzero(good & np.any(err > 1e-6, axis=1))))
+        for name in ("numphot", "bundle"):
+            checks.append(Check("1", f"{name} reproduces error-free truth to 1e-9 ({terrain})", nf[name][0] <= 1e-9,
+                                f"max |error| {nf[name][0]:.1e} on {k} pairs", fatal=True))
+        out["terrains"][terrain] = {"rows": rows, "ratio_bundle": ratio, "agree": agree, "cv": cv,
+                                    "noise_free": nf, "m": s["pairs"], "seeds": d["seeds"]}
+        if terrain == "flat":
+            out["data"] = d
+    return out
+
+
+# ----------------------------------------------------------------------------- part 2
+def part2(s, checks, methods, d):
+    import bench_speed as sp
+
+    log("part 2: speed")
+    L, R, c, sigma = d["L"], d["R"], d["c"], d["sigma"]
+    rows = [sp.time_one_at_a_time("numphot", L, R, c, sigma, k=s["k_numphot"])]
+    rows.append(sp.time_batched(L, R, c, compute_Qvv=True))
+    rows.append(sp.time_batched(L, R, c, compute_Qvv=False))
+    rows.append(sp.time_one_at_a_time("bundle", L, R, c, sigma, k=s["k_bundle"], repeat=1))
+    for name in methods:
+        rows.append(sp.time_one_at_a_time(name, L, R, c, sigma, k=s[f"k_{name}"]))
+        log(f"  {name} timed")
+    reps = int(np.ceil(s["big_batch"] / len(L)))
+    LB, RB = np.tile(L, (reps, 1, 1))[: s["big_batch"]], np.tile(R, (reps, 1, 1))[: s["big_batch"]]
+    scan = sp.batch_size_scan(LB, RB, c, [10, 100, 1000, s["big_batch"]])
+    it_mean, it_max = sp.iterations(L, R, c)
+    by = {r["method"]: r for r in rows}
+    t_bundle = by["bundle"]["median"]
+    t_batch_q = by["numphot batched (with Qvv)"]["median"]
+    t_batch = by["numphot batched (no Qvv)"]["median"]
+    speedup = t_bundle / t_batch_q
+    checks.append(Check("2", "batched >= 50x faster than the scipy least_squares loop", speedup >= 50,
+                        f"{speedup:,.0f}x ({t_bundle * 1e3:.0f} ms vs {t_batch_q * 1e6:.0f} µs per orientation, with Qvv)"))
+    rate_q, rate = 1 / t_batch_q, 1 / t_batch
+    best_rate = max(r for _, r in scan)
+    checks.append(Check("2", ">= 10,000 orientations/s (batched, with Qvv)", rate_q >= 1e4,
+                        f"{rate_q:,.0f}/s with Qvv, {rate:,.0f}/s without, best {best_rate:,.0f}/s (no Qvv, batch scan)"))
+    return {"rows": rows, "scan": scan, "iterations": (it_mean, it_max), "speedup": speedup}
+
+
+# ----------------------------------------------------------------------------- part 3
+def part3(s, checks, d):
+    import bench_diagnostics as dg
+
+    log("part 3: residual diagnostics")
+    k = s["diag_ro"]
+    L, R, c = d["L"][:k], d["R"][:k], d["c"]
+    ro = dg.ro_problems(L, R, c)
+    res = [("linearized relative orientation (1.21)", dg.compare(ro))]
+    for n, u in ((15, 5), (50, 8), (200, 10)):
+        res.append((f"random Gaussian A", dg.compare(dg.random_problems(s["diag_random"], n, u, seed=n))))
+    batched = dg.batched_ro(L, R, c, ro)
+    worst = max(max(r["max_diff_redundancy"], r["max_rel_diff_loo_press"],
+                    r["max_rel_diff_normalized_studentized"], r["max_rel_diff_loo_brute"] or 0) for _, r in res)
+    worst_b = max(batched["max_rel_diff_loo_press"], batched["max_diff_redundancy"])
+    checks.append(Check("3", "numphot diagnostics = statsmodels = brute force (<= 1e-8)", worst <= 1e-8,
+                        f"largest difference {worst:.1e}", fatal=True))
+    checks.append(Check("3", "batched relative-orientation diagnostics = statsmodels (<= 1e-6)", worst_b <= 1e-6,
+                        f"largest difference {worst_b:.1e} (batched solution vs one-at-a-time linearization)",
+                        fatal=True))
+    return {"rows": res, "batched": batched}
+
+
+# ----------------------------------------------------------------------------- part 4
+def part4(s, checks):
+    import bench_montecarlo as mc
+
+    log("part 4: Monte Carlo (Table 2.6)")
+    b = mc.time_batched(s["mc_trials"])
+    one = mc.time_one_at_a_time(s["mc_single"])
+    extrapolated = b["orientations"] * one["per_orientation"]
+    ratio = b["per_second"] / one["per_second"]
+    return {"batched": b, "single": one, "extrapolated": extrapolated, "ratio": ratio,
+            "trials": s["mc_trials"]}
+
+
+# ----------------------------------------------------------------------------- part 5
+def part5(s, checks):
+    import bench_course as co
+
+    log("part 5: course")
+    explorer = [co.time_explorer(n, repeat=s["explorer_repeat"]) for n in (10, 25, 50)]
+    e50 = explorer[-1]
+    checks.append(Check("5", "explorer recompute < 10 ms for 50 points", e50["recompute"] < 0.010,
+                        f"{e50['recompute'] * 1e3:.2f} ms (median; recompute + artists {(e50['recompute'] + e50['artists']) * 1e3:.2f} ms; "
+                        f"full Agg draw {e50['draw'] * 1e3:.0f} ms)"))
+    nbs = []
+    if s["course"]:
+        for path in co.notebooks(ROOT):
+            dt, status = co.execute(path)
+            rel = path.relative_to(ROOT).as_posix()
+            nbs.append((rel, dt, status))
+            log(f"  {rel}: {dt:.1f} s {status}")
+        total = sum(dt for _, dt, _ in nbs)
+        failed = [n for n, _, st in nbs if st != "ok"]
+        checks.append(Check("5", "whole course executes in < 3 minutes", total < 180 and not failed,
+                            f"{total:.0f} s for {len(nbs)} notebooks, one after another"
+                            + (f"; {len(failed)} failed: {', '.join(failed)}" if failed else "")))
+    return {"explorer": explorer, "notebooks": nbs}
+
+
+# ----------------------------------------------------------------------------- report
+def report(s, machine, versions, checks, p1, p2, p3, p4, p5, methods, missing, elapsed, quick):
+    L = []
+    add = L.append
+    add("# numphot benchmarks: results\n")
+    add(f"Written by `python benchmarks/run.py{' --quick' if quick else ''}` on {machine['date']} "
+        f"(total {elapsed / 60:.1f} min). Regenerate with `make bench`; what each part measures and why: "
+        "[README.md](README.md).\n")
+    add("## Machine and versions\n")
+    add(md_table(["", ""], [
+        ["CPU", machine["cpu"]], ["cores", f"{machine['logical_cores']} logical, {machine['usable_cores']} usable"],
+        ["memory", machine["memory"]], ["load average at start (1, 5, 15 min)", machine["load"]],
+        ["load average at end", machine.get("load_end", "-")],
+        ["BLAS threads", machine["blas_threads"]], ["OS", machine["os"]]]
+        + [[k, str(v)] for k, v in versions.items()]))
+    add("\nThe machine is a 2-core VM shared with other jobs while this ran (see the load); "
+        "times are medians of repeated rounds, and all methods ran in one process on one core.\n")
+    add("## Targets\n")
+    add(md_table(["part", "target", "result", "measured"], [c.row() for c in checks]))
+    if missing:
+        add(f"\nNot installed, so not compared: {', '.join(missing)}.")
+    # ---- part 1
+    add("\n## 1. Relative orientation: accuracy\n")
+    add(f"{p1['terrains']['flat']['m']:,} seeded pairs per terrain (`numphot.simulate.pair`, seeds "
+        f"{p1['terrains']['flat']['seeds'][0]}-{p1['terrains']['flat']['seeds'][1]} flat, "
+        f"{p1['terrains']['hilly']['seeds'][0]}-{p1['terrains']['hilly']['seeds'][1]} hilly): 15 points "
+        "(Molnár's distribution B), c = 152 mm, Bx = 90 mm, angles uniform in ±0.05 rad, By, Bz in ±4.5 mm, "
+        "σ = 5 µm on x and y of both photographs; hilly: ±10 % relief. RMS of estimate − truth, "
+        "in µrad for ω, φ, κ and in 10⁻⁶ for tan τ = Bz/Bx, tan ν = By/Bx. "
+        "*no solution*: the method returned nothing or a base with Bx ≤ 0; *gross*: no solution or an "
+        "error above 10× the bundle's RMS in some element.\n")
+    for note in ("numphot", "numphot batched", "bundle") + tuple(methods):
+        add(f"- **{note}**: {bench_methods.METHOD_NOTES[note]}")
+    for terrain, t in p1["terrains"].items():
+        add(f"\n### {terrain} terrain\n")
+        rows = []
+        for name, r in t["rows"].items():
+            rows.append([name] + [fmt(x * SCALE) for x in r["rms"]] + [r["no_solution"], r["gross"]])
+        add(md_table(["method"] + [f"RMS {e}" for e in PER_ELEMENT] + ["no solution", "gross"], rows))
+        add("\nMedian absolute error (same units):\n")
+        add(md_table(["method"] + PER_ELEMENT,
+                     [[name] + [fmt(x * SCALE) for x in r["median"]] for name, r in t["rows"].items()]))
+        add("\nRatios (RMS of numphot / RMS of the other − 1; for the CV methods on the pairs they solved "
+            "without a gross error) and the per-pair agreement numphot − bundle (RMS of the difference "
+            "over the bundle's RMS error):\n")
+        rr = [["numphot / bundle − 1"] + [f"{x * 100:+.2f} %" for x in t["ratio_bundle"]]]
+        rr.append(["RMS(numphot − bundle) / RMS(bundle error)"] + [f"{x * 100:.1f} %" for x in t["agree"]])
+        for name, (rat, ngood) in t["cv"].items():
+            rr.append([f"numphot / {name} − 1 ({ngood} pairs)"] + [f"{x * 100:+.1f} %" if x == x else "-" for x in rat])
+        add(md_table(["comparison"] + PER_ELEMENT, rr))
+        add("\nError-free pairs (the same geometry without noise): largest |estimate − truth| "
+            "over the solved pairs, pairs without a solution, pairs off by more than 1e-6:\n")
+        add(md_table(["method", "max abs error", "no solution", "wrong (> 1e-6)"],
+                     [[n, f"{v[0]:.1e}", v[1], v[2]] for n, v in t["noise_free"].items()]))
+    # ---- part 2
+    add("\n## 2. Relative orientation: speed\n")
+    add("Time per orientation on the flat-terrain pairs of part 1 (one process, one core). One-at-a-time "
+        "methods: a loop over the first *pairs* pairs, median of 3 rounds (bundle: one round). Batched: one call on all "
+        f"{p1['terrains']['flat']['m']:,} pairs, median of 5. *best*: the fastest round.\n")
+    add(md_table(["method", "pairs", "median per orientation", "best", "orientations/s"],
+                 [[r["method"], r["pairs"], f"{r['median'] * 1e3:.3f} ms", f"{r['best'] * 1e3:.3f} ms",
+                   f"{1 / r['median']:,.0f}"] for r in p2["rows"]]))
+    add(f"\nBatched (no Qvv) throughput against batch size (the same pairs tiled): "
+        + ", ".join(f"{n:,} pairs: {r:,.0f}/s" for n, r in p2["scan"])
+        + f". Iterations of Molnár's scheme to tol = 1e-12: mean {p2['iterations'][0]:.1f}, max {p2['iterations'][1]}.\n")
+    # ---- part 3
+    add("\n## 3. Residual diagnostics against statsmodels and brute force\n")
+    add("Same linear problems `A x = l + v`, unit weights. Dictionary: redundancy number `q_ii = 1 − h_ii`; "
+        "statsmodels' PRESS residual `e_i/(1 − h_ii) = −v⁻_i` (its residual is `e = l − A x`, numphot's "
+        "`v = A x − l`); internally studentized residual = `−v_i/(σ0 √q_ii)` = −`normalized_residuals(σ0)`. "
+        "Brute force: `n` re-adjustments (numpy lstsq), each without one observation. Differences: "
+        "redundancy numbers absolute, residuals relative to the largest of each problem. Times per problem.\n")
+    rows = []
+    for name, r in p3["rows"]:
+        rows.append([f"{name}, n={r['n']}, u={r['u']}", r["problems"], f"{r['max_diff_redundancy']:.1e}",
+                     f"{r['max_rel_diff_loo_press']:.1e}", f"{r['max_rel_diff_normalized_studentized']:.1e}",
+                     f"{r['max_rel_diff_loo_brute']:.1e}", f"{r['t_numphot'] * 1e3:.3f} ms",
+                     f"{r['t_statsmodels'] * 1e3:.3f} ms", f"{r['t_brute'] * 1e3:.3f} ms"])
+    add(md_table(["problems", "count", "Δ redundancy", "Δ loo vs −PRESS", "Δ w vs −studentized",
+                  "Δ loo vs brute force", "numphot", "statsmodels", "brute force"], rows))
+    b = p3["batched"]
+    add(f"\nBatched route on the same {s['diag_ro']} relative orientations (`relative_orientation_batch` with Qvv, "
+        f"then `leave_one_out_residuals_batch`, `scaled_residuals_batch`): {b['t_batched'] * 1e3:.3f} ms per pair "
+        f"*including the orientation itself*; largest difference from statsmodels: PRESS {b['max_rel_diff_loo_press']:.1e}, "
+        f"redundancy {b['max_diff_redundancy']:.1e}.\n")
+    # ---- part 4
+    add("\n## 4. Monte Carlo: Table 2.6\n")
+    bt, one = p4["batched"], p4["single"]
+    add(f"`numphot.blunders.table_2_6(trials={p4['trials']})` (layouts B, C, D, E, F1; blunders 3σ-10σ) "
+        f"runs {bt['orientations']:,} relative orientations with the three indicators and the F test. "
+        f"One at a time (`normal_case_pair` → `relative_orientation` → `indicate`) was timed on "
+        f"{one['orientations']} orientations of layout B and **extrapolated** to the same count.\n")
+    add(md_table(["route", "orientations", "seconds", "orientations/s"], [
+        ["batched (table_2_6)", bt["orientations"], f"{bt['seconds']:.2f}", f"{bt['per_second']:,.0f}"],
+        ["one at a time (measured)", one["orientations"], f"{one['per_orientation'] * one['orientations']:.2f}",
+         f"{one['per_second']:,.0f}"],
+        ["one at a time (extrapolated)", bt["orientations"], f"{p4['extrapolated']:.0f}", f"{one['per_second']:,.0f}"]]))
+    add(f"\nBatched is {p4['ratio']:,.0f}× faster per orientation.\n")
+    # ---- part 5
+    add("\n## 5. The course\n")
+    add("Q_vv explorer (`numphot.widgets.qvv.QvvExplorer`, Agg backend), one point moved "
+        f"{p5['explorer'][0]['repeat']} times, medians: *recompute* is `qvv_summary`, *artists* the update of "
+        "the artists and readout, *draw* a full Agg render (in the browser ipympl renders instead).\n")
+    add(md_table(["points", "recompute", "recompute p90", "artists", "draw (Agg)", "move_point total"],
+                 [[e["n"], f"{e['recompute'] * 1e3:.2f} ms", f"{e['recompute_p90'] * 1e3:.2f} ms",
+                   f"{e['artists'] * 1e3:.2f} ms", f"{e['draw'] * 1e3:.1f} ms", f"{e['total'] * 1e3:.1f} ms"]
+                  for e in p5["explorer"]]))
+    if p5["notebooks"]:
+        total = sum(dt for _, dt, _ in p5["notebooks"])
+        add(f"\nNotebooks, executed one after another with nbclient (fresh kernel each, start-up included): "
+            f"total **{total:.0f} s** for {len(p5['notebooks'])} notebooks.\n")
+        add(md_table(["notebook", "seconds", "status"], [[n, f"{dt:.1f}", st] for n, dt, st in p5["notebooks"]]
+                     + [["**total**", f"**{total:.1f}**", ""]]))
+    else:
+        add("\nNotebooks not executed in this run (`--quick` or `--no-course`).\n")
+    return "\n".join(L) + "\n"
+
+
+def main(args):
+    t_start = time.perf_counter()
+    s = settings(args)
+    machine = bc.machine()
+    methods, missing = [], []
+    for name, module in (("opencv", "cv2"), ("pycolmap", "pycolmap")):
+        try:
+            __import__(module)
+            methods.append(name)
+        except ImportError:
+            missing.append(f"{name} ({module})")
+    checks = []
+    if missing:
+        checks.append(Check("1", "computer-vision libraries installed", False,
+                            f"missing: {', '.join(missing)}; install the bench extra", fatal=True))
+    p1 = part1(s, checks, methods)
+    p2 = part2(s, checks, methods, p1["data"])
+    try:
+        import statsmodels  # noqa: F401
+        p3 = part3(s, checks, p1["data"])
+    except ImportError:
+        checks.append(Check("3", "statsmodels installed", False, "install the bench extra", fatal=True))
+        p3 = {"rows": [], "batched": {"t_batched": np.nan, "max_rel_diff_loo_press": np.nan,
+                                      "max_diff_redundancy": np.nan}}
+    p4 = part4(s, checks)
+    p5 = part5(s, checks)
+    machine["load_end"] = bc.machine()["load"]
+    versions = bc.versions()
+    text = report(s, machine, versions, checks, p1, p2, p3, p4, p5, methods, missing,
+                  time.perf_counter() - t_start, args.quick)
+    out = args.output or (Path(tempfile.gettempdir()) / "numphot-RESULTS-quick.md" if args.quick
+                          else HERE / "RESULTS.md")
+    out.write_text(text, encoding="utf-8")
+    log(f"wrote {out}")
+    failed = [c for c in checks if c.fatal and not c.met]
+    for c in checks:
+        print(f"  [{'met' if c.met else 'MISSED'}] part {c.part}: {c.name}: {c.detail}")
+    if failed:
+        print(f"{len(failed)} accuracy comparison(s) failed.", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(ARGS))

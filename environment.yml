@@ -1,0 +1,23 @@
+# conda / mamba environment of the numphot course; Binder (repo2docker) uses it as is.
+#   conda env create -f environment.yml && conda activate numphot
+name: numphot
+channels:
+  - conda-forge
+dependencies:
+  - python>=3.10
+  - numpy>=1.24
+  - scipy>=1.10
+  - matplotlib>=3.7
+  - ipywidgets>=8,<9
+  - ipympl>=0.9
+  - jupyterlab>=4,<5
+  - sympy>=1.12
+  - ipykernel>=6.25
+  - pytest>=7.4
+  - nbval>=0.11
+  - hypothesis>=6.80
+  - nbformat>=5.9
+  - pytest-xdist>=3.3
+  - pip
+  - pip:
+      - -e .

@@ -1,0 +1,25 @@
+"""The README lists every chapter, and only chapters that exist."""
+import re
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+README = (ROOT / "README.md").read_text(encoding="utf-8")
+
+
+def test_chapter_table_matches_notebooks():
+    listed = set(re.findall(r"\(notebooks/([0-9]{2}-[a-z0-9-]+\.ipynb)\)", README))
+    present = {p.name for p in (ROOT / "notebooks").glob("*.ipynb")}
+    assert listed == present, f"README lists {sorted(listed - present)} but lacks {sorted(present - listed)}"
+
+
+def test_quick_start_is_two_commands_and_ci_runs_the_readme_command():
+    assert "make lab" in README and "make test" in README
+    ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8")
+    assert "make test" in ci
+
+
+def test_introduction_links_every_chapter():
+    intro = (ROOT / "notebooks" / "00-introduction.ipynb").read_text(encoding="utf-8")
+    linked = set(re.findall(r"\]\(([0-9]{2}-[a-z0-9-]+\.ipynb)\)", intro)) - {"00-introduction.ipynb"}
+    present = {p.name for p in (ROOT / "notebooks").glob("*.ipynb")} - {"00-introduction.ipynb"}
+    assert linked == present, f"chapter 00 links {sorted(linked - present)} but lacks {sorted(present - linked)}"

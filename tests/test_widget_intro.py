@@ -1,0 +1,33 @@
+"""The layout picker of chapter 00, driven from Python."""
+import matplotlib
+
+matplotlib.use("Agg")
+
+import pytest
+
+from numphot.widgets.intro import LAYOUTS, LayoutPicker, load_layout
+
+
+def test_every_layout_loads_with_r_equal_n_minus_5():
+    for label in LAYOUTS:
+        names, xy, s = load_layout(label)
+        assert len(names) == xy.shape[0] == s.n
+        assert s.r == s.n - 5
+        assert abs(s.trace - s.r) < 1e-9
+
+
+def test_picker_follows_the_menu():
+    picker = LayoutPicker()
+    assert picker.summary.r == 1 and "r</b> = n &minus; u = 1" in picker.readout.value
+    assert "noticed, never located" in picker.readout.value
+    picker.menu.value = "Hallert, 15 points"
+    assert picker.summary.n == 15 and picker.summary.r == 10
+    assert "r</b> = n &minus; u = 10" in picker.readout.value
+    picker.menu.value = "Molnár D"
+    assert "1030-2030" in picker.panel.message  # the dependent pair of example D is flagged
+    assert picker.menu.value == "Molnár D"
+
+
+def test_unknown_layout_is_a_clear_error():
+    with pytest.raises(ValueError, match="choose one of"):
+        load_layout("Molnár Z")

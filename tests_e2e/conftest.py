@@ -1,0 +1,240 @@
+"""Fixtures of the browser tests: a JupyterLab server, a Voilà server, a headless Chromium.
+
+Nothing here is collected by the normal ``make test`` run (``tests_e2e`` is not
+in ``testpaths``); run it with ``pytest tests_e2e`` (see tests_e2e/README.md).
+
+Every server
+
+* listens on a free loopback port of 127.0.0.1 only, with a random token;
+* gets fresh ``JUPYTER_CONFIG_DIR``/``JUPYTER_DATA_DIR``/``JUPYTER_RUNTIME_DIR``,
+  ``IPYTHONDIR`` and ``MPLCONFIGDIR`` in a temporary directory (the venv's
+  ``share/jupyter`` stays on the search path, so the ipywidgets and ipympl
+  front ends are found; the ``lab_server`` fixture checks that they load);
+* runs in its own process group, which a finalizer always kills (SIGTERM,
+  then SIGKILL after 10 s), whatever the test did.
+
+Environment variables
+---------------------
+E2E_CHROMIUM
+    Browser executable (default ``/usr/bin/chromium``, Debian's package; set
+    it to ``playwright`` to use a browser installed by ``playwright install``).
+E2E_ARTIFACTS
+    Where screenshots and server logs go (default ``/tmp/numphot-e2e``).
+E2E_TIMEOUT
+    Scale factor for every wait (default 1; e.g. 3 on a slow machine).
+"""
+from __future__ import annotations
+
+import json
+import os
+import secrets
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+import urllib.error
+import urllib.request
+from pathlib import Path
+
+import pytest
+
+from helpers import seconds
+
+REPO = Path(__file__).resolve().parents[1]
+BIN = Path(sys.executable).parent          # the venv that runs pytest also runs the servers
+ARTIFACTS = Path(os.environ.get("E2E_ARTIFACTS", "/tmp/numphot-e2e"))
+CHROMIUM = os.environ.get("E2E_CHROMIUM", "/usr/bin/chromium")
+CHROMIUM_ARGS = [
+    "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+    "--disable-background-networking", "--disable-component-update", "--disable-sync",
+]
+
+# JupyterLab settings of the test server: no autosave (a test never writes a
+# notebook of the repo), every cell in the DOM (no windowing), no news popup.
+LAB_SETTINGS = {
+    "@jupyterlab/docmanager-extension/plugin.jupyterlab-settings": {"autosave": False},
+    "@jupyterlab/notebook-extension/tracker.jupyterlab-settings": {"windowingMode": "none"},
+    "@jupyterlab/apputils-extension/notification.jupyterlab-settings": {
+        "fetchNews": "false", "checkForUpdates": False},
+    "@jupyterlab/extensionmanager-extension/plugin.jupyterlab-settings": {"enabled": False},
+}
+
+
+def free_port():
+    """A free TCP port on 127.0.0.1 (the server binds it a moment later)."""
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+class Server:
+    """A server process in its own process group, with its log file and base URL."""
+
+    def __init__(self, name, cmd, env, cwd, port, token, log_path):
+        self.name, self.cmd, self.port, self.token = name, cmd, port, token
+        self.base = f"http://127.0.0.1:{port}"
+        self.log_path = Path(log_path)
+        self._log = open(self.log_path, "wb")
+        self.proc = subprocess.Popen(cmd, env=env, cwd=str(cwd), stdout=self._log, stderr=subprocess.STDOUT,
+                                     stdin=subprocess.DEVNULL, start_new_session=True)
+
+    def log_tail(self, n=40):
+        try:
+            return "\n".join(self.log_path.read_text(errors="replace").splitlines()[-n:])
+        except OSError:
+            return "(no log)"
+
+    def url(self, path, **query):
+        q = {"token": self.token} if self.token else {}
+        q.update(query)
+        sep = "&" if "?" in path else "?"
+        return f"{self.base}{path}{sep}" + "&".join(f"{k}={v}" if v is not None else k for k, v in q.items())
+
+    def get_json(self, path, timeout=5.0):
+        req = urllib.request.Request(self.base + path)
+        if self.token:
+            req.add_header("Authorization", f"token {self.token}")
+        with urllib.request.urlopen(req, timeout=timeout) as r:
+            return json.loads(r.read().decode())
+
+    def wait_http(self, path, timeout):
+        """Poll ``path`` until it answers 200; fail with the log tail on timeout or early exit."""
+        deadline = time.monotonic() + timeout
+        last = None
+        while time.monotonic() < deadline:
+            if self.proc.poll() is not None:
+                raise RuntimeError(f"{self.name} exited with code {self.proc.returncode} before it answered "
+                                   f"{path}.\n--- log ---\n{self.log_tail()}")
+            try:
+                req = urllib.request.Request(self.url(path))
+                with urllib.request.urlopen(req, timeout=2) as r:
+                    if r.status == 200:
+                        return
+            except (urllib.error.URLError, ConnectionError, OSError) as exc:
+                last = exc
+            time.sleep(0.25)
+        raise RuntimeError(f"{self.name} did not answer {path} within {timeout:.0f} s (last error: {last}).\n"
+                           f"command: {' '.join(self.cmd)}\n--- log ---\n{self.log_tail()}")
+
+    def stop(self):
+        """Kill the whole process group (kernels included): SIGTERM, then SIGKILL."""
+        if self.proc.poll() is None:
+            try:
+                os.killpg(self.proc.pid, signal.SIGTERM)
+            except ProcessLookupError:
+                pass
+            try:
+                self.proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                pass
+        try:  # kernels may outlive the server a moment: clean up the group in any case
+            os.killpg(self.proc.pid, signal.SIGKILL)
+        except (ProcessLookupError, PermissionError):
+            pass
+        try:
+            self.proc.wait(timeout=5)
+        except subprocess.TimeoutExpired:
+            pass
+        self._log.close()
+
+
+def jupyter_env(tmp):
+    """Environment with private Jupyter/IPython/matplotlib dirs under ``tmp``."""
+    env = dict(os.environ)
+    for var, sub in (("JUPYTER_CONFIG_DIR", "config"), ("JUPYTER_DATA_DIR", "data"),
+                     ("JUPYTER_RUNTIME_DIR", "runtime"), ("IPYTHONDIR", "ipython"), ("MPLCONFIGDIR", "mpl")):
+        p = Path(tmp) / sub
+        p.mkdir(parents=True, exist_ok=True)
+        env[var] = str(p)
+    env.pop("JUPYTER_PATH", None)
+    env.pop("JUPYTER_TOKEN", None)
+    env["JUPYTER_PLATFORM_DIRS"] = "1"
+    env["PATH"] = f"{BIN}{os.pathsep}{env.get('PATH', '')}"
+    env["PYTHONUNBUFFERED"] = "1"
+    return env
+
+
+@pytest.fixture(scope="session")
+def artifacts():
+    """Directory for screenshots and logs (not committed: it is outside the repo or git-ignored)."""
+    ARTIFACTS.mkdir(parents=True, exist_ok=True)
+    return ARTIFACTS
+
+
+@pytest.fixture(scope="session")
+def lab_server(artifacts, tmp_path_factory):
+    """JupyterLab on 127.0.0.1:<free port>, root = the repo, random token, private dirs; always stopped."""
+    if not (BIN / "jupyter-lab").exists():
+        pytest.fail(f"jupyter-lab not found in {BIN}; install the course first (make lab).")
+    tmp = tmp_path_factory.mktemp("lab")
+    env = jupyter_env(tmp)
+    settings = tmp / "user-settings"
+    for rel, value in LAB_SETTINGS.items():
+        p = settings / rel
+        p.parent.mkdir(parents=True, exist_ok=True)
+        p.write_text(json.dumps(value))
+    port, token = free_port(), secrets.token_hex(24)
+    cmd = [str(BIN / "jupyter-lab"), "--no-browser", f"--port={port}", "--ServerApp.ip=127.0.0.1",
+           "--ServerApp.port_retries=0", f"--IdentityProvider.token={token}", f"--ServerApp.root_dir={REPO}",
+           "--ServerApp.open_browser=False", f"--LabApp.workspaces_dir={tmp / 'workspaces'}",
+           f"--LabApp.user_settings_dir={settings}", "--LabApp.expose_app_in_browser=True",
+           "--LabApp.extension_manager=readonly"]          # no PyPI queries from the test server
+    if hasattr(os, "geteuid") and os.geteuid() == 0:        # e.g. in a CI container
+        cmd.append("--allow-root")
+    server = Server("JupyterLab", cmd, env, REPO, port, token, artifacts / "jupyterlab.log")
+    server.runtime_dir = Path(env["JUPYTER_RUNTIME_DIR"])
+    server.env = env
+    try:
+        server.wait_http("/api/status", seconds(60))
+        # the front ends of ipywidgets and ipympl must be served as prebuilt lab extensions
+        page = urllib.request.urlopen(server.url("/lab"), timeout=10).read().decode()
+        for ext in ("@jupyter-widgets/jupyterlab-manager", "jupyter-matplotlib"):
+            if ext not in page:
+                pytest.fail(f"JupyterLab does not list the lab extension {ext!r}; is it installed in {BIN.parent}? "
+                            f"(`{BIN / 'jupyter'} labextension list`)")
+        yield server
+    finally:
+        server.stop()
+
+
+@pytest.fixture(scope="session")
+def browser():
+    """Headless Chromium (Debian's by default, see E2E_CHROMIUM), closed at the end."""
+    sync_api = pytest.importorskip("playwright.sync_api", reason="pip install -e '.[e2e]' for the browser tests")
+    profile = tempfile.mkdtemp(prefix="numphot-chromium-")
+    kwargs = {"headless": True, "args": list(CHROMIUM_ARGS)}
+    if CHROMIUM != "playwright":
+        if not Path(CHROMIUM).exists():
+            pytest.fail(f"no browser at {CHROMIUM}; install Chromium (apt-get install chromium) or set "
+                        "E2E_CHROMIUM to its path, or E2E_CHROMIUM=playwright after `playwright install chromium`.")
+        kwargs["executable_path"] = CHROMIUM
+    pw = sync_api.sync_playwright().start()
+    try:
+        # a persistent context on a fresh profile dir = Chromium's --user-data-dir
+        ctx = pw.chromium.launch_persistent_context(profile, viewport={"width": 1600, "height": 1100},
+                                                    device_scale_factor=1, **kwargs)
+        yield ctx
+        ctx.close()
+    finally:
+        pw.stop()
+        shutil.rmtree(profile, ignore_errors=True)
+
+
+@pytest.fixture
+def page(browser, request, artifacts):
+    """A fresh tab; its console errors are collected; a screenshot is saved when the test ends."""
+    pg = browser.new_page()
+    pg.set_default_timeout(seconds(30) * 1000)
+    pg.console_errors = []
+    pg.on("console", lambda m: pg.console_errors.append(m.text) if m.type == "error" else None)
+    pg.on("pageerror", lambda e: pg.console_errors.append(f"pageerror: {e}"))
+    yield pg
+    name = request.node.name.replace("/", "_").replace("[", "-").replace("]", "")
+    try:
+        pg.screenshot(path=str(artifacts / f"{name}-end.png"), full_page=False)
+    except Exception:  # noqa: BLE001 - a screenshot must not hide the test's own error
+        pass
+    pg.close()

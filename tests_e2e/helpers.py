@@ -1,0 +1,197 @@
+"""Page helpers of the browser tests: JupyterLab notebooks, the kernel behind them, widget readouts.
+
+Waits always have a timeout and fail with :class:`E2EError`, whose message
+says which step failed and what the page showed.
+"""
+from __future__ import annotations
+
+import json
+import os
+import re
+import time
+import urllib.parse
+from pathlib import Path
+
+TIMEOUT_SCALE = float(os.environ.get("E2E_TIMEOUT", "1"))
+
+
+def seconds(t):
+    """A timeout in seconds, scaled by ``E2E_TIMEOUT``."""
+    return float(t) * TIMEOUT_SCALE
+
+
+class E2EError(AssertionError):
+    """A step of a browser test failed (the message says which and what was shown)."""
+
+
+def wait_until(what, predicate, timeout, describe=lambda: "", interval=0.2):
+    """Poll ``predicate()`` until it returns a truthy value; raise E2EError after ``timeout`` s."""
+    deadline = time.monotonic() + timeout
+    last_exc = None
+    while True:
+        try:
+            value = predicate()
+            if value:
+                return value
+        except Exception as exc:  # noqa: BLE001 - reported below
+            last_exc = exc
+        if time.monotonic() > deadline:
+            extra = describe()
+            raise E2EError(f"timed out after {timeout:.0f} s waiting for {what}."
+                           + (f"\nlast error: {last_exc!r}" if last_exc else "")
+                           + (f"\nshown: {extra}" if extra else ""))
+        time.sleep(interval)
+
+
+# ---------------------------------------------------------------------------- JupyterLab
+_PANEL = "window.jupyterapp && window.jupyterapp.shell.currentWidget"
+
+
+def lab_state(page):
+    """Kernel status, and per code cell (execution count, error) of the notebook in front."""
+    return page.evaluate(
+        """() => {
+        const app = window.jupyterapp;
+        const panel = app && app.shell.currentWidget;
+        if (!panel || !panel.content || !panel.content.widgets) return null;
+        const ses = panel.sessionContext && panel.sessionContext.session;
+        const kernel = ses && ses.kernel;
+        const cells = panel.content.widgets.filter(c => c.model.type === 'code').map(c => {
+            const outs = c.model.sharedModel.outputs || [];
+            const err = outs.find(o => o.output_type === 'error');
+            return {count: c.model.executionCount,
+                    error: err ? (err.ename + ': ' + err.evalue) : null,
+                    source: c.model.sharedModel.getSource().slice(0, 60)};
+        });
+        return {path: panel.context ? panel.context.path : null,
+                kernel: kernel ? kernel.status : 'none', kernel_id: kernel ? kernel.id : null, cells: cells};
+    }""")
+
+
+def open_notebook(page, server, relpath, timeout=90):
+    """Open ``relpath`` (relative to the server root) in JupyterLab and wait for an idle kernel."""
+    url = server.url("/lab/tree/" + urllib.parse.quote(relpath), reset=None)
+    page.goto(url, wait_until="domcontentloaded", timeout=seconds(timeout) * 1000)
+    st = wait_until(f"JupyterLab to open {relpath} with an idle kernel",
+                    lambda: (lambda s: s if s and s["path"] == relpath and s["kernel"] == "idle" else None)(
+                        lab_state(page)),
+                    seconds(timeout), describe=lambda: str(lab_state(page)))
+    return st
+
+
+def run_all_cells(page, relpath, timeout=120):
+    """Run > Run All Cells from the menu bar; wait until every code cell ran; raise on an error output."""
+    page.get_by_role("menuitem", name="Run", exact=True).click()
+    page.get_by_role("menuitem", name=re.compile(r"^Run All Cells")).click()
+    t0 = time.monotonic()
+
+    def done():
+        s = lab_state(page)
+        if not s or s["kernel"] != "idle":
+            return None
+        if any(c["error"] for c in s["cells"]):
+            return s
+        return s if all(c["count"] is not None for c in s["cells"]) else None
+
+    st = wait_until(f"all cells of {relpath} to run", done, seconds(timeout),
+                    describe=lambda: str(lab_state(page)))
+    errors = [(i, c) for i, c in enumerate(st["cells"]) if c["error"]]
+    if errors:
+        i, c = errors[0]
+        raise E2EError(f"running all cells of {relpath}: code cell {i} ({c['source']!r}...) raised {c['error']}")
+    return time.monotonic() - t0
+
+
+# ---------------------------------------------------------------------------- the kernel behind a page
+class KernelProbe:
+    """A second client of a kernel (via its connection file) to read widget state.
+
+    Only reads: ``value("explorer.xy.tolist()")`` evaluates an expression as a
+    user expression and returns its Python literal.
+    """
+
+    def __init__(self, connection_file):
+        from jupyter_client import BlockingKernelClient
+
+        self.kc = BlockingKernelClient(connection_file=str(connection_file))
+        self.kc.load_connection_file()
+        self.kc.start_channels()
+        self.kc.wait_for_ready(timeout=seconds(30))
+
+    def value(self, expr, timeout=30):
+        import ast
+
+        msg_id = self.kc.execute("", silent=True, store_history=False, user_expressions={"v": expr})
+        deadline = time.monotonic() + seconds(timeout)
+        while True:
+            reply = self.kc.get_shell_msg(timeout=max(0.1, deadline - time.monotonic()))
+            if reply["parent_header"].get("msg_id") == msg_id:
+                break
+        res = reply["content"]["user_expressions"]["v"]
+        if res["status"] != "ok":
+            raise E2EError(f"the kernel could not evaluate {expr!r}: {res.get('ename')}: {res.get('evalue')}")
+        return ast.literal_eval(res["data"]["text/plain"])
+
+    def close(self):
+        self.kc.stop_channels()
+
+
+def kernel_probe(server, kernel_id):
+    path = Path(server.runtime_dir) / f"kernel-{kernel_id}.json"
+    wait_until(f"the connection file {path}", path.exists, seconds(10))
+    return KernelProbe(path)
+
+
+# ---------------------------------------------------------------------------- readouts
+_QVV_HEAD = re.compile(r"n = (\d+) points, u = (\d+) unknowns, r = n - u = (-?\d+), trace\(Qvv\) = (-?[\d.]+)")
+_QVV_ROW = re.compile(r"^\s*(\S+)\s+(-?\d+\.\d{3})\s+(-?\d+\.\d{3})\s*$")
+
+
+def parse_qvv_readout(text):
+    """The Q_vv explorer's readout -> dict(n, u, r, trace (str), rows {name: (q_ii, sqrt) as str})."""
+    m = _QVV_HEAD.search(text)
+    if not m:
+        raise E2EError(f"the Q_vv readout has no 'n = ..., trace(Qvv) = ...' line; shown:\n{text}")
+    rows = {}
+    for line in text.splitlines():
+        mr = _QVV_ROW.match(line)
+        if mr:
+            rows[mr.group(1)] = (mr.group(2), mr.group(3))
+    return {"n": int(m.group(1)), "u": int(m.group(2)), "r": int(m.group(3)), "trace": m.group(4), "rows": rows}
+
+
+def expected_qvv_readout(names, xy, b=90.0, c=152.0):
+    """What the readout must show for this layout, computed with numphot.layouts.qvv_summary."""
+    from numphot.layouts import qvv_summary
+
+    s = qvv_summary(xy, b, c, names=names)
+    return {"n": s.n, "u": s.u, "r": s.r, "trace": f"{s.trace:.3f}",
+            "rows": {n: (f"{q:.3f}", f"{r:.3f}") for n, q, r in zip(s.names, s.qii, s.sqrt_qii)}}
+
+
+def diff_readouts(shown, expected):
+    """Human-readable differences ('' when equal)."""
+    out = []
+    for k in ("n", "u", "r", "trace"):
+        if shown[k] != expected[k]:
+            out.append(f"{k}: shown {shown[k]}, library {expected[k]}")
+    for name in sorted(set(shown["rows"]) | set(expected["rows"])):
+        a, e = shown["rows"].get(name), expected["rows"].get(name)
+        if a != e:
+            out.append(f"point {name}: shown q_ii, sqrt = {a}, library {e}")
+    return "; ".join(out)
+
+
+_PARALLAX_CELL = re.compile(r"(\d\d):?\s+([+-]\d+\.\d{3})")
+
+
+def parse_parallax_readout(text):
+    """The parallax widget's table -> {point: value (float)}."""
+    vals = {m.group(1): float(m.group(2)) for m in _PARALLAX_CELL.finditer(text)}
+    if len(vals) != 15:
+        raise E2EError(f"expected 15 y-parallaxes in the readout, found {len(vals)}; shown:\n{text}")
+    return vals
+
+
+def to_json(obj):
+    return json.dumps(obj, indent=1, default=str)

@@ -1,0 +1,320 @@
+"""The course widgets in a real JupyterLab, driven by mouse and keyboard in headless Chromium.
+
+test_qvv_explorer_in_lab
+    Chapter 11, run with *Run > Run All Cells*.  One orientation point of the
+    Q_vv explorer is dragged with the mouse on the ipympl canvas, then the
+    *move +y* button and the *remove* button are pressed.  After every step the
+    readout the browser shows (n, r, trace(Qvv), q_ii and sqrt(q_ii) of every
+    point) must equal what :func:`numphot.layouts.qvv_summary` computes in the
+    test process for the new layout, to the printed digit.  The layout after
+    the drag is read from the kernel (the pixel the mouse went to is converted
+    with the kernel's axes transform, and the point must have landed within
+    two pixels of it); after the button presses it is predicted by the test
+    alone (+ step in y, point deleted).
+
+test_parallax_sliders_in_lab
+    Chapter 02: the ``dphi`` slider handle of the parallax widget gets the
+    keyboard focus and five ArrowRight presses; the 15 y-parallaxes the table
+    shows must equal ``design_matrix(POINTS15, b, d, h) @ values`` computed in
+    the test from the five slider readouts shown in the browser (to the
+    printed 0.001 mm), and the kernel must hold the same slider values.
+
+test_negative_control
+    The Q_vv test run against two deliberately broken copies of chapter 11
+    (written to a git-ignored work dir and deleted afterwards): a callback that
+    raises, and a callback one step behind (it redraws the layout before the
+    last change).  The scenario must fail in both, with a message naming the
+    step and the difference.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import shutil
+import time
+
+import numpy as np
+import pytest
+
+from conftest import REPO
+from helpers import (E2EError, diff_readouts, expected_qvv_readout, kernel_probe, lab_state, open_notebook,
+                     parse_parallax_readout, parse_qvv_readout, run_all_cells, seconds, wait_until)
+
+CH11 = "notebooks/11-geometric-weights.ipynb"
+CH02 = "notebooks/02-y-parallax-and-relative-orientation.ipynb"
+WORK = "artifacts/e2e-work"          # git-ignored; broken notebook copies live here during a test
+
+
+def _digest(path):
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+@pytest.fixture
+def untouched():
+    """Fail if a test changed a notebook of the repo (the browser must never save)."""
+    paths = [REPO / CH11, REPO / CH02]
+    before = {p: _digest(p) for p in paths}
+    yield
+    changed = [str(p.relative_to(REPO)) for p in paths if _digest(p) != before[p]]
+    assert not changed, f"the browser test changed {changed} (JupyterLab must not save notebooks)"
+
+
+# ------------------------------------------------------------------------------------------ Q_vv explorer
+def _shot(page, artifacts, tag, step):
+    page.screenshot(path=str(artifacts / f"{tag}-{step}.png"))
+
+
+def qvv_scenario(page, server, relpath, artifacts, tag, point="1030", target=(25.0, 40.0)):
+    """Drag ``point`` to ``target`` (mm), press +y, press remove; check the readout after each step.
+
+    Returns a dict of timings.  Raises E2EError naming the failed step.
+    """
+    timings = {}
+    t0 = time.monotonic()
+    st = open_notebook(page, server, relpath)
+    timings["open"] = time.monotonic() - t0
+    timings["run_all"] = run_all_cells(page, relpath)
+    kid = lab_state(page)["kernel_id"]
+
+    out = page.locator(".jp-OutputArea-output").filter(has=page.locator(".jupyter-matplotlib")).filter(
+        has_text="trace(Qvv)")
+    wait_until("the Q_vv explorer (ipympl canvas + readout) to render", lambda: out.count() == 1, seconds(30),
+               describe=lambda: f"{out.count()} matching outputs")
+    canvas = out.locator(".jupyter-matplotlib-canvas-div canvas").last
+    readout = out.locator(".widget-html").filter(has_text="trace(Qvv)").first
+    canvas.scroll_into_view_if_needed()
+    wait_until("the ipympl canvas to get its size", lambda: (canvas.bounding_box() or {}).get("width", 0) > 100,
+               seconds(20))
+
+    def shown():
+        return parse_qvv_readout(readout.inner_text())
+
+    def what_is_shown():
+        return out.inner_text()[:1500]
+
+    def expect(step, names, xy):
+        exp = expected_qvv_readout(names, xy)
+        wait_until(f"step '{step}': the readout to show qvv_summary of the new layout",
+                   lambda: diff_readouts(shown(), exp) == "", seconds(15),
+                   describe=lambda: diff_readouts(shown(), exp) + "\n--- widget text ---\n" + what_is_shown())
+        return exp
+
+    probe = kernel_probe(server, kid)
+    try:
+        names = probe.value("list(explorer.names)")
+        xy0 = np.array(probe.value("explorer.xy.tolist()"))
+        fig_w, fig_h = probe.value("tuple(map(float, explorer.fig.bbox.size))")
+        if point not in names:
+            raise E2EError(f"the explorer of {relpath} has no point {point!r}: {names}")
+        i = names.index(point)
+        # pixel of the point and of the target, from the kernel's own axes transform (origin bottom left)
+        src_px, dst_px = probe.value(
+            f"explorer.ax.transData.transform([{xy0[i].tolist()}, {list(target)}]).tolist()")
+        inv = f"explorer.ax.transData.inverted().transform([[{{}}, {{}}]])[0].tolist()"
+        before = shown()
+        # the page shows the starting layout as the library computes it
+        d0 = diff_readouts(before, expected_qvv_readout(names, xy0))
+        if d0:
+            raise E2EError(f"after Run All the readout does not match the layout in the kernel: {d0}")
+        _shot(page, artifacts, tag, "1-start")
+
+        # ---- step 1: drag the point with the mouse
+        box = canvas.bounding_box()
+        sx, sy = box["width"] / fig_w, box["height"] / fig_h   # CSS px per figure px
+        to_client = lambda p: (box["x"] + p[0] * sx, box["y"] + (fig_h - p[1]) * sy)  # noqa: E731
+        (x0, y0), (x1, y1) = to_client(src_px), to_client(dst_px)
+        t1 = time.monotonic()
+        page.mouse.move(x0, y0)
+        page.mouse.down()
+        page.mouse.move((x0 + x1) / 2, (y0 + y1) / 2, steps=4)
+        page.mouse.move(x1, y1, steps=4)
+        page.mouse.up()
+        wait_until(f"step 'drag {point}': the readout to change", lambda: shown() != before, seconds(15),
+                   describe=lambda: "unchanged; widget text:\n" + what_is_shown())
+        # where the kernel put the point: within 2 px of the pixel the mouse went to (motion events may
+        # still be on their way when the readout first changes, so poll)
+        mm_per_px = np.abs(np.array(probe.value(inv.format(dst_px[0] + 1, dst_px[1] + 1)))
+                           - np.array(probe.value(inv.format(*dst_px)))) / min(sx, sy)
+        tol = 2 * mm_per_px + 1e-9
+
+        def landed():
+            xy = np.array(probe.value("explorer.xy.tolist()"))
+            ok = np.all(np.abs(xy[i] - np.asarray(target)) <= tol) and np.array_equal(np.delete(xy, i, 0),
+                                                                                      np.delete(xy0, i, 0))
+            return xy if ok else None
+
+        def where():
+            xy = np.array(probe.value("explorer.xy.tolist()"))
+            return (f"the point is at {xy[i].round(3).tolist()} mm, the mouse went to {list(target)} mm "
+                    f"(1 px = {mm_per_px.round(3).tolist()} mm); other points moved: "
+                    f"{not np.array_equal(np.delete(xy, i, 0), np.delete(xy0, i, 0))}")
+
+        xy1 = wait_until(f"step 'drag {point}': the point to arrive under the mouse", landed, seconds(15),
+                         describe=where)
+        expect(f"drag {point}", names, xy1)
+        timings["drag"] = time.monotonic() - t1
+        sel = out.locator("select").first.input_value()
+        if sel != point:
+            raise E2EError(f"step 'drag {point}': the dropdown shows {sel!r}, the dragged point is {point!r}")
+        _shot(page, artifacts, tag, "2-dragged")
+
+        # ---- step 2: the +y button moves the selected point by the step shown
+        step_mm = float(out.locator(".widget-text", has_text="step (mm)").locator("input").input_value())
+        xy2 = xy1.copy()
+        xy2[i, 1] += step_mm
+        t2 = time.monotonic()
+        out.locator("button[title='move the point +y']").click()
+        expect(f"+y button ({step_mm} mm)", names, xy2)
+        timings["nudge"] = time.monotonic() - t2
+        _shot(page, artifacts, tag, "3-nudged")
+
+        # ---- step 3: remove the selected point
+        names3 = [n for n in names if n != point]
+        xy3 = np.delete(xy2, i, axis=0)
+        t3 = time.monotonic()
+        out.get_by_role("button", name="remove").click()
+        exp3 = expect(f"remove {point}", names3, xy3)
+        timings["remove"] = time.monotonic() - t3
+        _shot(page, artifacts, tag, "4-removed")
+        # the kernel agrees with the test's prediction of the two button presses
+        xy_k = np.array(probe.value("explorer.xy.tolist()"))
+        if probe.value("list(explorer.names)") != names3 or not np.array_equal(xy_k, xy3):
+            raise E2EError("after +y and remove the kernel holds another layout than the buttons should give")
+        timings["r_after"] = exp3["r"]
+    finally:
+        probe.close()
+    return timings
+
+
+def test_qvv_explorer_in_lab(lab_server, page, artifacts, untouched, record_property):
+    t = qvv_scenario(page, lab_server, CH11, artifacts, "lab-qvv")
+    assert t["r_after"] == 4          # layout D: 10 points, 5 unknowns; one removed
+    assert not [e for e in page.console_errors if "Error" in e and "widget" in e.lower()], page.console_errors
+    record_property("timings", json.dumps({k: round(v, 2) for k, v in t.items()}))
+    print("timings (s):", {k: round(v, 2) for k, v in t.items()})
+
+
+# ------------------------------------------------------------------------------------------ negative control
+_BREAK = {
+    # the callback raises: the ErrorPanel shows the message, the readout stays
+    "raises": "QvvExplorer._update = lambda self, change=None: 1 / 0\n",
+    # the callback lags one step: it draws the layout as it was before the last change
+    "one-step-behind": (
+        "import numphot.widgets.qvv as _q\n"
+        "_real, _last = _q.qvv_summary, {}\n"
+        "def _stale(xy, *args, **kwargs):\n"
+        "    prev = _last.get('xy', xy)\n"
+        "    _last['xy'] = xy.copy()\n"
+        "    return _real(prev if len(prev) == len(xy) else xy, *args, **kwargs)\n"
+        "_q.qvv_summary = _stale\n"
+        "explorer.update()\n"
+    ),
+}
+
+
+@pytest.fixture
+def broken_copy():
+    made = []
+
+    def make(kind):
+        src = json.loads((REPO / CH11).read_text())
+        cell = {"cell_type": "code", "execution_count": None, "id": f"e2e-break-{kind}", "metadata": {},
+                "outputs": [], "source": "# test-only: break the Q_vv explorer on purpose\n"
+                                         "from numphot.widgets.qvv import QvvExplorer\n" + _BREAK[kind]}
+        src["cells"].append(cell)
+        rel = f"{WORK}/11-broken-{kind}.ipynb"
+        (REPO / WORK).mkdir(parents=True, exist_ok=True)
+        (REPO / rel).write_text(json.dumps(src, indent=1))
+        made.append(rel)
+        return rel
+
+    yield make
+    shutil.rmtree(REPO / WORK, ignore_errors=True)
+
+
+@pytest.mark.parametrize("kind", sorted(_BREAK))
+def test_negative_control(lab_server, page, artifacts, broken_copy, kind):
+    rel = broken_copy(kind)
+    with pytest.raises(E2EError) as info:
+        qvv_scenario(page, lab_server, rel, artifacts, f"negative-{kind}")
+    msg = str(info.value)
+    (artifacts / f"negative-{kind}.txt").write_text(msg)
+    print(f"--- negative control {kind!r}: the scenario failed as it must ---\n{msg[:1500]}")
+    expected_step = {"raises": "step 'drag 1030': the readout to change",
+                     "one-step-behind": "step 'drag 1030': the readout to show qvv_summary"}[kind]
+    assert expected_step in msg, msg
+
+
+# ------------------------------------------------------------------------------------------ parallax sliders
+def test_parallax_sliders_in_lab(lab_server, page, artifacts, untouched, record_property):
+    from numphot.parallax import ELEMENTS, POINTS15, design_matrix
+    from numphot.widgets.parallax import SLIDER_UNITS
+
+    t0 = time.monotonic()
+    open_notebook(page, lab_server, CH02)
+    t_run = run_all_cells(page, CH02)
+    kid = lab_state(page)["kernel_id"]
+    out = page.locator(".jp-OutputArea-output").filter(has_text="Elements of the right photograph")
+    wait_until("the parallax widget to render", lambda: out.count() == 1, seconds(30),
+               describe=lambda: f"{out.count()} matching outputs")
+    out.scroll_into_view_if_needed()
+
+    def slider(elem):
+        return out.locator(".widget-slider").filter(has=page.locator("label", has_text=f"{elem} ("))
+
+    def readout_values():
+        """Slider values shown (library units) and b, d, h shown."""
+        vals = {}
+        for e in ELEMENTS:
+            txt = slider(e).locator(".widget-readout").inner_text().strip()
+            vals[e] = float(txt) * SLIDER_UNITS[e][1]
+        geom = {k: float(out.locator(".widget-text", has_text=f"{k} (mm)").locator("input").input_value())
+                for k in ("b", "d", "h")}
+        return vals, geom
+
+    table = out.locator(".widget-html").filter(has_text="Points an element does not affect").first
+
+    def shown_parallaxes():
+        return parse_parallax_readout(table.inner_text())
+
+    before = shown_parallaxes()
+    vals0, _ = readout_values()
+    page.screenshot(path=str(artifacts / "lab-parallax-1-start.png"))
+
+    presses = 5
+    handle = slider("dphi").locator(".noUi-handle").first
+    t1 = time.monotonic()
+    handle.focus()
+    for _ in range(presses):
+        page.keyboard.press("ArrowRight")
+    target = vals0["dphi"] + presses * 0.1e-3          # step 0.1 mrad
+    wait_until("the dphi slider readout to show the new value",
+               lambda: abs(readout_values()[0]["dphi"] - target) < 1e-9, seconds(15),
+               describe=lambda: slider("dphi").inner_text())
+
+    def expected():
+        vals, g = readout_values()
+        A = design_matrix(list(POINTS15), g["b"], g["d"], g["h"])
+        return dict(zip(POINTS15, A @ np.array([vals[e] for e in ELEMENTS])))
+
+    def mismatch():
+        got, exp = shown_parallaxes(), expected()
+        bad = {n: (got[n], round(exp[n], 6)) for n in POINTS15 if abs(got[n] - exp[n]) > 0.0005 + 1e-12}
+        return "; ".join(f"{n}: shown {a:+.3f}, design_matrix @ values {e:+.6f}" for n, (a, e) in bad.items())
+
+    wait_until("the y-parallax table to equal design_matrix @ slider values", lambda: mismatch() == "",
+               seconds(15), describe=lambda: mismatch() + "\n" + table.inner_text())
+    t_move = time.monotonic() - t1
+    assert shown_parallaxes() != before, "the table did not change"
+    page.screenshot(path=str(artifacts / "lab-parallax-2-moved.png"))
+    probe = kernel_probe(lab_server, kid)
+    try:
+        kernel_vals = probe.value("dict(explorer.values)")
+    finally:
+        probe.close()
+    vals, _ = readout_values()
+    assert all(abs(kernel_vals[e] - vals[e]) < 1e-12 for e in ELEMENTS), (kernel_vals, vals)
+    timings = {"open+run_all": round(time.monotonic() - t0 - t_move, 2), "run_all": round(t_run, 2),
+               "keys+update": round(t_move, 2)}
+    record_property("timings", json.dumps(timings))
+    print("timings (s):", timings)
