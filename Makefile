@@ -8,6 +8,13 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 PYTEST_ARGS ?= -n auto --dist loadfile
 
+# The course solves many tiny systems (5 unknowns, 6 to 50 observations); a
+# multi-threaded BLAS only adds start-up and contention to those (20x slower
+# per adjustment on a busy two-core machine), so one thread each.
+export OPENBLAS_NUM_THREADS ?= 1
+export OMP_NUM_THREADS ?= 1
+export MKL_NUM_THREADS ?= 1
+
 .PHONY: lab test exercises check-exercises clean-notebooks clean help
 
 help:

@@ -33,8 +33,11 @@ def notebooks(root):
     return [p for folder in FOLDERS for p in sorted((root / folder).glob("*.ipynb"))]
 
 
-def execute(path, *, timeout=600):
-    """Execute one notebook; returns (seconds, status) with status "ok" or the error."""
+def execute(path, *, timeout=600, env=None):
+    """Execute one notebook; returns (seconds, status) with status "ok" or the error.
+
+    ``env``: the kernel's environment (default: this process's).
+    """
     import nbformat
     from nbclient import NotebookClient
 
@@ -43,7 +46,7 @@ def execute(path, *, timeout=600):
                             resources={"metadata": {"path": str(Path(path).parent)}})
     t0 = time.perf_counter()
     try:
-        client.execute()
+        client.execute(**({} if env is None else {"env": dict(env)}))
         status = "ok"
     except Exception as exc:  # noqa: BLE001 - report, do not stop the benchmark
         status = f"error: {type(exc).__name__}: {str(exc).strip().splitlines()[-1][:120] if str(exc).strip() else ''}"

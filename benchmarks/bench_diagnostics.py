@@ -94,6 +94,8 @@ def compare(problems, *, brute=True):
     """
     d_red = d_loo = d_stud = d_brute = 0.0
     t_np = t_sm = t_bf = 0.0
+    numphot_diagnostics(*problems[0])          # warm-up: first calls import and cache
+    statsmodels_diagnostics(*problems[0])
     for A, l in problems:
         t0 = time.perf_counter()
         red, loo, w = numphot_diagnostics(A, l)

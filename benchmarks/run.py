@@ -53,6 +53,8 @@ def parse_args(argv=None):
 
 
 ARGS = parse_args() if __name__ == "__main__" else None
+#: The environment as the user started us: the notebooks' kernels get it (BLAS as a student has it).
+USER_ENV = dict(os.environ)
 if ARGS is not None and ARGS.blas_threads != "default":
     for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ[var] = str(ARGS.blas_threads)
@@ -238,7 +240,7 @@ def part5(s, checks):
     nbs = []
     if s["course"]:
         for path in co.notebooks(ROOT):
-            dt, status = co.execute(path)
+            dt, status = co.execute(path, env=USER_ENV)
             rel = path.relative_to(ROOT).as_posix()
             nbs.append((rel, dt, status))
             log(f"  {rel}: {dt:.1f} s {status}")
@@ -359,7 +361,8 @@ def report(s, machine, versions, checks, p1, p2, p3, p4, p5, methods, missing, e
                   for e in p5["explorer"]]))
     if p5["notebooks"]:
         total = sum(dt for _, dt, _ in p5["notebooks"])
-        add(f"\nNotebooks, executed one after another with nbclient (fresh kernel each, start-up included): "
+        add(f"\nNotebooks, executed one after another with nbclient (fresh kernel each, start-up included; "
+            f"the kernels get the caller's environment, BLAS threads {USER_ENV.get('OPENBLAS_NUM_THREADS', 'default')}): "
             f"total **{total:.0f} s** for {len(p5['notebooks'])} notebooks.\n")
         add(md_table(["notebook", "seconds", "status"], [[n, f"{dt:.1f}", st] for n, dt, st in p5["notebooks"]]
                      + [["**total**", f"**{total:.1f}**", ""]]))

@@ -182,3 +182,16 @@ def test_model_bad_input_messages():
         model([ps[0], few], cam)
     with pytest.raises(ValueError, match="StripResult"):
         report("not a result")
+
+
+@pytest.mark.parametrize("method", ["planes", None])
+def test_other_homogenizations_find_the_same_blunders(planted, method):
+    sim, cam, photos, res = planted
+    other = model(photos, cam, t=T, method=method)
+    assert flagged(photos, other) == flagged(photos, res)
+    if method is None:
+        assert other.homogenization is None and other.final_formation is other.formation
+    else:
+        after = np.vstack(other.final_formation.discrepancies)[:, 2]
+        before = np.vstack(other.formation.discrepancies)[:, 2]
+        assert np.sqrt(np.mean(after ** 2)) < np.sqrt(np.mean(before ** 2))

@@ -409,3 +409,13 @@ def test_plot_helpers_smoke():
     bars = plot_x0_errors(a2, ["1010", "1020"], {"1.14": np.array([1e-3, 0.0]), "1.13": np.array([1.0, 2.0])})
     assert len(bars) == 2
     plt.close(fig)
+
+
+def test_compose_update_reaches_same_solution():
+    p = pair(seed=6, max_angle=0.1, max_base=0.001, sigma_y=0.01)
+    r_sum = relative_orientation(p.left, p.right, p.c)
+    r_comp = relative_orientation(p.left, p.right, p.c, update="compose")
+    np.testing.assert_allclose(r_comp.elements, r_sum.elements, atol=1e-11)
+    assert r_comp.iterations < r_sum.iterations          # large tilts, short base components
+    with pytest.raises(ValueError, match="update"):
+        relative_orientation(p.left, p.right, p.c, update="newton")

@@ -237,3 +237,22 @@ def test_two_model_strip_and_free_datum_are_refused():
         homogenize_strip(o4.formation, "spline")
     with pytest.raises(ValueError, match="keep entries"):
         homogenize_strip(o4.formation, keep=("middle",))
+
+
+def test_printed_intermediate_formulas_of_appendices_V_VI_VII():
+    """Sign/OCR checks of (V.1), (VI.2) and (VII.1) by differentiating (1.14) and (1.22)."""
+    c, B, tau = sp.symbols("c B tau", positive=True)
+    xl, xr, x0 = sp.symbols("x_l x_r x_0", real=True)
+    # (V.1): d(Bx x'/(x' - x0'')) = B/p² (x' dx0'' - x0'' dx'): the printed B/p lost the square
+    X = B * xl / (xl - x0)
+    p = xl - x0
+    assert sp.simplify(sp.diff(X, x0) - B * xl / p**2) == 0
+    assert sp.simplify(sp.diff(X, xl) + B * x0 / p**2) == 0
+    # (VI.2): the tau term of dx0'' from (1.14) is +x'' p / c, the printed sign is minus
+    x0_114 = xr * (c + xl * tau) / (c + xr * tau)
+    dtau = sp.diff(x0_114, tau).subs(tau, 0)
+    assert sp.simplify(dtau - xr * (xl - xr) / c) == 0
+    # (VII.1): Z = -c B / p gives dZ = (B/p)(c/p)(dx' - dx0''), printed "c/2" is c/p
+    Z = -c * B / p
+    assert sp.simplify(sp.diff(Z, xl) - (B / p) * (c / p)) == 0
+    assert sp.simplify(sp.diff(Z, x0) + (B / p) * (c / p)) == 0

@@ -238,3 +238,30 @@ def page(browser, request, artifacts):
     except Exception:  # noqa: BLE001 - a screenshot must not hide the test's own error
         pass
     pg.close()
+
+
+def voila_command(notebook, port, token=None):
+    """The Voilà command line of the classroom app (``make app`` runs the same with a fixed port)."""
+    cmd = [str(BIN / "voila"), str(notebook), f"--port={port}", "--no-browser", "--Voila.ip=127.0.0.1",
+           "--Voila.port_retries=0", "--theme=light"]
+    if token:
+        cmd.append(f"--Voila.token={token}")
+    return cmd
+
+
+@pytest.fixture(scope="module")
+def voila_server(artifacts, tmp_path_factory):
+    """Voilà serving app/classroom.ipynb on 127.0.0.1:<free port> with a random token; always stopped."""
+    if not (BIN / "voila").exists():
+        pytest.skip(f"voila is not installed in {BIN.parent}; pip install -e '.[e2e]'")
+    tmp = tmp_path_factory.mktemp("voila")
+    env = jupyter_env(tmp)
+    port, token = free_port(), secrets.token_hex(24)
+    server = Server("Voila", voila_command(REPO / "app" / "classroom.ipynb", port, token), env, REPO, port,
+                    token, artifacts / "voila.log")
+    server.runtime_dir = Path(env["JUPYTER_RUNTIME_DIR"])
+    try:
+        server.wait_http("/api/kernels", seconds(60))
+        yield server
+    finally:
+        server.stop()

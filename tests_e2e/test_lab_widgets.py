@@ -126,8 +126,17 @@ def qvv_scenario(page, server, relpath, artifacts, tag, point="1030", target=(25
         t1 = time.monotonic()
         page.mouse.move(x0, y0)
         page.mouse.down()
-        page.mouse.move((x0 + x1) / 2, (y0 + y1) / 2, steps=4)
-        page.mouse.move(x1, y1, steps=4)
+        # ipympl throttles mousemove (pan_zoom_throttle, 33 ms): move in steps slower than that, and
+        # end with a pause and one more move onto the target, as a hand does before letting go
+        for k in range(1, 9):
+            f = k / 8
+            page.mouse.move(x0 + f * (x1 - x0), y0 + f * (y1 - y0))
+            page.wait_for_timeout(60)
+        page.wait_for_timeout(150)
+        page.mouse.move(x1 + 1, y1)
+        page.wait_for_timeout(60)
+        page.mouse.move(x1, y1)
+        page.wait_for_timeout(150)
         page.mouse.up()
         wait_until(f"step 'drag {point}': the readout to change", lambda: shown() != before, seconds(15),
                    describe=lambda: "unchanged; widget text:\n" + what_is_shown())
@@ -141,7 +150,7 @@ def qvv_scenario(page, server, relpath, artifacts, tag, point="1030", target=(25
             xy = np.array(probe.value("explorer.xy.tolist()"))
             ok = np.all(np.abs(xy[i] - np.asarray(target)) <= tol) and np.array_equal(np.delete(xy, i, 0),
                                                                                       np.delete(xy0, i, 0))
-            return xy if ok else None
+            return (xy,) if ok else None   # a tuple: truthy however the array looks
 
         def where():
             xy = np.array(probe.value("explorer.xy.tolist()"))
@@ -149,8 +158,8 @@ def qvv_scenario(page, server, relpath, artifacts, tag, point="1030", target=(25
                     f"(1 px = {mm_per_px.round(3).tolist()} mm); other points moved: "
                     f"{not np.array_equal(np.delete(xy, i, 0), np.delete(xy0, i, 0))}")
 
-        xy1 = wait_until(f"step 'drag {point}': the point to arrive under the mouse", landed, seconds(15),
-                         describe=where)
+        (xy1,) = wait_until(f"step 'drag {point}': the point to arrive under the mouse", landed, seconds(15),
+                            describe=where)
         expect(f"drag {point}", names, xy1)
         timings["drag"] = time.monotonic() - t1
         sel = out.locator("select").first.input_value()
@@ -266,7 +275,7 @@ def test_parallax_sliders_in_lab(lab_server, page, artifacts, untouched, record_
         """Slider values shown (library units) and b, d, h shown."""
         vals = {}
         for e in ELEMENTS:
-            txt = slider(e).locator(".widget-readout").inner_text().strip()
+            txt = slider(e).locator(".widget-readout").inner_text().strip().replace("\u2212", "-")  # d3 minus
             vals[e] = float(txt) * SLIDER_UNITS[e][1]
         geom = {k: float(out.locator(".widget-text", has_text=f"{k} (mm)").locator("input").input_value())
                 for k in ("b", "d", "h")}

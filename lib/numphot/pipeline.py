@@ -6,15 +6,15 @@ the photographs pair by pair, connects the models to a strip, homogenizes the st
 and compares what is left over with tolerances.  Every stage looks for blunders in
 the data that it is the *first* to be able to see (Molnár 2.2.3.2):
 
-============================  ==========================================  =====================
-stage                         what it can see                             tolerance
-============================  ==========================================  =====================
-PHOTO: repeated readings      a reading that disagrees with its repeats   ``±t``
-PHOTO: fiducials              a fiducial reading error (torsion (I.4))    ``3t``
-MODEL: relative orientation   y errors (vertical parallaxes), (2.13)      ``δ = 3t`` on ``|v̄|``
-MODEL: model connection       x errors and transfer errors of pass points  ``2 μ_XY``, ``2 μ_Z``
-MODEL: final                  what homogenization could not explain       ``μ_XY`` (2.18), ``μ_Z`` (2.19)
-============================  ==========================================  =====================
+============================  ============================================  ===============================
+stage                         what it can see                               tolerance
+============================  ============================================  ===============================
+PHOTO: repeated readings      a reading that disagrees with its repeats     ``±t``
+PHOTO: fiducials              a fiducial reading error (torsion (I.4))      ``3t`` (our choice)
+MODEL: relative orientation   y errors (vertical parallaxes), (2.13)        ``δ = 3t`` on ``|v̄|``
+MODEL: model connection       x errors and transfer errors of pass points   ``2 μ_XY``, ``2 μ_Z``
+MODEL: final                  what homogenization could not explain         ``μ_XY`` (2.18), ``μ_Z`` (2.19)
+============================  ============================================  ===============================
 
 An x error of a pass point does not show in the relative orientation (x does not
 enter the coplanarity condition to first order) nor as an X discrepancy (App. V),
@@ -36,7 +36,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, field
-from typing import Mapping, Sequence
+from typing import Mapping
 
 import numpy as np
 
@@ -350,10 +350,13 @@ def photo(measurements, camera, *, t=0.010):
        from the others is taken out until the rest agree; two readings that disagree
        cannot say which one is wrong, so the point is dropped.
     3. Fiducials: the hyperbolic transformation (I.1) through the four corners gives
-       the torsion figures (I.4); a torsion beyond ``3t`` is a fiducial reading error
-       (with ``t = 0.015`` this is the 0.045 mm that flags photo 28's torsion of
-       0.046 mm in Molnár's App. II).  The redundant affine fit (r = 1 per coordinate)
-       gives the fiducial reading accuracy.  After an error the affine fit is used.
+       the torsion figures (I.4); a torsion beyond ``3t`` is taken as a fiducial reading
+       error.  Molnár asks only for "suitable tolerances"; ``3t`` is our choice, consistent
+       with App. II, where photo 28 is reported for a torsion in X of 0.046 mm at
+       ``t = 0.015`` (3t = 0.045 mm).  The redundant affine fit (r = 1 per coordinate)
+       gives the fiducial reading accuracy; four corners cannot tell *which* fiducial is
+       wrong (a blunder at any corner leaves the same non-affine pattern), so the
+       photograph is flagged.  After an error the affine fit is used (checking mode).
     4. Corrections of App. I in PHOTO's order: film deformation, radial distortion
        (I.5), refraction (I.6) (:func:`numphot.systematic.correct_image_coordinates`).
 
@@ -506,7 +509,12 @@ class StripResult:
 
 
 def _orient(photos, c, accepted, corrections=None, Bx=None):
-    """Sequential orientation with fixed point sets (1.2.2.5); returns results, models, Bx."""
+    """Sequential orientation with fixed point sets (1.2.2.5); returns results, models, Bx.
+
+    ``corrections`` maps a model to the errors ``(Δω, Δκ)`` found by an omega-kappa
+    homogenization; they are subtracted right after that model is oriented, so the
+    following models start from the corrected angles (as :func:`numphot.strip.reorient_strip`).
+    """
     angles = np.zeros(3)
     results, models = [], []
     for j in range(1, len(photos)):
@@ -527,16 +535,24 @@ def _orient(photos, c, accepted, corrections=None, Bx=None):
     return results, models, float(Bx)
 
 
-def _connect_checked(strip_xyz, model_xyz, names_common, tol, zone):
-    """Model connection with error-and-trial on the pass-point discrepancies."""
+def _connect_checked(strip_xyz, model_xyz, names_common, tol):
+    """Model connection with error-and-trial on the pass-point discrepancies.
+
+    Returns the first connection, the final one, the rejected points and whether the
+    search ended inside the tolerances (False: too few pass points left to go on).
+    """
     first = connect_model(strip_xyz, model_xyz, names_common)
     accepted = list(names_common)
     rejected = {}
     con = first
+    located = True
     while True:
         ratio = np.abs(con.discrepancies) / tol
         worst = int(np.argmax(ratio.max(axis=1)))
-        if ratio[worst].max() <= 1.0 or len(accepted) <= 3:
+        if ratio[worst].max() <= 1.0:
+            break
+        if len(accepted) <= 3:
+            located = False
             break
         accepted.pop(worst)
         con = connect_model(strip_xyz, model_xyz, accepted)
@@ -552,7 +568,7 @@ def _connect_checked(strip_xyz, model_xyz, names_common, tol, zone):
     if len(accepted) != len(con.pass_names):
         accepted = [n for n in names_common if n in accepted]
         con = connect_model(strip_xyz, model_xyz, accepted)
-    return first, con, rejected
+    return first, con, rejected, located
 
 
 def model(photos, camera, *, t=0.010, Bx=None, method="omega-kappa", sigma_prior=None):
@@ -625,7 +641,7 @@ def model(photos, camera, *, t=0.010, Bx=None, method="omega-kappa", sigma_prior
     messages = []
     # ---- 1. relative orientations with error and trial
     angles = np.zeros(3)
-    mresults, accepted = [], []
+    mresults, accepted, models = [], [], []
     for j in range(1, len(photos)):
         L, Rt = photos[j - 1].coords(), photos[j].coords()
         names = [n for n in photos[j - 1].names if n in Rt]
@@ -649,13 +665,13 @@ def model(photos, camera, *, t=0.010, Bx=None, method="omega-kappa", sigma_prior
                                     tuple(names[i] for i in et.readmitted), et.message))
         accepted.append(keep)
         angles = np.array([res.omega, res.phi, res.kappa])
-    results, models, Bx = _orient(photos, c, accepted, Bx=Bx)
+        la, ra = left[et.accepted], right[et.accepted]
+        if j == 1:  # p of (2.19) and MODEL's Bx convention from the first model
+            xy0, _ = normal_stereogram(res, la, ra, c)
+            p = float(np.mean(la[:, 0] - xy0[:, 0]))
+            Bx = default_Bx(la[:, 0] - xy0[:, 0]) if Bx is None else _positive(Bx, "Bx (mm)")
+        models.append((list(keep), model_coordinates(res, la, ra, c, Bx=Bx)))
     # tolerances (2.18), (2.19) with p = mean horizontal parallax of model 1
-    r0 = results[0]
-    L0 = np.array([photos[0].coords()[n] for n in accepted[0]])
-    R0 = np.array([photos[1].coords()[n] for n in accepted[0]])
-    xy0, _ = normal_stereogram(r0, L0, R0, c)
-    p = float(np.mean(L0[:, 0] - xy0[:, 0]))
     tol = {"readings": t, "torsion": 3 * t, "delta": delta, "mu_xy": mu_xy(t, camera.M),
            "mu_z": mu_z(t, c, p), "p": p, "intermediate": INTERMEDIATE}
     # model scale is Bx/p of photo scale: tolerances are applied in model units
@@ -670,7 +686,11 @@ def model(photos, camera, *, t=0.010, Bx=None, method="omega-kappa", sigma_prior
         if len(common) < 3:
             raise ValueError(f"models {j} and {j + 1}: {len(common)} unrejected pass points; model "
                              "connection needs at least 3 to be checked. Measure more pass points.")
-        first, con, rej = _connect_checked(prev, nxt, common, INTERMEDIATE * final_tol, j)
+        first, con, rej, located = _connect_checked(prev, nxt, common, INTERMEDIATE * final_tol)
+        if not located:
+            messages.append(f"photos {numbers[j - 1]}-{numbers[j + 1]}: pass-point discrepancies beyond the "
+                            f"intermediate tolerances but only {len(con.pass_names)} pass points left -- "
+                            f"check every point on photo {numbers[j]}")
         for nm, d in rej.items():
             messages.append(f"photos {numbers[j - 1]}-{numbers[j + 1]}: {nm} error in transfer "
                             f"(dX = {d[0]:.3f}, dY = {d[1]:.3f}, dZ = {d[2]:.3f} mm), excluded")
@@ -925,11 +945,17 @@ def plot_strip_layout(ax, result):
               "relative orientation": ("x", "tab:red", "relative orientation (2.13)"),
               "connection": ("s", "tab:orange", "model connection"),
               "final": ("*", "k", "final tolerance")}
-    all_pts = {n: v for m in result.final_formation.connections for n, v in zip(m.names, m.xyz)}
-    strip0 = result.formation
-    for c in strip0.connections:
-        for n, v in zip(c.names, c.xyz):
-            all_pts.setdefault(n, v)
+    # rejected points are not in the strip: place them from their image coordinates
+    scale = result.Bx / result.tolerances["p"]
+    base = np.diff(o[:, 0]).mean() if len(o) > 1 else result.Bx
+    centres = np.vstack([o, o[-1] + [base, 0.0, 0.0]])
+    all_pts = {}
+    for i, ph in enumerate(result.photos):
+        for n, xy in ph.coords().items():
+            all_pts.setdefault(n, centres[i] + scale * np.append(xy, 0.0))
+        for r in ph.readings:
+            all_pts.setdefault(r.name, centres[i] + scale * np.append(r.readings.mean(axis=0), 0.0))
+    all_pts.update({n: v for c in result.final_formation.connections for n, v in zip(c.names, c.xyz)})
     for stage, (mk, col, lab) in styles.items():
         nm = sorted({(k[1] if isinstance(k, tuple) else k) for k in f[stage]})
         nm = [n for n in nm if n in all_pts]
@@ -939,9 +965,9 @@ def plot_strip_layout(ax, result):
             for n, q in zip(nm, P):
                 ax.annotate(n, q[:2], xytext=(5, 5), textcoords="offset points", fontsize=8, color=col)
     for k, ph in enumerate(result.photos):
-        if ph.fiducials.error and k < len(o):
-            ax.axvspan(o[k, 0] - 10, o[k, 0] + 10, color="tab:green", alpha=0.2)
-            ax.annotate(f"fiducial error\nphoto {ph.photo}", (o[k, 0], o[k, 1]), xytext=(0, -30),
+        if ph.fiducials.error:
+            ax.axvspan(centres[k, 0] - 10, centres[k, 0] + 10, color="tab:green", alpha=0.2)
+            ax.annotate(f"fiducial error\nphoto {ph.photo}", (centres[k, 0], centres[k, 1]), xytext=(0, -30),
                         textcoords="offset points", fontsize=8, color="tab:green", ha="center")
     ax.set_aspect("equal")
     ax.set_xlabel("X (mm, model scale)")

@@ -763,8 +763,10 @@ def _initial_angles(initial):
     return arr[:3].copy()
 
 
-def _solve(left, right, c, *, initial, tol, max_iter, P, names, system):
+def _solve(left, right, c, *, initial, tol, max_iter, P, names, system, update="sum"):
     left, right, c, names = _validate(left, right, c, names)
+    if update not in ("sum", "compose"):
+        raise ValueError(f"update must be 'sum' (Molnár 1.2.2.3) or 'compose'; got {update!r}.")
     if not (max_iter >= 1):
         raise ValueError(f"max_iter must be at least 1; got {max_iter}.")
     ang = _initial_angles(initial)
@@ -790,7 +792,11 @@ def _solve(left, right, c, *, initial, tol, max_iter, P, names, system):
                              f"(critical configuration): {exc} Add points in all three columns "
                              "and in the top, middle and bottom rows.") from None
         dw, dp, dk, tan_tau, tan_nu = (float(a) for a in adj.x)
-        ang = ang + (dw, dp, dk)
+        if update == "sum":
+            ang = ang + (dw, dp, dk)
+        else:                              # turn the transformed photograph by the increments
+            from .rotation import angles_from_matrix
+            ang = np.array(angles_from_matrix(rotation_matrix(dw, dp, dk) @ rotation_matrix(*ang)))
         rms = float(np.sqrt(np.mean(adj.v ** 2)))
         history.append(IterationStep(it, dw, dp, dk, *(float(a) for a in ang), tan_tau, tan_nu, rms))
         change = max(abs(dw), abs(dp), abs(dk))
@@ -815,7 +821,8 @@ def _solve(left, right, c, *, initial, tol, max_iter, P, names, system):
         "attribute .history. Raise max_iter, loosen tol, or look for blunders.", history)
 
 
-def relative_orientation(left, right, c, *, initial=None, tol=1e-12, max_iter=50, P=None, names=None):
+def relative_orientation(left, right, c, *, initial=None, tol=1e-12, max_iter=50, P=None, names=None,
+                         update="sum"):
     """Relative orientation by constructing a normal stereogram, Molnár 1.2.2 (1.1)-(1.21).
 
     Iteration of 1.2.2.3: transform the right photograph by the accumulated angles
@@ -841,6 +848,11 @@ def relative_orientation(left, right, c, *, initial=None, tol=1e-12, max_iter=50
         Weights of the y-parallax observations (numphot.adjust); default unit weights.
     names : sequence of str, optional
         Point numbers, used in error messages.
+    update : {"sum", "compose"}
+        "sum" (Molnár): ``omega = sum(domega)`` etc. "compose": the increments are a
+        rotation of the transformed photograph, ``A <- R(domega, dphi, dkappa) A``, and
+        the angles are read from ``A`` (same solution; fewer iterations for large tilts
+        with a short By, Bz).
 
     Returns
     -------
@@ -867,7 +879,7 @@ def relative_orientation(left, right, c, *, initial=None, tol=1e-12, max_iter=50
     (True, True)
     """
     return _solve(left, right, c, initial=initial, tol=tol, max_iter=max_iter, P=P, names=names,
-                  system="first")
+                  system="first", update=update)
 
 
 def relative_orientation_second_system(left, right, c, *, initial=None, tol=1e-12, max_iter=50,
@@ -1131,15 +1143,16 @@ def plot_convergence(ax, *results, labels=None):
     return lines
 
 
-def plot_geometry(ax, stereo_pair, point=None, *, photo_size=40.0):
+def plot_geometry(ax, stereo_pair, point=None, *, photo_scale=0.3, half_format=115.0):
     """Draw Molnár's Fig. 1 in 3-D for a simulated pair (numphot.simulate.StereoPair).
 
     Shows the left centre ``S'`` (origin of the model system), the right centre
-    ``S''``, the intermediate centre ``S''_tau`` (moved by ``-By``), the new centre
-    ``S''_0 = (Bx, 0, 0)``, the base components ``Bx, By, Bz``, the photographs
-    (left, right transformed parallel to it, constructed normal one) as squares in
-    ``z = -c`` below their centres, and the rays from the centres to terrain point
-    ``point``.
+    ``S''``, the intermediate centre ``S''_tau = (Bx, 0, Bz)`` (``S''`` moved by ``-By``),
+    the new centre ``S''_0 = (Bx, 0, 0)``, the base components, the photographs (left;
+    right tilted; right transformed parallel to the left, (1.2); the constructed normal
+    one) and the rays from ``S'``, ``S''`` and ``S''_0`` to the terrain point ``point``.
+    The photographs are drawn shrunk by ``photo_scale`` towards their centres (a
+    photograph at full size would lie on the ground of a model at photo scale).
 
     Parameters
     ----------
@@ -1147,8 +1160,10 @@ def plot_geometry(ax, stereo_pair, point=None, *, photo_size=40.0):
     stereo_pair : StereoPair
     point : str, optional
         Point number of ``M`` (default: the first point).
-    photo_size : float
-        Half side of the drawn photographs (mm).
+    photo_scale : float
+        Drawing scale of the photographs (0 < photo_scale <= 1).
+    half_format : float
+        Half side of the photograph format (mm).
 
     Returns
     -------
@@ -1162,29 +1177,30 @@ def plot_geometry(ax, stereo_pair, point=None, *, photo_size=40.0):
     S2 = np.array([p.Bx, p.By, p.Bz])
     S2tau = np.array([p.Bx, 0.0, p.Bz])
     S20 = np.array([p.Bx, 0.0, 0.0])
-    sq = photo_size * np.array([[-1, -1], [1, -1], [1, 1], [-1, 1], [-1, -1]])
+    sq = half_format * np.array([[-1, -1], [1, -1], [1, 1], [-1, 1], [-1, -1]])
 
-    def photo(S, color, label, A=np.eye(3)):
-        corners = np.column_stack([sq, np.full(5, -p.c)]) @ A.T + S
-        ax.plot(corners[:, 0], corners[:, 1], corners[:, 2], color=color, lw=1, label=label)
+    def photo(S, color, label, A=np.eye(3), ls="-"):
+        corners = photo_scale * np.column_stack([sq, np.full(5, -p.c)]) @ A.T + S
+        ax.plot(corners[:, 0], corners[:, 1], corners[:, 2], color=color, lw=1.2, ls=ls, label=label)
 
     photo(S1, "C0", "left photograph")
     photo(S2, "C1", "right photograph (tilted)", p.A)
-    photo(S2, "C2", "right photograph transformed, (1.2)")
-    photo(S20, "C3", "normal photograph from S''_0")
+    photo(S2, "C2", "right photograph transformed, (1.2)", ls="--")
+    photo(S20, "C3", "constructed photograph, centre S''_0")
+    offsets = {"S'": (-6, 0, 5), "S''": (4, 4, 5), "S''_tau": (4, -10, 4), "S''_0": (4, -4, -9)}
     for S, name, col in ((S1, "S'", "C0"), (S2, "S''", "C1"), (S2tau, "S''_tau", "C4"), (S20, "S''_0", "C3")):
         ax.scatter(*S, color=col, s=25)
-        ax.text(*(S + [0, 0, 6]), name, color=col)
+        ax.text(*(S + offsets[name]), name, color=col)
     for S, col in ((S1, "C0"), (S2, "C1"), (S20, "C3")):
-        ax.plot(*np.column_stack([S, M]), color=col, lw=0.8, ls="--")
+        ax.plot(*np.column_stack([S, M]), color=col, lw=0.8, ls=":")
     ax.scatter(*M, color="k", s=30)
-    ax.text(*(M + [0, 0, -8]), f"M = {p.names[i]}")
+    ax.text(*(M + [0, 0, -10]), f"M = {p.names[i]}")
     ax.plot(*np.column_stack([S1, S20]), color="k", lw=2)
     ax.plot(*np.column_stack([S20, S2tau]), color="C4", lw=2)
     ax.plot(*np.column_stack([S2tau, S2]), color="C5", lw=2)
     ax.text(*((S1 + S20) / 2 + [0, 0, 4]), "Bx")
-    ax.text(*((S20 + S2tau) / 2 + [4, 0, 0]), "Bz")
-    ax.text(*((S2tau + S2) / 2 + [4, 0, 0]), "By")
+    ax.text(*((S20 + S2tau) / 2 + [3, 0, 0]), "Bz")
+    ax.text(*((S2tau + S2) / 2 + [3, 0, 3]), "By")
     ax.set_xlabel("X [mm]")
     ax.set_ylabel("Y [mm]")
     ax.set_zlabel("Z [mm]")
