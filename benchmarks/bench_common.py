@@ -9,7 +9,6 @@ import importlib
 import os
 import platform
 import statistics
-import sys
 import time
 
 __all__ = ["per_call", "machine", "versions", "md_table", "fmt", "Check"]
@@ -87,13 +86,12 @@ def versions():
     except Exception:  # noqa: BLE001
         out["numphot"] = "unknown"
     try:
-        import threadpoolctl
-        out["blas"] = ", ".join(sorted({f"{i.get('internal_api')} {i.get('version')} "
-                                         f"({i.get('architecture', '?')}, {i.get('num_threads')} thr)"
-                                         for i in threadpoolctl.threadpool_info()
-                                         if i.get("user_api") == "blas"}))
+        import numpy as np
+
+        blas = np.__config__.CONFIG["Build Dependencies"]["blas"]
+        out["blas (numpy)"] = f"{blas.get('name')} {blas.get('version')}"
     except Exception:  # noqa: BLE001
-        out["blas"] = "unknown (threadpoolctl not installed)"
+        out["blas (numpy)"] = "unknown"
     return out
 
 

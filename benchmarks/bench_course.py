@@ -11,8 +11,9 @@ Explorer: :class:`numphot.widgets.qvv.QvvExplorer` on the Agg backend with 10, 2
 and 50 points; a point is moved ``repeat`` times with ``move_point`` and the
 explorer's own ``timings`` are collected: ``recompute``
 (:func:`numphot.layouts.qvv_summary`), ``artists`` (updating the artists and the
-readout) and ``draw_idle`` (on Agg a full render of the figure; with ipympl that
-happens in the browser instead).
+readout) and ``draw_idle`` (on Agg a full render of the figure; ipympl renders
+with Agg in the kernel too, once the kernel is idle, and sends the picture to the
+browser, so this is also what a student waits for).
 """
 from __future__ import annotations
 

@@ -93,6 +93,7 @@ def compare(problems, *, brute=True):
     relative to the largest value of the problem (their units differ between problems).
     """
     d_red = d_loo = d_stud = d_brute = 0.0
+    a_loo = a_stud = a_brute = 0.0
     t_np = t_sm = t_bf = 0.0
     numphot_diagnostics(*problems[0])          # warm-up: first calls import and cache
     statsmodels_diagnostics(*problems[0])
@@ -111,13 +112,18 @@ def compare(problems, *, brute=True):
         d_red = max(d_red, float(np.max(np.abs(red - (1.0 - h)))))
         d_loo = max(d_loo, _rel(loo, -press))
         d_stud = max(d_stud, _rel(w, -stud))
+        a_loo = max(a_loo, float(np.max(np.abs(loo + press))))
+        a_stud = max(a_stud, float(np.max(np.abs(w + stud))))
         if brute:
             d_brute = max(d_brute, _rel(loo, bf))
+            a_brute = max(a_brute, float(np.max(np.abs(loo - bf))))
     k = len(problems)
     return {"problems": k, "n": len(problems[0][1]), "u": problems[0][0].shape[1],
             "max_diff_redundancy": d_red, "max_rel_diff_loo_press": d_loo,
             "max_rel_diff_normalized_studentized": d_stud,
             "max_rel_diff_loo_brute": d_brute if brute else None,
+            "max_abs_diff_loo_press": a_loo, "max_abs_diff_normalized_studentized": a_stud,
+            "max_abs_diff_loo_brute": a_brute if brute else None,
             "t_numphot": t_np / k, "t_statsmodels": t_sm / k, "t_brute": t_bf / k if brute else None}
 
 

@@ -74,13 +74,13 @@ def make_opencv(sigma, c, *, seed=0):
     import cv2
 
     cv2.setNumThreads(1)
-    cv2.setRNGSeed(int(seed))
     K = np.eye(3)
     threshold = INLIER_SIGMAS * sigma / c
 
     def opencv(left, right, c_):
         x1 = normalized_coordinates(left, c_)
         x2 = normalized_coordinates(right, c_)
+        cv2.setRNGSeed(int(seed))        # every pair from the same seed: independent of the order
         E, mask = cv2.findEssentialMat(x1, x2, K, method=cv2.USAC_ACCURATE, prob=0.99999,
                                        threshold=threshold)
         if E is None:

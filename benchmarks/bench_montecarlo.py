@@ -15,8 +15,6 @@ from __future__ import annotations
 
 import time
 
-import numpy as np
-
 from numphot.blunders import indicate, layout_qvv, normal_case_pair, table_2_6
 from numphot.stereogram import relative_orientation
 

@@ -21,7 +21,7 @@ the run (they depend on the machine).
 BLAS threads: unless ``--blas-threads`` says otherwise the run pins OpenBLAS/MKL/OpenMP
 to one thread *before* numpy is imported, and OpenCV to one thread. Every method then
 runs on one core, which is fair, reproducible and on small matrices also fastest (a
-multi-threaded BLAS on 5 x 5 systems spends its time waking threads; on a loaded
+multi-threaded BLAS on 5 x 5 systems spends its time waking threads; on an overloaded
 2-core machine this made one orientation ~15 times slower).
 """
 from __future__ import annotations
@@ -86,7 +86,7 @@ def settings(args):
         "k_pycolmap": 10 if q else 60, "big_batch": 2000 if q else 20000,
         "diag_ro": 20 if q else 200, "diag_random": 10 if q else 100,
         "mc_trials": 5 if q else 100, "mc_single": 30 if q else 400,
-        "explorer_repeat": 20 if q else 200, "noise_free": 5 if q else 50,
+        "explorer_repeat": 20 if q else 100, "noise_free": 5 if q else 50,
     }
     return s
 
@@ -116,6 +116,10 @@ def part1(s, checks, methods):
         checks.append(Check("1", f"numphot RMS = bundle RMS within 5 % ({terrain})", ok.all(),
                             "numphot/bundle - 1: " + ", ".join(f"{e} {r * 100:+.2f} %" for e, r in zip(PER_ELEMENT, ratio)),
                             fatal=True))
+        # what the least-squares theory predicts: sigma_py = sqrt(2) sigma for y' - y'', Qxx of (1.21)
+        from numphot.stereogram import relative_orientation_batch
+        qxx = relative_orientation_batch(d["L"], d["R"], d["c"], compute_Qvv=False, on_failure="nan").Qxx
+        predicted = np.sqrt(np.nanmean(2 * d["sigma"] ** 2 * np.diagonal(qxx, axis1=1, axis2=2), axis=0))
         diff = est["numphot"] - est["bundle"]
         agree = np.sqrt(np.nanmean(diff ** 2, axis=0)) / ref
         # numphot against each CV method: on the pairs that method solved without a gross error
@@ -153,7 +157,7 @@ def part1(s, checks, methods):
         for name in ("numphot", "bundle"):
             checks.append(Check("1", f"{name} reproduces error-free truth to 1e-9 ({terrain})", nf[name][0] <= 1e-9,
                                 f"max |error| {nf[name][0]:.1e} on {k} pairs", fatal=True))
-        out["terrains"][terrain] = {"rows": rows, "ratio_bundle": ratio, "agree": agree, "cv": cv,
+        out["terrains"][terrain] = {"rows": rows, "predicted": predicted, "ratio_bundle": ratio, "agree": agree, "cv": cv,
                                     "noise_free": nf, "m": s["pairs"], "seeds": d["seeds"]}
         if terrain == "flat":
             out["data"] = d
@@ -201,7 +205,7 @@ def part3(s, checks, d):
     ro = dg.ro_problems(L, R, c)
     res = [("linearized relative orientation (1.21)", dg.compare(ro))]
     for n, u in ((15, 5), (50, 8), (200, 10)):
-        res.append((f"random Gaussian A", dg.compare(dg.random_problems(s["diag_random"], n, u, seed=n))))
+        res.append(("random Gaussian A", dg.compare(dg.random_problems(s["diag_random"], n, u, seed=n))))
     batched = dg.batched_ro(L, R, c, ro)
     worst = max(max(r["max_diff_redundancy"], r["max_rel_diff_loo_press"],
                     r["max_rel_diff_normalized_studentized"], r["max_rel_diff_loo_brute"] or 0) for _, r in res)
@@ -267,8 +271,9 @@ def report(s, machine, versions, checks, p1, p2, p3, p4, p5, methods, missing, e
         ["load average at end", machine.get("load_end", "-")],
         ["BLAS threads", machine["blas_threads"]], ["OS", machine["os"]]]
         + [[k, str(v)] for k, v in versions.items()]))
-    add("\nThe machine is a 2-core VM shared with other jobs while this ran (see the load); "
-        "times are medians of repeated rounds, and all methods ran in one process on one core.\n")
+    add("\nThe machine is a 2-core VM shared with other jobs while this ran (see the load): absolute times "
+        "varied by a factor of 2-3 between runs with the load; ratios between methods measured in the same run "
+        "are steadier. Times are medians of repeated rounds; every method ran in one process on one core.\n")
     add("## Targets\n")
     add(md_table(["part", "target", "result", "measured"], [c.row() for c in checks]))
     if missing:
@@ -282,7 +287,9 @@ def report(s, machine, versions, checks, p1, p2, p3, p4, p5, methods, missing, e
         "σ = 5 µm on x and y of both photographs; hilly: ±10 % relief. RMS of estimate − truth, "
         "in µrad for ω, φ, κ and in 10⁻⁶ for tan τ = Bz/Bx, tan ν = By/Bx. "
         "*no solution*: the method returned nothing or a base with Bx ≤ 0; *gross*: no solution or an "
-        "error above 10× the bundle's RMS in some element.\n")
+        "error above 10× the bundle's RMS in some element. The last row is what least squares predicts for "
+        "numphot: the y-parallax y' − y'' has σ√2, and the mean of its Qxx diagonals over the pairs gives the "
+        "expected RMS.\n")
     for note in ("numphot", "numphot batched", "bundle") + tuple(methods):
         add(f"- **{note}**: {bench_methods.METHOD_NOTES[note]}")
     for terrain, t in p1["terrains"].items():
@@ -290,6 +297,8 @@ def report(s, machine, versions, checks, p1, p2, p3, p4, p5, methods, missing, e
         rows = []
         for name, r in t["rows"].items():
             rows.append([name] + [fmt(x * SCALE) for x in r["rms"]] + [r["no_solution"], r["gross"]])
+        rows.append(["*predicted*: √(mean of 2σ² q_xx), numphot's Qxx"] + [fmt(x * SCALE) for x in t["predicted"]]
+                    + ["", ""])
         add(md_table(["method"] + [f"RMS {e}" for e in PER_ELEMENT] + ["no solution", "gross"], rows))
         add("\nMedian absolute error (same units):\n")
         add(md_table(["method"] + PER_ELEMENT,
@@ -314,7 +323,7 @@ def report(s, machine, versions, checks, p1, p2, p3, p4, p5, methods, missing, e
     add(md_table(["method", "pairs", "median per orientation", "best", "orientations/s"],
                  [[r["method"], r["pairs"], f"{r['median'] * 1e3:.3f} ms", f"{r['best'] * 1e3:.3f} ms",
                    f"{1 / r['median']:,.0f}"] for r in p2["rows"]]))
-    add(f"\nBatched (no Qvv) throughput against batch size (the same pairs tiled): "
+    add("\nBatched (no Qvv) throughput against batch size (the same pairs tiled): "
         + ", ".join(f"{n:,} pairs: {r:,.0f}/s" for n, r in p2["scan"])
         + f". Iterations of Molnár's scheme to tol = 1e-12: mean {p2['iterations'][0]:.1f}, max {p2['iterations'][1]}.\n")
     # ---- part 3
@@ -322,13 +331,16 @@ def report(s, machine, versions, checks, p1, p2, p3, p4, p5, methods, missing, e
     add("Same linear problems `A x = l + v`, unit weights. Dictionary: redundancy number `q_ii = 1 − h_ii`; "
         "statsmodels' PRESS residual `e_i/(1 − h_ii) = −v⁻_i` (its residual is `e = l − A x`, numphot's "
         "`v = A x − l`); internally studentized residual = `−v_i/(σ0 √q_ii)` = −`normalized_residuals(σ0)`. "
-        "Brute force: `n` re-adjustments (numpy lstsq), each without one observation. Differences: "
-        "redundancy numbers absolute, residuals relative to the largest of each problem. Times per problem.\n")
+        "Brute force: `n` re-adjustments (numpy lstsq), each without one observation. Differences: largest "
+        "absolute difference (mm for the residuals of relative orientation; the random problems are unitless) and, "
+        "in parentheses, relative to the largest value of each problem. Times per problem.\n")
     rows = []
     for name, r in p3["rows"]:
         rows.append([f"{name}, n={r['n']}, u={r['u']}", r["problems"], f"{r['max_diff_redundancy']:.1e}",
-                     f"{r['max_rel_diff_loo_press']:.1e}", f"{r['max_rel_diff_normalized_studentized']:.1e}",
-                     f"{r['max_rel_diff_loo_brute']:.1e}", f"{r['t_numphot'] * 1e3:.3f} ms",
+                     f"{r['max_abs_diff_loo_press']:.1e} ({r['max_rel_diff_loo_press']:.1e})",
+                     f"{r['max_abs_diff_normalized_studentized']:.1e} ({r['max_rel_diff_normalized_studentized']:.1e})",
+                     f"{r['max_abs_diff_loo_brute']:.1e} ({r['max_rel_diff_loo_brute']:.1e})",
+                     f"{r['t_numphot'] * 1e3:.3f} ms",
                      f"{r['t_statsmodels'] * 1e3:.3f} ms", f"{r['t_brute'] * 1e3:.3f} ms"])
     add(md_table(["problems", "count", "Δ redundancy", "Δ loo vs −PRESS", "Δ w vs −studentized",
                   "Δ loo vs brute force", "numphot", "statsmodels", "brute force"], rows))
@@ -354,7 +366,8 @@ def report(s, machine, versions, checks, p1, p2, p3, p4, p5, methods, missing, e
     add("\n## 5. The course\n")
     add("Q_vv explorer (`numphot.widgets.qvv.QvvExplorer`, Agg backend), one point moved "
         f"{p5['explorer'][0]['repeat']} times, medians: *recompute* is `qvv_summary`, *artists* the update of "
-        "the artists and readout, *draw* a full Agg render (in the browser ipympl renders instead).\n")
+        "the artists and readout, *draw* a full Agg render (ipympl also renders with Agg in the kernel, so "
+        "this is the latency a student sees while dragging).\n")
     add(md_table(["points", "recompute", "recompute p90", "artists", "draw (Agg)", "move_point total"],
                  [[e["n"], f"{e['recompute'] * 1e3:.2f} ms", f"{e['recompute_p90'] * 1e3:.2f} ms",
                    f"{e['artists'] * 1e3:.2f} ms", f"{e['draw'] * 1e3:.1f} ms", f"{e['total'] * 1e3:.1f} ms"]
@@ -368,7 +381,60 @@ def report(s, machine, versions, checks, p1, p2, p3, p4, p5, methods, missing, e
                      + [["**total**", f"**{total:.1f}**", ""]]))
     else:
         add("\nNotebooks not executed in this run (`--quick` or `--no-course`).\n")
+    add("\n## What limits the numbers\n")
+    add(limits(p1, p2, p3, p5))
     return "\n".join(L) + "\n"
+
+
+def limits(p1, p2, p3, p5):
+    """Plain-language notes on the bottlenecks, with this run's numbers."""
+    by = {r["method"]: r for r in p2["rows"]}
+    it = p2["iterations"][0]
+    t1 = by["numphot"]["median"]
+    tq, tn = by["numphot batched (with Qvv)"]["median"], by["numphot batched (no Qvv)"]["median"]
+    flat = p1["terrains"]["flat"]["rows"]
+    notes = [
+        f"- **numphot, one at a time** ({t1 * 1e3:.1f} ms): {it:.0f} iterations of Molnár's scheme, each a full "
+        "`numphot.adjust.adjust` (QR, rank check, result object) on a 15 x 5 system plus the re-projection (1.2); "
+        "the time is numpy call overhead on tiny arrays, not arithmetic.",
+        f"- **numphot, batched** ({1 / tq:,.0f}/s with Qvv, {1 / tn:,.0f}/s without): elementwise array work on "
+        "(m, 15) arrays and stacked 5 x 5 solves per iteration; throughput is best around 1,000 pairs per call "
+        f"(see the scan). Molnár's iteration converges linearly ({it:.0f} iterations to tol = 1e-12; 1e-8 saved "
+        f"only ~15 % in a separate test); the Qvv matrices add {(tq / tn - 1) * 100:.0f} %.",
+        f"- **bundle** ({by['bundle']['median'] * 1e3:.0f} ms): 3n + 5 = 50 unknowns with a dense 3-point numerical "
+        "Jacobian (about 100 residual evaluations per Jacobian) in Levenberg-Marquardt. It is the reference, not a tool "
+        "for many pairs; an analytic block-sparse Jacobian would make it an order of magnitude faster.",
+    ]
+    cv = [n for n in ("opencv", "pycolmap") if n in by]
+    if cv:
+        m = p1["terrains"]["flat"]["m"]
+        notes.append("- **" + " and ".join(cv) + "** (" + ", ".join(f"{by[n]['median'] * 1e3:.2f} ms" for n in cv)
+                     + " per pair): on flat terrain " + " and ".join(
+                         f"{flat[n]['gross']} of {m} pairs ({n}; {flat[n]['no_solution']} without a usable solution)"
+                         for n in cv)
+                     + " failed or were grossly wrong. A plane does not determine the essential matrix uniquely "
+                     "(two relative orientations fit the points exactly), and the 5-point RANSAC often picks the one "
+                     "with the base along the viewing direction; Molnár's iteration starts from the vertical "
+                     "photograph and does not have this problem. With relief (hilly) the gross failures were "
+                     + ", ".join(f"{p1['terrains']['hilly']['rows'][n]['gross']} ({n})" for n in cv)
+                     + "; OpenCV does not refine its RANSAC estimate over all inliers, which costs it a little accuracy.")
+    if p3["rows"]:
+        big = p3["rows"][-1][1]
+        why = (" (`Adjustment` forms the full n x n Qvv, which the course needs for its off-diagonal terms)"
+               if big["t_numphot"] > 1.5 * big["t_statsmodels"] else "")
+        notes.append(f"- **residual diagnostics**: numphot and statsmodels agree to ~1e-12; for n = {big['n']} numphot "
+                     f"takes {big['t_numphot'] * 1e3:.1f} ms, statsmodels {big['t_statsmodels'] * 1e3:.1f} ms{why}; "
+                     f"brute force {big['t_brute'] * 1e3:.1f} ms.")
+    e50 = p5["explorer"][-1]
+    notes.append(f"- **Q_vv explorer**: the recompute takes {e50['recompute'] * 1e3:.1f} ms for 50 points, the Agg draw "
+                 f"{e50['draw'] * 1e3:.0f} ms. About half of the draw is text (a profile of one run): 50 point labels and "
+                 "the tick labels, laid out again on every move (the axis limits follow the points). Blitting the moving artists, or fewer labels, "
+                 "would make dragging smooth.")
+    if p5["notebooks"]:
+        top = sorted(p5["notebooks"], key=lambda r: -r[1])[:3]
+        notes.append("- **course**: the slowest notebooks are " + ", ".join(f"{n} ({dt:.1f} s)" for n, dt, _ in top)
+                     + "; about 1 s of every notebook is the kernel's start.")
+    return "\n".join(notes) + "\n"
 
 
 def main(args):

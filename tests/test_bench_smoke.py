@@ -4,13 +4,15 @@ A few seeded noisy pairs, numphot's normal-stereogram orientation against the
 collinearity bundle (scipy least_squares); no OpenCV, pycolmap or statsmodels.
 The full comparison (>= 1,000 pairs, CV libraries) is `make bench`.
 """
+import subprocess
 import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "benchmarks"))
+BENCH = Path(__file__).resolve().parent.parent / "benchmarks"
+sys.path.insert(0, str(BENCH))
 
 import bench_accuracy as acc  # noqa: E402
 import bench_common  # noqa: E402
@@ -26,9 +28,12 @@ def data():
 
 
 def test_benchmark_helpers_do_not_import_cv_libraries():
-    # the smoke test must run in the plain course environment
-    for mod in ("cv2", "pycolmap", "statsmodels"):
-        assert mod not in sys.modules
+    # the smoke test must run in the plain course environment: a fresh interpreter that
+    # imports the helpers it uses must not have loaded OpenCV, pycolmap or statsmodels
+    code = ("import sys; sys.path.insert(0, sys.argv[1]); import bench_accuracy, bench_common; "
+            "print(sorted(m for m in ('cv2', 'pycolmap', 'statsmodels') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code, str(BENCH)], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]", out.stdout
 
 
 def test_every_method_solved_every_pair(data):

@@ -100,3 +100,34 @@ def test_errors():
         normalized_coordinates([[1.0, 2.0]], 0.0)
     with pytest.raises(ValueError, match="shape"):
         normalized_coordinates([1.0, 2.0, 3.0], 152.0)
+
+
+def _hilly_noise_free(seed):
+    p = pair(seed=seed, terrain="hilly")
+    x1 = normalized_coordinates(p.left_true, p.c)
+    x2 = normalized_coordinates(p.right_true, p.c)
+    return p, x1, x2
+
+
+@pytest.mark.parametrize("seed", [1, 2])
+def test_with_pycolmap_if_installed(seed):
+    # end to end: pycolmap's relative pose of an error-free pair, converted, is the truth
+    pycolmap = pytest.importorskip("pycolmap")
+    p, x1, x2 = _hilly_noise_free(seed)
+    cam = pycolmap.Camera(model="PINHOLE", width=2000, height=2000, params=[1000.0, 1000.0, 0.0, 0.0])
+    opts = pycolmap.RANSACOptions()
+    opts.max_error = 1e-3
+    est = pycolmap.estimate_relative_pose(cam, 1000.0 * x1, cam, 1000.0 * x2, opts)
+    pose = est["cam2_from_cam1"]
+    el = elements_from_cv_pose(pose.rotation.matrix(), np.asarray(pose.translation))
+    np.testing.assert_allclose(el, _truth(p), rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize("seed", [1, 2])
+def test_with_opencv_if_installed(seed):
+    # OpenCV's 5-point solution has no final refinement: it is exact only to ~1e-6
+    cv2 = pytest.importorskip("cv2")
+    p, x1, x2 = _hilly_noise_free(seed)
+    E, mask = cv2.findEssentialMat(x1, x2, np.eye(3), method=cv2.USAC_ACCURATE, prob=0.99999, threshold=1e-6)
+    _, R, t, _ = cv2.recoverPose(E[:3], x1, x2, np.eye(3), mask=mask)
+    np.testing.assert_allclose(elements_from_cv_pose(R, t.ravel()), _truth(p), rtol=0, atol=1e-5)

@@ -12,7 +12,7 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 NOTEBOOKS = sorted(
     p
-    for folder in ("notebooks", "solutions", "exercises")
+    for folder in ("notebooks", "solutions", "exercises", "app")
     for p in (ROOT / folder).glob("*.ipynb")
 )
 

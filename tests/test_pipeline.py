@@ -1,6 +1,8 @@
 """Tests of numphot.pipeline: the PHOTO/MODEL chain finds each kind of blunder at its stage."""
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from numphot.pipeline import (
     Camera,
@@ -13,7 +15,9 @@ from numphot.pipeline import (
     model,
     photo,
     report,
+    StripResult,
 )
+from numphot.rotation import rotation_matrix
 from numphot.simulate import FIDUCIALS, strip
 from numphot.systematic import HyperbolicTransformation, image_error_hook, random_film_deformation
 
@@ -195,3 +199,35 @@ def test_other_homogenizations_find_the_same_blunders(planted, method):
         after = np.vstack(other.final_formation.discrepancies)[:, 2]
         before = np.vstack(other.formation.discrepancies)[:, 2]
         assert np.sqrt(np.mean(after ** 2)) < np.sqrt(np.mean(before ** 2))
+
+
+# ------------------------------------------------------------------ properties
+@settings(max_examples=40, deadline=None)
+@given(st.floats(3.1, 20.0), st.integers(0, 2), st.integers(0, 1), st.floats(-1, 1))
+def test_one_bad_reading_out_of_three_is_always_the_one_rejected(size_in_t, k, axis, sign):
+    """A reading off by more than 3t (the others agreeing to 0.1t) is rejected; the point survives."""
+    r = np.array([[10.0, 5.0], [10.0005, 5.0], [10.0, 5.0005]])
+    r[k, axis] += (1 if sign >= 0 else -1) * size_in_t * T
+    p = photo(_one_photo([r, [[0.0, 0.0]] * 3]), Camera(), t=T)
+    assert p.readings[0].rejected.tolist() == [i == k for i in range(3)]
+    assert p.names == ("1", "2")
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.floats(0.5, 2.0), st.floats(-0.3, 0.3), st.floats(-0.3, 0.3), st.floats(-0.3, 0.3),
+       st.tuples(*[st.floats(-100, 100)] * 3))
+def test_compare_with_truth_is_blind_to_a_similarity_of_the_truth(m, a, b, g, shift):
+    """Scale, rotation and shift of the true coordinates change nothing in the differences."""
+    rng = np.random.default_rng(0)
+    names = [str(i) for i in range(8)]
+    X = rng.uniform(-100, 100, (8, 3))
+    fake = _only_coordinates(dict(zip(names, X + rng.normal(0, 0.01, X.shape))))
+    _, d1, _ = compare_with_truth(fake, dict(zip(names, X)))
+    G = m * X @ rotation_matrix(a, b, g).T + np.array(shift)
+    _, d2, _ = compare_with_truth(fake, dict(zip(names, G)))
+    np.testing.assert_allclose(d2, m * d1 @ rotation_matrix(a, b, g).T, atol=1e-9)
+
+
+def _only_coordinates(coords):
+    """A StripResult that holds only ``coordinates`` (enough for compare_with_truth)."""
+    return StripResult(*([None] * 6), coords, *([None] * 6))

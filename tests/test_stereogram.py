@@ -332,8 +332,10 @@ def test_bad_input_messages():
         relative_orientation(L, R, 0.0)
     dup = L.copy()
     dup[1] = dup[0]
-    with pytest.raises(ValueError, match="coincide"):
+    with pytest.raises(ValueError, match="coincide in the left photograph but lie"):
         relative_orientation(dup, R, 152.0)
+    with pytest.raises(ValueError, match="only 4 distinct places"):
+        relative_orientation(np.repeat(L[:4], 2, axis=0), np.repeat(R[:4], 2, axis=0), 152.0)
     line = np.column_stack([np.linspace(0, 90, 6), np.linspace(-80, 80, 6)])
     with pytest.raises(ValueError, match="collinear"):
         relative_orientation(line, line - [90, 0], 152.0)
@@ -419,3 +421,13 @@ def test_compose_update_reaches_same_solution():
     assert r_comp.iterations < r_sum.iterations          # large tilts, short base components
     with pytest.raises(ValueError, match="update"):
         relative_orientation(p.left, p.right, p.c, update="newton")
+
+
+def test_a_point_measured_twice_is_a_check_not_an_error():
+    """Molnár's example D measures the corner points twice: that must orient."""
+    p = pair(seed=2, sigma_x=0.0, sigma_y=0.0)
+    L = np.vstack([p.left, p.left[:3]])
+    R = np.vstack([p.right, p.right[:3] + [0.0, 0.004]])   # repeated with a 4 micrometre difference
+    res = relative_orientation(L, R, 152.0)
+    assert res.adjustment.r == len(L) - 5
+    assert abs(res.omega - p.omega) < 1e-3

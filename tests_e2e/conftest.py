@@ -10,14 +10,16 @@ Every server
   ``IPYTHONDIR`` and ``MPLCONFIGDIR`` in a temporary directory (the venv's
   ``share/jupyter`` stays on the search path, so the ipywidgets and ipympl
   front ends are found; the ``lab_server`` fixture checks that they load);
-* runs in its own process group, which a finalizer always kills (SIGTERM,
-  then SIGKILL after 10 s), whatever the test did.
+* runs in its own process group, which a finalizer always stops (SIGTERM,
+  then SIGKILL after 10 s), whatever the test did; kernels the server started
+  (they run in sessions of their own) are killed by PID if still alive.
 
 Environment variables
 ---------------------
 E2E_CHROMIUM
-    Browser executable (default ``/usr/bin/chromium``, Debian's package; set
-    it to ``playwright`` to use a browser installed by ``playwright install``).
+    Browser executable (default: ``/usr/bin/chromium``, Debian's package, else
+    ``chromium``, ``chromium-browser`` or ``google-chrome`` on the PATH); set it
+    to ``playwright`` to use a browser installed by ``playwright install``.
 E2E_ARTIFACTS
     Where screenshots and server logs go (default ``/tmp/numphot-e2e``).
 E2E_TIMEOUT
@@ -46,7 +48,9 @@ from helpers import seconds
 REPO = Path(__file__).resolve().parents[1]
 BIN = Path(sys.executable).parent          # the venv that runs pytest also runs the servers
 ARTIFACTS = Path(os.environ.get("E2E_ARTIFACTS", "/tmp/numphot-e2e"))
-CHROMIUM = os.environ.get("E2E_CHROMIUM", "/usr/bin/chromium")
+CHROMIUM = os.environ.get("E2E_CHROMIUM") or next(
+    (p for p in ("/usr/bin/chromium", shutil.which("chromium"), shutil.which("chromium-browser"),
+                 shutil.which("google-chrome")) if p and Path(p).exists()), "/usr/bin/chromium")
 CHROMIUM_ARGS = [
     "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
     "--disable-background-networking", "--disable-component-update", "--disable-sync",
@@ -93,14 +97,20 @@ class Server:
         sep = "&" if "?" in path else "?"
         return f"{self.base}{path}{sep}" + "&".join(f"{k}={v}" if v is not None else k for k, v in q.items())
 
-    def get_json(self, path, timeout=5.0):
-        req = urllib.request.Request(self.base + path)
-        if self.token:
-            req.add_header("Authorization", f"token {self.token}")
+    def api(self, method, path, timeout=10.0):
+        """A call of the server's REST API with the token; returns the decoded JSON (or None)."""
+        req = urllib.request.Request(self.base + path, method=method)
+        req.add_header("Authorization", f"token {self.token}")
         with urllib.request.urlopen(req, timeout=timeout) as r:
-            return json.loads(r.read().decode())
+            body = r.read().decode()
+        return json.loads(body) if body else None
 
-    def wait_http(self, path, timeout):
+    def shutdown_sessions(self):
+        """End every notebook session (and its kernel) the tests opened."""
+        for ses in self.api("GET", "/api/sessions") or []:
+            self.api("DELETE", f"/api/sessions/{ses['id']}")
+
+    def wait_http(self, path, timeout, with_token=True):
         """Poll ``path`` until it answers 200; fail with the log tail on timeout or early exit."""
         deadline = time.monotonic() + timeout
         last = None
@@ -109,7 +119,7 @@ class Server:
                 raise RuntimeError(f"{self.name} exited with code {self.proc.returncode} before it answered "
                                    f"{path}.\n--- log ---\n{self.log_tail()}")
             try:
-                req = urllib.request.Request(self.url(path))
+                req = urllib.request.Request(self.url(path) if with_token else self.base + path)
                 with urllib.request.urlopen(req, timeout=2) as r:
                     if r.status == 200:
                         return
@@ -119,8 +129,33 @@ class Server:
         raise RuntimeError(f"{self.name} did not answer {path} within {timeout:.0f} s (last error: {last}).\n"
                            f"command: {' '.join(self.cmd)}\n--- log ---\n{self.log_tail()}")
 
+    @staticmethod
+    def _stat(pid):
+        """(ppid, start time) of a process from /proc, or None."""
+        try:
+            fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+            return int(fields[1]), int(fields[19])
+        except (OSError, ValueError, IndexError):
+            return None
+
+    def descendants(self):
+        """(pid, start time) of the processes the server started (kernels run in sessions of their own)."""
+        children = {}
+        for d in Path("/proc").glob("[0-9]*"):
+            st = self._stat(d.name)
+            if st:
+                children.setdefault(st[0], []).append((int(d.name), st[1]))
+        found, todo = [], [self.proc.pid]
+        while todo:
+            kids = children.get(todo.pop(), [])
+            found += kids
+            todo += [pid for pid, _ in kids]
+        return found
+
     def stop(self):
-        """Kill the whole process group (kernels included): SIGTERM, then SIGKILL."""
+        """Stop the server: SIGTERM to its process group (it shuts its kernels down), SIGKILL after
+        10 s; then SIGKILL whatever it had started that is still alive (kernels by their PIDs)."""
+        started = self.descendants() if self.proc.poll() is None else []
         if self.proc.poll() is None:
             try:
                 os.killpg(self.proc.pid, signal.SIGTERM)
@@ -130,7 +165,7 @@ class Server:
                 self.proc.wait(timeout=10)
             except subprocess.TimeoutExpired:
                 pass
-        try:  # kernels may outlive the server a moment: clean up the group in any case
+        try:
             os.killpg(self.proc.pid, signal.SIGKILL)
         except (ProcessLookupError, PermissionError):
             pass
@@ -138,6 +173,13 @@ class Server:
             self.proc.wait(timeout=5)
         except subprocess.TimeoutExpired:
             pass
+        for pid, start in started:
+            st = self._stat(pid)
+            if st and st[1] == start:         # the same process, not a reused PID
+                try:
+                    os.kill(pid, signal.SIGKILL)
+                except (ProcessLookupError, PermissionError):
+                    pass
         self._log.close()
 
 
@@ -157,11 +199,43 @@ def jupyter_env(tmp):
     return env
 
 
+_OWN_DIRS = {}
+
+
+def pytest_configure(config):
+    """The test process itself (the kernel probe uses jupyter_client) gets private Jupyter dirs, too."""
+    tmp = tempfile.mkdtemp(prefix="numphot-e2e-jupyter-")
+    _OWN_DIRS["tmp"] = tmp
+    for var, sub in (("JUPYTER_CONFIG_DIR", "config"), ("JUPYTER_DATA_DIR", "data"),
+                     ("JUPYTER_RUNTIME_DIR", "runtime")):
+        os.environ[var] = os.path.join(tmp, sub)
+
+
+def pytest_unconfigure(config):
+    if "tmp" in _OWN_DIRS:
+        shutil.rmtree(_OWN_DIRS.pop("tmp"), ignore_errors=True)
+
+
 @pytest.fixture(scope="session")
 def artifacts():
     """Directory for screenshots and logs (not committed: it is outside the repo or git-ignored)."""
     ARTIFACTS.mkdir(parents=True, exist_ok=True)
     return ARTIFACTS
+
+
+@pytest.fixture(scope="session")
+def repo_work_dir():
+    """``<repo>/artifacts/e2e-work`` (git-ignored) for notebook copies the Lab server must see; removed after."""
+    parent_existed = (REPO / "artifacts").exists()
+    work = REPO / "artifacts" / "e2e-work"
+    work.mkdir(parents=True, exist_ok=True)
+    yield work
+    shutil.rmtree(work, ignore_errors=True)
+    if not parent_existed:
+        try:
+            (REPO / "artifacts").rmdir()      # only if empty
+        except OSError:
+            pass
 
 
 @pytest.fixture(scope="session")
@@ -229,15 +303,20 @@ def page(browser, request, artifacts):
     pg = browser.new_page()
     pg.set_default_timeout(seconds(30) * 1000)
     pg.console_errors = []
+    pg.after_close = []        # callbacks run after the tab is closed (e.g. shut the kernels down)
     pg.on("console", lambda m: pg.console_errors.append(m.text) if m.type == "error" else None)
     pg.on("pageerror", lambda e: pg.console_errors.append(f"pageerror: {e}"))
+    pg.on("requestfailed", lambda r: pg.console_errors.append(f"request failed: {r.url} ({r.failure})"))
     yield pg
     name = request.node.name.replace("/", "_").replace("[", "-").replace("]", "")
     try:
         pg.screenshot(path=str(artifacts / f"{name}-end.png"), full_page=False)
     except Exception:  # noqa: BLE001 - a screenshot must not hide the test's own error
         pass
+    (artifacts / f"{name}-console.txt").write_text("\n".join(pg.console_errors))
     pg.close()
+    for callback in pg.after_close:
+        callback()
 
 
 def voila_command(notebook, port, token=None):
@@ -261,7 +340,8 @@ def voila_server(artifacts, tmp_path_factory):
                     token, artifacts / "voila.log")
     server.runtime_dir = Path(env["JUPYTER_RUNTIME_DIR"])
     try:
-        server.wait_http("/api/kernels", seconds(60))
+        # without the token "/" redirects to the login page: an answer that starts no kernel
+        server.wait_http("/", seconds(60), with_token=False)
         yield server
     finally:
         server.stop()

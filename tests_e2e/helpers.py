@@ -5,7 +5,6 @@ says which step failed and what the page showed.
 """
 from __future__ import annotations
 
-import json
 import os
 import re
 import time
@@ -193,5 +192,7 @@ def parse_parallax_readout(text):
     return vals
 
 
-def to_json(obj):
-    return json.dumps(obj, indent=1, default=str)
+def wait_canvas_redrawn(canvas, before_png, what, timeout=15):
+    """Wait until the ipympl canvas shows another image than ``before_png`` (bytes of a screenshot)."""
+    wait_until(f"{what}: the ipympl figure to redraw", lambda: canvas.screenshot() != before_png, seconds(timeout),
+               describe=lambda: "the canvas still shows the image from before the change")

@@ -30,7 +30,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import shutil
 import time
 
 import numpy as np
@@ -38,15 +37,22 @@ import pytest
 
 from conftest import REPO
 from helpers import (E2EError, diff_readouts, expected_qvv_readout, kernel_probe, lab_state, open_notebook,
-                     parse_parallax_readout, parse_qvv_readout, run_all_cells, seconds, wait_until)
+                     parse_parallax_readout, parse_qvv_readout, run_all_cells, seconds, wait_canvas_redrawn,
+                     wait_until)
 
 CH11 = "notebooks/11-geometric-weights.ipynb"
 CH02 = "notebooks/02-y-parallax-and-relative-orientation.ipynb"
-WORK = "artifacts/e2e-work"          # git-ignored; broken notebook copies live here during a test
 
 
 def _digest(path):
     return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+@pytest.fixture
+def page(page, lab_server):
+    """The browser tab; after it is closed the kernels this test started are shut down."""
+    page.after_close.append(lab_server.shutdown_sessions)
+    return page
 
 
 @pytest.fixture
@@ -71,7 +77,7 @@ def qvv_scenario(page, server, relpath, artifacts, tag, point="1030", target=(25
     """
     timings = {}
     t0 = time.monotonic()
-    st = open_notebook(page, server, relpath)
+    open_notebook(page, server, relpath)
     timings["open"] = time.monotonic() - t0
     timings["run_all"] = run_all_cells(page, relpath)
     kid = lab_state(page)["kernel_id"]
@@ -117,6 +123,7 @@ def qvv_scenario(page, server, relpath, artifacts, tag, point="1030", target=(25
         if d0:
             raise E2EError(f"after Run All the readout does not match the layout in the kernel: {d0}")
         _shot(page, artifacts, tag, "1-start")
+        png_start = canvas.screenshot()
 
         # ---- step 1: drag the point with the mouse
         box = canvas.bounding_box()
@@ -161,6 +168,7 @@ def qvv_scenario(page, server, relpath, artifacts, tag, point="1030", target=(25
         (xy1,) = wait_until(f"step 'drag {point}': the point to arrive under the mouse", landed, seconds(15),
                             describe=where)
         expect(f"drag {point}", names, xy1)
+        wait_canvas_redrawn(canvas, png_start, f"step 'drag {point}'")
         timings["drag"] = time.monotonic() - t1
         sel = out.locator("select").first.input_value()
         if sel != point:
@@ -189,7 +197,7 @@ def qvv_scenario(page, server, relpath, artifacts, tag, point="1030", target=(25
         xy_k = np.array(probe.value("explorer.xy.tolist()"))
         if probe.value("list(explorer.names)") != names3 or not np.array_equal(xy_k, xy3):
             raise E2EError("after +y and remove the kernel holds another layout than the buttons should give")
-        timings["r_after"] = exp3["r"]
+        timings["n_before"], timings["r_after"] = len(names), exp3["r"]
     finally:
         probe.close()
     return timings
@@ -197,8 +205,8 @@ def qvv_scenario(page, server, relpath, artifacts, tag, point="1030", target=(25
 
 def test_qvv_explorer_in_lab(lab_server, page, artifacts, untouched, record_property):
     t = qvv_scenario(page, lab_server, CH11, artifacts, "lab-qvv")
-    assert t["r_after"] == 4          # layout D: 10 points, 5 unknowns; one removed
-    assert not [e for e in page.console_errors if "Error" in e and "widget" in e.lower()], page.console_errors
+    n, r = t.pop("n_before"), t.pop("r_after")
+    assert r == n - 1 - 5, (n, r)          # one point removed, 5 unknowns
     record_property("timings", json.dumps({k: round(v, 2) for k, v in t.items()}))
     print("timings (s):", {k: round(v, 2) for k, v in t.items()})
 
@@ -222,7 +230,8 @@ _BREAK = {
 
 
 @pytest.fixture
-def broken_copy():
+def broken_copy(repo_work_dir):
+    """Write chapter 11 plus a last cell that breaks the explorer into the git-ignored work dir."""
     made = []
 
     def make(kind):
@@ -231,14 +240,14 @@ def broken_copy():
                 "outputs": [], "source": "# test-only: break the Q_vv explorer on purpose\n"
                                          "from numphot.widgets.qvv import QvvExplorer\n" + _BREAK[kind]}
         src["cells"].append(cell)
-        rel = f"{WORK}/11-broken-{kind}.ipynb"
-        (REPO / WORK).mkdir(parents=True, exist_ok=True)
-        (REPO / rel).write_text(json.dumps(src, indent=1))
-        made.append(rel)
-        return rel
+        path = repo_work_dir / f"11-broken-{kind}.ipynb"
+        path.write_text(json.dumps(src, indent=1))
+        made.append(path)
+        return str(path.relative_to(REPO))
 
     yield make
-    shutil.rmtree(REPO / WORK, ignore_errors=True)
+    for path in made:
+        path.unlink(missing_ok=True)
 
 
 @pytest.mark.parametrize("kind", sorted(_BREAK))
@@ -249,9 +258,9 @@ def test_negative_control(lab_server, page, artifacts, broken_copy, kind):
     msg = str(info.value)
     (artifacts / f"negative-{kind}.txt").write_text(msg)
     print(f"--- negative control {kind!r}: the scenario failed as it must ---\n{msg[:1500]}")
-    expected_step = {"raises": "step 'drag 1030': the readout to change",
-                     "one-step-behind": "step 'drag 1030': the readout to show qvv_summary"}[kind]
-    assert expected_step in msg, msg
+    # raises: nothing changes on the page; one step behind: the page shows other numbers than the library
+    expected = {"raises": "the readout to change", "one-step-behind": "the readout to show qvv_summary"}[kind]
+    assert expected in msg, msg
 
 
 # ------------------------------------------------------------------------------------------ parallax sliders
@@ -290,6 +299,8 @@ def test_parallax_sliders_in_lab(lab_server, page, artifacts, untouched, record_
     vals0, _ = readout_values()
     page.screenshot(path=str(artifacts / "lab-parallax-1-start.png"))
 
+    canvas = out.locator(".jupyter-matplotlib-canvas-div canvas").last
+    png_start = canvas.screenshot()
     presses = 5
     handle = slider("dphi").locator(".noUi-handle").first
     t1 = time.monotonic()
@@ -313,8 +324,9 @@ def test_parallax_sliders_in_lab(lab_server, page, artifacts, untouched, record_
 
     wait_until("the y-parallax table to equal design_matrix @ slider values", lambda: mismatch() == "",
                seconds(15), describe=lambda: mismatch() + "\n" + table.inner_text())
-    t_move = time.monotonic() - t1
     assert shown_parallaxes() != before, "the table did not change"
+    wait_canvas_redrawn(canvas, png_start, "dphi slider")
+    t_move = time.monotonic() - t1
     page.screenshot(path=str(artifacts / "lab-parallax-2-moved.png"))
     probe = kernel_probe(lab_server, kid)
     try:

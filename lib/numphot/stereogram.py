@@ -68,6 +68,8 @@ __all__ = [
 UNKNOWNS = ("domega", "dphi", "dkappa", "tan_tau", "tan_nu")
 #: Points closer than this (mm) in a photograph count as the same point.
 COINCIDENT_TOL = 1e-6
+#: Two measurements of one point may differ by this much in the other photograph (mm).
+REPEAT_TOL = 0.5
 #: Smallest/largest singular value of the centred point cloud below this: collinear.
 COLLINEAR_RTOL = 1e-6
 
@@ -358,14 +360,25 @@ def _validate(left, right, c, names=None, *, min_points=5):
         raise ValueError(f"relative orientation needs at least {min_points} points with finite "
                          f"coordinates; got {n}. Measure more points (Molnár recommends 10-15, "
                          "at least 8 to be able to check them).")
-    for arr, side in ((left, "left"), (right, "right")):
-        d = np.linalg.norm(arr[:, None, :] - arr[None, :, :], axis=-1)
-        d[np.tril_indices(n)] = np.inf
-        if d.min() < COINCIDENT_TOL:
-            i, j = np.unravel_index(np.argmin(d), d.shape)
+    # A point measured twice (as in Molnár's example D) coincides in both photographs and
+    # adds redundancy; two points that share a place in one photograph only are a mix-up.
+    dist = {side: np.linalg.norm(arr[:, None, :] - arr[None, :, :], axis=-1)
+            for arr, side in ((left, "left"), (right, "right"))}
+    for side, other in (("left", "right"), ("right", "left")):
+        same = np.triu(dist[side] < COINCIDENT_TOL, k=1)
+        mixed = same & (dist[other] > REPEAT_TOL)
+        if mixed.any():
+            i, j = np.argwhere(mixed)[0]
             raise ValueError(f"{_point_label(names, i)} and {_point_label(names, j)} coincide in the "
-                             f"{side} photograph; a point measured twice adds no geometry. Remove the "
-                             "duplicate or average the two measurements.")
+                             f"{side} photograph but lie {dist[other][i, j]:.3f} mm apart in the {other} "
+                             "one: two ground points cannot share an image point. Check the point "
+                             "numbers of these measurements.")
+    distinct = n - int(np.triu(dist["left"] < COINCIDENT_TOL, k=1).any(axis=0).sum())
+    if distinct < min_points:
+        raise ValueError(f"the {n} points coincide at only {distinct} distinct places; relative "
+                         f"orientation needs at least {min_points} different places (a point measured "
+                         "twice adds a check, not geometry). Measure further points.")
+    for arr, side in ((left, "left"), (right, "right")):
         s = np.linalg.svd(arr - arr.mean(0), compute_uv=False)
         if s[-1] <= COLLINEAR_RTOL * s[0]:
             raise ValueError(f"the points are collinear in the {side} photograph; relative orientation "
