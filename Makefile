@@ -15,13 +15,15 @@ export OPENBLAS_NUM_THREADS ?= 1
 export OMP_NUM_THREADS ?= 1
 export MKL_NUM_THREADS ?= 1
 
-.PHONY: lab test exercises check-exercises clean-notebooks clean help
+.PHONY: lab test exercises check-exercises clean-notebooks clean help app e2e
 
 help:
 	@echo "make lab              open the course in JupyterLab (installs on first use)"
 	@echo "make test             run the library tests and execute every notebook"
 	@echo "make exercises        regenerate exercises/ from solutions/"
 	@echo "make clean-notebooks  strip outputs and widget state from all notebooks"
+	@echo "make app              the classroom page (Q_vv explorer + blunder widget) with Voila"
+	@echo "make e2e              browser tests of the widgets (needs Chromium)"
 
 $(BIN)/python:
 	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info >= (3, 10) else "numphot needs Python >= 3.10; this is " + sys.version.split()[0] + ". Run: make PYTHON=python3.12 ...")'
@@ -50,3 +52,21 @@ clean-notebooks: $(STAMP)
 
 clean:
 	rm -rf $(VENV) .pytest_cache .hypothesis
+
+APP_STAMP := $(VENV)/.installed-app
+E2E_STAMP := $(VENV)/.installed-e2e
+APP_PORT  ?= 8866
+
+$(APP_STAMP): pyproject.toml | $(STAMP)
+	$(BIN)/python -m pip install --quiet -e ".[test,app]"
+	@touch $@
+
+$(E2E_STAMP): pyproject.toml | $(STAMP)
+	$(BIN)/python -m pip install --quiet -e ".[test,e2e]"
+	@touch $@
+
+app: $(APP_STAMP)
+	$(BIN)/voila app/classroom.ipynb --Voila.ip=127.0.0.1 --port=$(APP_PORT) --theme=light
+
+e2e: $(E2E_STAMP)
+	$(BIN)/python -m pytest tests_e2e -v

@@ -156,7 +156,7 @@ def part1(s, checks, methods):
                         int(np.count_nonzero(good & np.any(err > 1e-6, axis=1))))
         for name in ("numphot", "bundle"):
             checks.append(Check("1", f"{name} reproduces error-free truth to 1e-9 ({terrain})", nf[name][0] <= 1e-9,
-                                f"max |error| {nf[name][0]:.1e} on {k} pairs", fatal=True))
+                                f"max abs error {nf[name][0]:.1e} on {k} pairs", fatal=True))
         out["terrains"][terrain] = {"rows": rows, "predicted": predicted, "ratio_bundle": ratio, "agree": agree, "cv": cv,
                                     "noise_free": nf, "m": s["pairs"], "seeds": d["seeds"]}
         if terrain == "flat":
