@@ -15,7 +15,7 @@ export OPENBLAS_NUM_THREADS ?= 1
 export OMP_NUM_THREADS ?= 1
 export MKL_NUM_THREADS ?= 1
 
-.PHONY: lab test exercises check-exercises clean-notebooks clean help app e2e
+.PHONY: lab test exercises check-exercises clean-notebooks clean help app e2e bench
 
 help:
 	@echo "make lab              open the course in JupyterLab (installs on first use)"
@@ -24,6 +24,7 @@ help:
 	@echo "make clean-notebooks  strip outputs and widget state from all notebooks"
 	@echo "make app              the classroom page (Q_vv explorer + blunder widget) with Voila"
 	@echo "make e2e              browser tests of the widgets (needs Chromium)"
+	@echo "make bench            compare numphot with OpenCV, pycolmap, statsmodels; writes benchmarks/RESULTS.md"
 
 $(BIN)/python:
 	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info >= (3, 10) else "numphot needs Python >= 3.10; this is " + sys.version.split()[0] + ". Run: make PYTHON=python3.12 ...")'
@@ -70,3 +71,12 @@ app: $(APP_STAMP)
 
 e2e: $(E2E_STAMP)
 	$(BIN)/python -m pytest tests_e2e -v
+
+BENCH_STAMP := $(VENV)/.installed-bench
+
+$(BENCH_STAMP): pyproject.toml | $(STAMP)
+	$(BIN)/python -m pip install --quiet -e ".[test,bench]"
+	@touch $@
+
+bench: $(BENCH_STAMP)
+	$(BIN)/python benchmarks/run.py

@@ -7,6 +7,7 @@ breaks rendering on GitHub and nbviewer.
 import json
 from pathlib import Path
 
+import nbformat
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -49,3 +50,9 @@ def test_chapters_have_solutions_and_exercises():
     exercises = {p.name for p in (ROOT / "exercises").glob("*.ipynb")}
     assert solutions <= chapters, f"solutions without a chapter: {sorted(solutions - chapters)}"
     assert exercises == solutions, "exercises/ must hold exactly one exercise per solution (run `make exercises`)"
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: f"{p.parent.name}/{p.name}")
+def test_valid_against_the_notebook_schema(path):
+    """A notebook that JupyterLab cannot open is worse than one with outputs."""
+    nbformat.validate(nbformat.reads(path.read_text(encoding="utf-8"), as_version=4))

@@ -262,8 +262,9 @@ def grid_xy(names, b=90.0, d=90.0):
     >>> grid_xy(["1010", "1031", "2050"]).tolist()
     [[0.0, 90.0], [45.0, 0.0], [90.0, -90.0]]
     """
+    from numphot.simulate import nominal_positions
+
     b, d = _positive(b, "b"), _positive(d, "d")
-    out = []
     for n in names:
         s = str(n)
         ok = len(s) == 4 and s.isdigit() and s[2] in "12345" and (s[:2], s[3]) in {("10", "0"), ("10", "1"), ("20", "0")}
@@ -272,9 +273,8 @@ def grid_xy(names, b=90.0, d=90.0):
                 f"{n!r} is not a point number of one model: use 10r0 (left column), 10r1 "
                 "(intermediate column) or 20r0 (right column) with row r = 1..5, e.g. '1030'."
             )
-        x = b if s[:2] == "20" else (b / 2 if s[3] == "1" else 0.0)
-        out.append((x, d * (3 - int(s[2])) / 2))
-    return np.array(out, dtype=float).reshape(-1, 2)
+    # the numbering of one model is that of the first model of a simulated strip
+    return np.asarray(nominal_positions([str(n) for n in names], b=b, d=d), dtype=float).reshape(-1, 2)
 
 
 def _layout_key(name):
