@@ -252,3 +252,18 @@ def test_leave_out_errors():
         res.leave_out([9])
     with pytest.raises(ValueError, match="positive"):
         res.normalized_residuals(0)
+
+
+def test_leave_one_out_to_1e_10_on_a_relative_orientation():
+    """(2.6) equals re-adjusting without the point, to 1e-10 mm, on Molnár's layout B."""
+    from numphot.layouts import molnar, normal_case_design_matrix
+
+    names, xy = molnar("B")
+    A = normal_case_design_matrix(xy, 90.0, 152.0)
+    rng = np.random.default_rng(11)
+    l = A @ rng.normal(0, 1e-3, size=5) + rng.normal(0, 0.01, size=len(names))
+    l[0] += 0.05  # a blunder in 1010
+    res = adjust(A, l)
+    loo = res.leave_one_out_residuals()
+    brute = np.array([_brute_force_loo(A, l, None, [i])[0] for i in range(len(names))])
+    assert np.max(np.abs(loo - brute)) < 1e-10

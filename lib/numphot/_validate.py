@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["positive_lengths"]
+__all__ = ["positive_lengths", "principal_distance"]
 
 
 def positive_lengths(**values):
@@ -30,3 +30,22 @@ def positive_lengths(**values):
             raise ValueError(f"{name} must be a positive finite length in mm; got {value!r}.")
         out.append(v)
     return out
+
+
+def principal_distance(c):
+    """Return the principal distance ``c`` (mm) as a float after checking it is positive.
+
+    >>> principal_distance(152)
+    152.0
+    >>> principal_distance(0)
+    Traceback (most recent call last):
+    ...
+    ValueError: the principal distance c must be a positive number of mm; got 0.0.
+    """
+    try:
+        c = float(c)
+    except (TypeError, ValueError):
+        raise ValueError(f"the principal distance c must be a number of mm; got {c!r}.") from None
+    if not math.isfinite(c) or c <= 0:
+        raise ValueError(f"the principal distance c must be a positive number of mm; got {c}.")
+    return c

@@ -41,6 +41,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from numphot._validate import principal_distance
+
 from .rotation import angles_from_matrix, rotation_matrix
 
 __all__ = ["F", "normalized_coordinates", "elements_from_cv_pose", "cv_pose_from_elements"]
@@ -82,7 +84,7 @@ def normalized_coordinates(xy, c):
     >>> normalized_coordinates([[15.2, 30.4]], 152.0)
     array([[ 0.1, -0.2]])
     """
-    c = _principal_distance(c)
+    c = principal_distance(c)
     xy = np.asarray(xy, dtype=float)
     if xy.ndim < 1 or xy.shape[-1] != 2:
         raise ValueError(f"image coordinates must have shape (..., 2) (x, y in mm); got {xy.shape}.")
@@ -196,12 +198,3 @@ def cv_pose_from_elements(omega, phi, kappa, tan_tau, tan_nu):
     t = -np.einsum("...ij,jk,...k->...i", R, F, S)
     return R, t / np.linalg.norm(t, axis=-1, keepdims=True)
 
-
-def _principal_distance(c):
-    try:
-        c = float(c)
-    except (TypeError, ValueError):
-        raise ValueError(f"the principal distance c must be a number of mm; got {c!r}.") from None
-    if not np.isfinite(c) or c <= 0:
-        raise ValueError(f"the principal distance c must be a positive number of mm; got {c}.")
-    return c

@@ -31,6 +31,7 @@ from typing import Sequence
 
 import numpy as np
 
+from ._validate import principal_distance
 from .adjust import Adjustment, adjust
 from .rotation import project, rotation_matrix
 
@@ -340,12 +341,7 @@ def _validate(left, right, c, names=None, *, min_points=5):
         names = tuple(str(s) for s in names)
         if len(names) != n:
             raise ValueError(f"names must name each of the {n} points; got {len(names)} names.")
-    try:
-        c = float(c)
-    except (TypeError, ValueError):
-        raise ValueError(f"the principal distance c must be a number of mm; got {c!r}.") from None
-    if not np.isfinite(c) or c <= 0:
-        raise ValueError(f"the principal distance c must be a positive number of mm; got {c}.")
+    c = principal_distance(c)
     for arr, side in ((left, "left"), (right, "right")):
         bad = ~np.isfinite(arr)
         if bad.any():
