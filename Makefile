@@ -35,8 +35,10 @@ $(STAMP): pyproject.toml | $(BIN)/python
 	$(BIN)/python -m pip install --quiet -e ".[test]"
 	@touch $(STAMP)
 
+LAB_ARGS ?=
+
 lab: $(STAMP)
-	$(BIN)/jupyter lab notebooks/00-introduction.ipynb
+	$(BIN)/jupyter lab $(LAB_ARGS) notebooks/00-introduction.ipynb
 
 test: $(STAMP)
 	$(BIN)/python tools/make_exercises.py --check
