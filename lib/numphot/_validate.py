@@ -6,8 +6,32 @@ says the same thing in the same words.
 from __future__ import annotations
 
 import math
+from typing import Mapping, Sequence
 
-__all__ = ["positive_lengths", "principal_distance"]
+import numpy as np
+
+__all__ = ["positive", "positive_lengths", "principal_distance", "finite", "named_vector"]
+
+
+def positive(value, name, what="number"):
+    """Return ``value`` as a float after checking it is a positive finite number.
+
+    ``what`` names the kind of quantity in the message (e.g. ``"length in mm"``).
+
+    >>> positive(3, "sigma")
+    3.0
+    >>> positive(float("nan"), "sigma")
+    Traceback (most recent call last):
+    ...
+    ValueError: sigma must be a positive finite number; got nan.
+    """
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a positive finite {what}; got {value!r}.") from None
+    if not math.isfinite(v) or v <= 0:
+        raise ValueError(f"{name} must be a positive finite {what}; got {value!r}.")
+    return v
 
 
 def positive_lengths(**values):
@@ -20,16 +44,7 @@ def positive_lengths(**values):
     ...
     ValueError: h must be a positive finite length in mm; got -1.
     """
-    out = []
-    for name, value in values.items():
-        try:
-            v = float(value)
-        except (TypeError, ValueError):
-            raise ValueError(f"{name} must be a number (mm); got {value!r}.") from None
-        if not math.isfinite(v) or v <= 0:
-            raise ValueError(f"{name} must be a positive finite length in mm; got {value!r}.")
-        out.append(v)
-    return out
+    return [positive(value, name, "length in mm") for name, value in values.items()]
 
 
 def principal_distance(c):
@@ -40,12 +55,49 @@ def principal_distance(c):
     >>> principal_distance(0)
     Traceback (most recent call last):
     ...
-    ValueError: the principal distance c must be a positive number of mm; got 0.0.
+    ValueError: the principal distance c must be a positive finite number of mm; got 0.
     """
-    try:
-        c = float(c)
-    except (TypeError, ValueError):
-        raise ValueError(f"the principal distance c must be a number of mm; got {c!r}.") from None
-    if not math.isfinite(c) or c <= 0:
-        raise ValueError(f"the principal distance c must be a positive number of mm; got {c}.")
-    return c
+    return positive(c, "the principal distance c", "number of mm")
+
+
+def finite(name, value, hint="give finite values"):
+    """Return ``value`` as a float array after checking it holds no NaN or inf.
+
+    >>> finite("x", [1, 2]).tolist()
+    [1.0, 2.0]
+    >>> finite("x", [1, float("inf")], "drop the point")
+    Traceback (most recent call last):
+    ...
+    ValueError: x must be finite but contains NaN or inf; drop the point.
+    """
+    arr = np.asarray(value, dtype=float)
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite but contains NaN or inf; {hint}.")
+    return arr
+
+
+def named_vector(value, keys: Sequence[str], name, what, *, kind="key", batch=True, hint="give finite values"):
+    """A vector of the quantities ``keys`` from a mapping (missing keys are 0) or an array.
+
+    With ``batch`` the array may have leading axes (shape ``(..., len(keys))``);
+    without, it must be exactly ``(len(keys),)``.
+
+    >>> named_vector({"b": 2.0}, ("a", "b"), "x", "elements").tolist()
+    [0.0, 2.0]
+    >>> named_vector({"c": 1.0}, ("a", "b"), "x", "elements")
+    Traceback (most recent call last):
+    ...
+    ValueError: unknown key(s) ['c'] in x; use ['a', 'b'].
+    """
+    if isinstance(value, Mapping):
+        unknown = set(value) - set(keys)
+        if unknown:
+            raise ValueError(f"unknown {kind}(s) {sorted(unknown)} in {name}; use {list(keys)}.")
+        value = [value.get(k, 0.0) for k in keys]
+    arr = finite(name, value, hint)
+    k = len(keys)
+    ok = arr.shape[-1:] == (k,) if batch else arr.shape == (k,)
+    if not ok:
+        axis = " (last axis {})".format(k) if batch else ""
+        raise ValueError(f"{name} must hold the {what} {list(keys)}{axis}; got shape {arr.shape}.")
+    return arr

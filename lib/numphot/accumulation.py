@@ -50,7 +50,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from numphot._validate import positive_lengths
+from numphot._validate import finite, named_vector, positive_lengths
 
 from numphot.parallax import POINTS6, six_point_coefficients, weight_numbers as _model_weight_numbers
 
@@ -93,11 +93,6 @@ def _n_models(n, name="n_models"):
     return k
 
 
-def _finite(name, value):
-    arr = np.asarray(value, dtype=float)
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} contains NaN or inf; give finite values or leave the model out.")
-    return arr
 
 
 # ------------------------------------------------------------------ (15)–(20)
@@ -183,7 +178,7 @@ def accumulate(elements, b, h, dH=None):
     array([[0.001, 0.   ],
            [0.001, 0.1  ]])
     """
-    e = _finite("elements", elements)
+    e = finite("elements", elements)
     if e.ndim < 2 or e.shape[-1] != 5:
         raise ValueError(f"elements must have shape (..., n_models, 5) with the order (dby, dbz, dkappa, "
                          f"dphi, domega); got {e.shape}.")
@@ -191,7 +186,7 @@ def accumulate(elements, b, h, dH=None):
     K, KH = accumulation_matrix(N, b, h)
     out = np.einsum("nqij,...ij->...nq", K, e)
     if dH is not None:
-        dH = _finite("dH", dH)
+        dH = finite("dH", dH)
         if dH.shape[-1:] != (N,):
             raise ValueError(f"dH must have one value per model (last axis {N}); got shape {dH.shape}.")
         out = out + np.einsum("nqi,...i->...nq", KH, dH)
@@ -243,7 +238,7 @@ def accumulate_parallaxes(p, b, d, h, dH=None):
     >>> accumulate_parallaxes(p, 100, 100, 150)[1, 0].round(6)      # Δκ_2 = 2 × (-0.007947)
     np.float64(-0.015893)
     """
-    p = _finite("p", p)
+    p = finite("p", p)
     if p.ndim < 2 or p.shape[-1] != 6:
         raise ValueError(f"p must have shape (..., n_models, 6) with the points {', '.join(POINTS6)}; "
                          f"got {p.shape}.")
@@ -502,8 +497,8 @@ def model_point_corrections(x, y, b, h, left, right, *, reading="geometric"):
     if reading not in ("geometric", "transcript"):
         raise ValueError(f"reading must be 'geometric' or 'transcript'; got {reading!r}.")
     b, h = positive_lengths(b=b, h=h)
-    x = _finite("x", x)
-    y = _finite("y", y)
+    x = finite("x", x)
+    y = finite("y", y)
     k0, p0, w0, by0, bz0, X0 = _acc(left, "left")
     k1, p1, w1, by1, bz1, X1 = _acc(right, "right")
     dh = (h * y / b * (k1 - k0) + (h**2 + x**2) / b * p0 - (h**2 + (x - b) ** 2) / b * p1
@@ -519,16 +514,8 @@ def model_point_corrections(x, y, b, h, left, right, *, reading="geometric"):
 
 
 def _acc(value, name):
-    if isinstance(value, dict):
-        unknown = set(value) - set(ACCUMULATED)
-        if unknown:
-            raise ValueError(f"unknown key(s) {sorted(unknown)} in {name}; use {list(ACCUMULATED)}.")
-        value = [value.get(q, 0.0) for q in ACCUMULATED]
-    arr = _finite(name, value)
-    if arr.shape != (6,):
-        raise ValueError(f"{name} must hold the six accumulated corrections {list(ACCUMULATED)}; "
-                         f"got shape {arr.shape}.")
-    return arr
+    return named_vector(value, ACCUMULATED, name, "six accumulated corrections", batch=False,
+                        hint="give finite values or leave the model out")
 
 
 def affine_misfit(x, y, v):
@@ -543,7 +530,7 @@ def affine_misfit(x, y, v):
     >>> float(affine_misfit(x, y, 2 + 3 * x - y)) < 1e-12, round(float(affine_misfit(x, y, x**2)), 1)
     (True, 1666.7)
     """
-    x, y, v = (np.ravel(_finite(n, a)) for n, a in (("x", x), ("y", y), ("v", v)))
+    x, y, v = (np.ravel(finite(n, a)) for n, a in (("x", x), ("y", y), ("v", v)))
     if not (len(x) == len(y) == len(v)) or len(x) < 4:
         raise ValueError(f"x, y, v must have the same length (at least 4 points); got {len(x)}, {len(y)}, {len(v)}.")
     M = np.column_stack([np.ones_like(x), x, y])

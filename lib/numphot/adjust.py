@@ -46,6 +46,8 @@ from functools import cached_property
 from typing import Sequence
 
 import numpy as np
+
+from numphot._validate import positive
 import scipy.linalg as sla
 
 __all__ = ["adjust", "Adjustment", "NothingCheckedWarning"]
@@ -342,7 +344,7 @@ class Adjustment:
         Under the null hypothesis each ``w_i`` is standard normal.  NaN where the
         observation cannot be checked.
         """
-        sigma = _positive(sigma, "sigma")
+        sigma = positive(sigma, "sigma")
         d = np.diag(self._PQvvP)
         out = np.full(self.n, np.nan)
         ok = self.checkable
@@ -358,8 +360,8 @@ class Adjustment:
         use ``k = delta_0`` (e.g. 4.13 for alpha = 0.1 %, beta = 80 %).
         ``inf`` where the observation cannot be checked.
         """
-        sigma = _positive(sigma, "sigma")
-        k = _positive(k, "k")
+        sigma = positive(sigma, "sigma")
+        k = positive(k, "k")
         d = np.diag(self._PQvvP)
         out = np.full(self.n, np.inf)
         ok = self.checkable
@@ -367,11 +369,6 @@ class Adjustment:
         return out
 
 
-def _positive(value, name):
-    value = float(value)
-    if not np.isfinite(value) or value <= 0:
-        raise ValueError(f"{name} must be a positive finite number; got {value!r}.")
-    return value
 
 
 def adjust(A, l, P=None, *, names: Sequence[str] | None = None) -> Adjustment:

@@ -48,6 +48,8 @@ from pathlib import Path
 from typing import Sequence
 
 import numpy as np
+
+from numphot._validate import positive
 from scipy import stats
 
 from numphot.adjust import Adjustment, adjust
@@ -132,14 +134,6 @@ _LAYOUT_ORDER = ("A", "B", "C", "D", "E", "F1", "F2")
 
 
 # --------------------------------------------------------------------------- helpers
-def _positive(value, name):
-    try:
-        value = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a positive number; got {value!r}.") from None
-    if not np.isfinite(value) or value <= 0:
-        raise ValueError(f"{name} must be a positive finite number; got {value!r}.")
-    return value
 
 
 def _probability(value, name):
@@ -561,7 +555,7 @@ def error_and_trial(A, l, P=None, *, delta, names=None, max_excluded=None) -> Er
     >>> res.excluded, res.adjustment.x.round(2)
     ([5], array([1. , 0.5]))
     """
-    delta = _positive(delta, "delta")
+    delta = positive(delta, "delta")
     A = np.asarray(A, dtype=float)
     l = np.asarray(l, dtype=float)
     if A.ndim != 2 or l.ndim != 1 or A.shape[0] != l.shape[0]:
@@ -661,7 +655,7 @@ def error_and_trial_relative_orientation(left, right, c, *, delta, names=None, *
     >>> res.excluded_names
     ['2020']
     """
-    delta = _positive(delta, "delta")
+    delta = positive(delta, "delta")
     st = _stereogram()
     left = np.asarray(left, dtype=float)
     right = np.asarray(right, dtype=float)
@@ -825,7 +819,7 @@ def stefanovic(adjustment: Adjustment, sigma, *, k_max=2, alpha=0.05, names=None
     (2, [(2, 6)])
     """
     _check_adjustment(adjustment)
-    sigma = _positive(sigma, "sigma")
+    sigma = positive(sigma, "sigma")
     alpha = _probability(alpha, "alpha")
     k_max = int(k_max)
     r = adjustment.r
@@ -975,7 +969,7 @@ def w_test(adjustment: Adjustment, sigma, *, alpha=0.001, beta=0.80) -> WTest:
     (3, 3.29, array([0.054, 0.048]))
     """
     _check_adjustment(adjustment)
-    sigma = _positive(sigma, "sigma")
+    sigma = positive(sigma, "sigma")
     k, d0 = baarda_delta0(alpha, beta)
     w = adjustment.normalized_residuals(sigma)
     rejected = np.abs(w) > k
@@ -1014,12 +1008,12 @@ def minimal_detectable_blunder(Qvv, sigma, *, alpha=None, beta=None, k=3.0):
     >>> minimal_detectable_blunder(np.diag([0.25]), 0.01, alpha=0.001, beta=0.8).round(4)
     array([0.0826])
     """
-    sigma = _positive(sigma, "sigma")
+    sigma = positive(sigma, "sigma")
     if (alpha is None) != (beta is None):
         raise ValueError("give both alpha and beta for Baarda's delta0, or neither for k * sigma / sqrt(q_ii).")
     if alpha is not None:
         k = baarda_delta0(alpha, beta)[1]
-    k = _positive(k, "k")
+    k = positive(k, "k")
     Q = np.asarray(Qvv, dtype=float)
     if Q.ndim not in (2, 3) or Q.shape[-1] != Q.shape[-2]:
         raise ValueError(f"Qvv must be a square matrix (n, n) or a stack (m, n, n); got shape {Q.shape}.")
@@ -1078,7 +1072,7 @@ def f_test_sigma0(sigma0, sigma, r, *, alpha=0.05) -> FTest:
     >>> round(f_test_sigma0(0.010, 0.01, 3).critical, 1)   # F_{.05,3,inf} of Table 2.2
     2.6
     """
-    sigma = _positive(sigma, "sigma")
+    sigma = positive(sigma, "sigma")
     alpha = _probability(alpha, "alpha")
     r = int(r)
     if r < 1:
@@ -1112,7 +1106,7 @@ def tolerance_relative_orientation(t):
     >>> round(tolerance_relative_orientation(0.010), 3)
     0.03
     """
-    return 3.0 * _positive(t, "t")
+    return 3.0 * positive(t, "t")
 
 
 def mu_xy(t, M):
@@ -1137,7 +1131,7 @@ def mu_xy(t, M):
     >>> round(mu_xy(0.01, 18000), 4), round(mu_xy(0.01, 1000), 4)
     (0.06, 0.03)
     """
-    t = _positive(t, "t")
+    t = positive(t, "t")
     M = np.asarray(M, dtype=float)
     if not np.all(np.isfinite(M)) or np.any(M <= 0):
         raise ValueError(f"the photo-scale denominator M must be positive and finite; got {M!r}.")
@@ -1166,7 +1160,7 @@ def mu_z(t, c, p):
     >>> round(mu_z(0.01, 152.0, 90.0), 4)
     0.0844
     """
-    return 5.0 * _positive(c, "c") / _positive(p, "p") * _positive(t, "t")
+    return 5.0 * positive(c, "c") / positive(p, "p") * positive(t, "t")
 
 
 # --------------------------------------------------------------------------- layouts and simulation
@@ -1450,7 +1444,7 @@ def location_experiment(
         raise ValueError(f"model must be 'nonlinear' or 'linear'; got {model!r}.")
     if ties not in ("share", "mistake", "first"):
         raise ValueError(f"ties must be 'share', 'mistake' or 'first'; got {ties!r}.")
-    sigma = _positive(sigma, "sigma")
+    sigma = positive(sigma, "sigma")
     trials = int(trials)
     if trials < 1:
         raise ValueError(f"trials must be a positive integer; got {trials}.")
@@ -1478,7 +1472,7 @@ def location_experiment(
     silent = np.zeros(bl.size)
     eye = np.eye(n, dtype=bool)
     chunk = max(n, int(chunk) // n * n)
-    delta = _positive(delta, "delta")
+    delta = positive(delta, "delta")
     for start in range(0, m_all, chunk):
         stop = min(start + chunk, m_all)
         m = stop - start
@@ -2077,7 +2071,7 @@ def blunder_table(layout, point, blunder, *, sigma=0.01, seed=0, unit="mm", drop
         raise ValueError(f"unit must be 'mm' or 'sigma'; got {unit!r}.")
     if model not in ("nonlinear", "linear"):
         raise ValueError(f"model must be 'nonlinear' or 'linear'; got {model!r}.")
-    sigma = _positive(sigma, "sigma")
+    sigma = positive(sigma, "sigma")
     try:
         blunder = float(blunder)
     except (TypeError, ValueError):

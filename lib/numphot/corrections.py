@@ -62,7 +62,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from numphot._validate import positive_lengths
+from numphot._validate import finite, named_vector, positive_lengths
 
 from numphot.parallax import ELEMENTS, POINTS6, point_xy, six_point_coefficients, six_point_solution
 
@@ -105,17 +105,11 @@ _PHYSICAL = np.array([-1.0, -1.0, -1.0, -1.0, 1.0])
 # ------------------------------------------------------------------------ checks
 
 
-def _finite(name, value):
-    arr = np.asarray(value, dtype=float)
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} contains NaN or inf; give finite values (mm or radians) "
-                         "or drop the point.")
-    return arr
 
 
 def _xy(x, y):
-    x = _finite("x", x)
-    y = _finite("y", y)
+    x = finite("x", x)
+    y = finite("y", y)
     try:
         x, y = np.broadcast_arrays(x, y)
     except ValueError:
@@ -124,16 +118,8 @@ def _xy(x, y):
 
 
 def _elements(value, name="elements"):
-    if isinstance(value, dict):
-        unknown = set(value) - set(ELEMENTS)
-        if unknown:
-            raise ValueError(f"unknown element(s) {sorted(unknown)} in {name}; use {list(ELEMENTS)}.")
-        value = [value.get(e, 0.0) for e in ELEMENTS]
-    arr = _finite(name, value)
-    if arr.shape[-1:] != (5,):
-        raise ValueError(f"{name} must hold the five elements {list(ELEMENTS)} (last axis 5); "
-                         f"got shape {arr.shape}.")
-    return arr
+    return named_vector(value, ELEMENTS, name, "five elements", kind="element",
+                        hint="give finite values (mm or radians) or drop the point")
 
 
 def _parallaxes6(p):
@@ -144,7 +130,7 @@ def _parallaxes6(p):
             raise ValueError(f"the six-point correction needs the y-parallaxes of {', '.join(POINTS6)}; "
                              f"missing {', '.join(missing)}. Measure them.")
         p = np.stack([np.asarray(p[n], dtype=float) for n in POINTS6], axis=-1)
-    arr = _finite("p", p)
+    arr = finite("p", p)
     if arr.shape[-1:] != (6,):
         raise ValueError(f"p must hold the y-parallaxes of {', '.join(POINTS6)} (last axis 6); "
                          f"got shape {arr.shape}.")
@@ -210,7 +196,7 @@ def exact_model(x, y, b, h, elements, z=0.0):
 
     b, h = positive_lengths(b=b, h=h)
     x, y = _xy(x, y)
-    z = np.broadcast_to(_finite("z", z), x.shape)
+    z = np.broadcast_to(finite("z", z), x.shape)
     e = _elements(elements) * _PHYSICAL
     if e.ndim != 1:
         raise ValueError("exact_model takes one set of five elements; loop over models outside.")
@@ -281,7 +267,7 @@ def dh(x, y, b, h, dkappa, dphi, domega, dbz, *, printed=False):
     """
     b, h = positive_lengths(b=b, h=h)
     x, y = _xy(x, y)
-    dk, dp, dw, dz = (_finite(n, v) for n, v in
+    dk, dp, dw, dz = (finite(n, v) for n, v in
                       (("dkappa", dkappa), ("dphi", dphi), ("domega", domega), ("dbz", dbz)))
     s = -1.0 if printed else 1.0
     return (y * h / b * dk + s * (h**2 + (x - b) ** 2) / b * dp - s * (x - b) / b * dz
@@ -326,7 +312,7 @@ def dy(x, y, b, h, dby, dkappa, dphi, domega, dbz, *, printed=False):
     """
     b, h = positive_lengths(b=b, h=h)
     x, y = _xy(x, y)
-    dby = _finite("dby", dby)
+    dby = finite("dby", dby)
     s = -1.0 if printed else 1.0
     return ((x - b) / 2 * dkappa - s * (x - b) * y / (2 * h) * dphi
             - (1 + y**2 / h**2) * h / 2 * domega + s * y / (2 * h) * dbz + dby / 2

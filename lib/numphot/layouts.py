@@ -111,6 +111,8 @@ from importlib import resources
 
 import numpy as np
 
+from numphot._validate import positive_lengths
+
 from numphot.adjust import adjust
 
 __all__ = [
@@ -172,11 +174,6 @@ HALLERT_NAMES = {
 UNCHECKABLE_Q = 1e-9
 
 
-def _positive(value, name):
-    v = float(value)
-    if not np.isfinite(v) or v <= 0:
-        raise ValueError(f"{name} must be a positive finite length in mm; got {value!r}.")
-    return v
 
 
 def _as_xy(xy, names=None):
@@ -229,7 +226,7 @@ def normal_case_design_matrix(left_xy, b, c):
     from numphot.stereogram import observation_equations
 
     xy = _as_xy(left_xy)
-    b, c = _positive(b, "b"), _positive(c, "c")
+    b, c = positive_lengths(b=b, c=c)
     right = xy - np.array([b, 0.0])          # normal case, flat ground
     A, _ = observation_equations(xy, right, c)
     return A
@@ -264,7 +261,7 @@ def grid_xy(names, b=90.0, d=90.0):
     """
     from numphot.simulate import nominal_positions
 
-    b, d = _positive(b, "b"), _positive(d, "d")
+    b, d = positive_lengths(b=b, d=d)
     for n in names:
         s = str(n)
         ok = len(s) == 4 and s.isdigit() and s[2] in "12345" and (s[:2], s[3]) in {("10", "0"), ("10", "1"), ("20", "0")}
@@ -325,7 +322,7 @@ def molnar(name, b=90.0, d=90.0):
     (('1010', '1020'), True)
     """
     key = _layout_key(name)
-    b, d = _positive(b, "b"), _positive(d, "d")
+    b, d = positive_lengths(b=b, d=d)
     rows = MOLNAR_LAYOUTS[key]
     names = tuple(r[0] for r in rows)
     xy = np.array([(b * r[1], d * r[2]) for r in rows], dtype=float)

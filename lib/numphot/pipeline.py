@@ -40,6 +40,8 @@ from typing import Mapping
 
 import numpy as np
 
+from numphot._validate import positive
+
 from numphot.blunders import error_and_trial_relative_orientation, mu_xy, mu_z, tolerance_relative_orientation
 from numphot.rotation import project, rotation_matrix
 from numphot.simulate import FIDUCIALS
@@ -314,14 +316,6 @@ class PhotoResult:
         return tuple(r.name for r in self.readings if r.dropped)
 
 
-def _positive(value, name):
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a positive number; got {value!r}.") from None
-    if not (np.isfinite(v) and v > 0):
-        raise ValueError(f"{name} must be a positive number; got {value!r}.")
-    return v
 
 
 def _check_readings(name, r, t):
@@ -385,7 +379,7 @@ def photo(measurements, camera, *, t=0.010):
     >>> p1.fiducials.error, p2.fiducials.error, round(abs(p2.fiducials.torsion_x), 3)
     (False, True, 0.055)
     """
-    t = _positive(t, "the tolerance t (mm)")
+    t = positive(t, "the tolerance t (mm)")
     if not isinstance(measurements, Measurements):
         raise ValueError(f"photo() needs a Measurements object; got {type(measurements).__name__}.")
     ph = measurements.photo
@@ -624,7 +618,7 @@ def model(photos, camera, *, t=0.010, Bx=None, method="omega-kappa", sigma_prior
     >>> list(res.models[0].rejected), [len(m.rejected) for m in res.models[1:]]
     (['1021'], [0, 0])
     """
-    t = _positive(t, "the tolerance t (mm)")
+    t = positive(t, "the tolerance t (mm)")
     photos = list(photos)
     if len(photos) < 2:
         raise ValueError(f"MODEL needs at least 2 photographs; got {len(photos)}.")
@@ -636,7 +630,7 @@ def model(photos, camera, *, t=0.010, Bx=None, method="omega-kappa", sigma_prior
     if method not in ("omega-kappa", "planes", "hyperboloids", None):
         raise ValueError(f"unknown homogenization method {method!r}; use 'omega-kappa', 'planes', "
                          "'hyperboloids' or None.")
-    c = _positive(camera.c, "the principal distance c (mm)")
+    c = positive(camera.c, "the principal distance c (mm)")
     delta = tolerance_relative_orientation(t)
     messages = []
     # ---- 1. relative orientations with error and trial
@@ -669,7 +663,7 @@ def model(photos, camera, *, t=0.010, Bx=None, method="omega-kappa", sigma_prior
         if j == 1:  # p of (2.19) and MODEL's Bx convention from the first model
             xy0, _ = normal_stereogram(res, la, ra, c)
             p = float(np.mean(la[:, 0] - xy0[:, 0]))
-            Bx = default_Bx(la[:, 0] - xy0[:, 0]) if Bx is None else _positive(Bx, "Bx (mm)")
+            Bx = default_Bx(la[:, 0] - xy0[:, 0]) if Bx is None else positive(Bx, "Bx (mm)")
         models.append((list(keep), model_coordinates(res, la, ra, c, Bx=Bx)))
     # tolerances (2.18), (2.19) with p = mean horizontal parallax of model 1
     tol = {"readings": t, "torsion": 3 * t, "delta": delta, "mu_xy": mu_xy(t, camera.M),

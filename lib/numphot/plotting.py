@@ -30,6 +30,8 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+
+from numphot._validate import positive, positive_lengths
 from matplotlib import colors as mcolors
 from matplotlib.collections import LineCollection
 from matplotlib.patches import Rectangle
@@ -126,12 +128,6 @@ def _as_xy(names, xy):
     return names, xy
 
 
-def _check_positive(**values):
-    for key, val in values.items():
-        if not (np.isfinite(val) and val > 0):
-            raise ValueError(f"{key} must be a positive number of mm; got {val!r}.")
-
-
 @dataclass
 class PointArtists:
     """Artists made by :func:`draw_points` (kept so that a caller can restyle them).
@@ -217,7 +213,7 @@ def draw_points(ax, names, xy, *, outline=None, labels=True, highlight=None,
     out = None
     if outline is not None:
         b, d = (float(v) for v in outline)
-        _check_positive(b=b, d=d)
+        positive_lengths(b=b, d=d)
         out = Rectangle((0.0, -d), b, 2 * d, fill=False, lw=1.0, ls="--",
                         ec="0.5", zorder=1)
         ax.add_patch(out)
@@ -285,7 +281,7 @@ def draw_layout_hallert(ax, names, b, d, *, highlight=None, show_all=False,
     from numphot.parallax import point_xy  # late import: parallax may import us
 
     names = hallert_layout(names)
-    _check_positive(b=b, d=d)
+    positive_lengths(b=b, d=d)
     xy = np.asarray(point_xy(list(names), b, d), dtype=float)
     if show_all:
         rest = [n for n in hallert_layout("15") if n not in names]
@@ -552,14 +548,14 @@ def draw_parallax_field(ax, xy, p, *, scale=None, style="arrows", ref=None,
     pmax = float(np.abs(p).max())
     if scale is None:
         scale = 0.25 * extent / pmax if pmax > 0 else 1000.0
-    _check_positive(scale=scale)
+    positive(scale, "scale")
     scale = float(scale)
     if ref is None:
         ref = nice_length(0.2 * extent / scale)
-    _check_positive(ref=ref)
+    positive_lengths(ref=ref)
     if vmax is None:
         vmax = pmax if pmax > 0 else ref
-    _check_positive(vmax=vmax)
+    positive_lengths(vmax=vmax)
     norm = mcolors.Normalize(-vmax, vmax)
     if style == "arrows":
         art = ax.quiver(xy[:, 0], xy[:, 1], np.zeros_like(p), p, p, cmap=cmap, norm=norm,
@@ -716,7 +712,7 @@ def draw_dependent_pair(ax, b, d, h, *, names="15"):
     """
     from numphot.parallax import point_xy  # late import
 
-    _check_positive(b=b, d=d, h=h)
+    positive_lengths(b=b, d=d, h=h)
     names = hallert_layout(names)
     xy = np.asarray(point_xy(list(names), b, d), dtype=float)
     art = {"elements": []}

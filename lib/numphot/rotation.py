@@ -22,15 +22,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from numphot._validate import finite, principal_distance
+
 __all__ = ["rotation_matrix", "angles_from_matrix", "project", "elementary_rotations"]
 
 
-def _as_float(name, value):
-    arr = np.asarray(value, dtype=float)
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be finite numbers (radians); got {value!r}. "
-                         "Replace NaN/inf by a measured or approximate value.")
-    return arr
 
 
 def elementary_rotations(omega, phi, kappa):
@@ -52,9 +48,9 @@ def elementary_rotations(omega, phi, kappa):
     >>> (Rk @ [1.0, 0.0, 0.0]).round(12) + 0.0
     array([0., 1., 0.])
     """
-    omega, phi, kappa = np.broadcast_arrays(_as_float("omega", omega),
-                                            _as_float("phi", phi),
-                                            _as_float("kappa", kappa))
+    omega, phi, kappa = np.broadcast_arrays(finite("omega", omega),
+                                            finite("phi", phi),
+                                            finite("kappa", kappa))
     shape = omega.shape + (3, 3)
     one, zero = np.ones_like(omega), np.zeros_like(omega)
     co, so = np.cos(omega), np.sin(omega)
@@ -196,9 +192,7 @@ def project(A, xy, c):
     >>> project(A, [[10.0, 0.0]], 152.0).round(9) + 0.0
     array([[ 0., 10.]])
     """
-    c = float(c)
-    if not np.isfinite(c) or c <= 0:
-        raise ValueError(f"the principal distance c must be a positive number of mm; got {c}.")
+    c = principal_distance(c)
     A = np.asarray(A, dtype=float)
     xy = np.asarray(xy, dtype=float)
     if A.shape[-2:] != (3, 3):

@@ -43,6 +43,8 @@ from typing import Callable, Mapping
 
 import numpy as np
 
+from numphot._validate import principal_distance
+
 from .rotation import angles_from_matrix, rotation_matrix
 
 __all__ = [
@@ -464,9 +466,7 @@ def pair(c=152.0, *, names=None, positions=None, b=90.0, d=80.0, n_rows=5,
     >>> p.left[p.index("2030")].round(6) + 0.0
     array([90.,  0.])
     """
-    c = float(c)
-    if not (np.isfinite(c) and c > 0):
-        raise ValueError(f"the principal distance c must be a positive number of mm; got {c}.")
+    c = principal_distance(c)
     if sigma_x < 0 or sigma_y < 0:
         raise ValueError(f"sigma_x and sigma_y must be >= 0 mm; got {sigma_x}, {sigma_y}.")
     if noise_on not in ("both", "right"):
@@ -693,9 +693,7 @@ def strip(n_models=4, c=152.0, *, b=90.0, d=80.0, n_rows=5, max_angle=0.02,
         raise ValueError(f"a strip needs at least one model; got n_models={n_models}.")
     if min(sigma_x, sigma_y, sigma_transfer) < 0:
         raise ValueError("sigma_x, sigma_y and sigma_transfer must be >= 0 mm.")
-    c = float(c)
-    if not (np.isfinite(c) and c > 0):
-        raise ValueError(f"the principal distance c must be a positive number of mm; got {c}.")
+    c = principal_distance(c)
     rng = np.random.default_rng(seed)
     n_ph = n_models + 1
     photos = list(range(1, n_ph + 1))

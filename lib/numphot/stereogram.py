@@ -972,9 +972,7 @@ def relative_orientation_batch(left, right, c, *, initial=None, tol=1e-12, max_i
     if right.shape != left.shape:
         raise ValueError(f"left and right must have the same shape; got {left.shape} and {right.shape}.")
     m, n, _ = left.shape
-    c = float(c)
-    if not np.isfinite(c) or c <= 0:
-        raise ValueError(f"the principal distance c must be a positive number of mm; got {c}.")
+    c = principal_distance(c)
     if n < 5:
         raise ValueError(f"relative orientation needs at least 5 points per pair; got {n}.")
     bad = ~(np.isfinite(left).all((1, 2)) & np.isfinite(right).all((1, 2)))
