@@ -259,37 +259,21 @@ def _random_parallaxes(values, names):
     return dict(zip(names, values))
 
 
+@pytest.mark.parametrize(
+    "names, solve",
+    [(POINTS6, six_point_solution), (POINTS9, nine_point_solution), (POINTS15, fifteen_point_solution)],
+    ids=["6 points (1)-(7)", "9 points (8)-(10)", "15 points"],
+)
 @settings(max_examples=60, deadline=None)
-@given(b=lengths, d=lengths, h=lengths, values=st.lists(parallax, min_size=6, max_size=6))
-def test_six_point_closed_form_equals_least_squares(b, d, h, values):
-    p = _random_parallaxes(values, POINTS6)
-    s = six_point_solution(p, b, d, h)
+@given(b=lengths, d=lengths, h=lengths, data=st.data())
+def test_closed_form_equals_least_squares(names, solve, b, d, h, data):
+    values = data.draw(st.lists(parallax, min_size=len(names), max_size=len(names)))
+    p = _random_parallaxes(values, names)
+    s = solve(p, b, d, h)
     ro = relative_orientation(p, b, d, h)
     assert _close(s.x, ro.x)
     assert math.isclose(s.vv, ro.vv, rel_tol=1e-9, abs_tol=1e-12)
-    assert math.isclose(s.mu, ro.mu, rel_tol=1e-9, abs_tol=1e-12)
-
-
-@settings(max_examples=60, deadline=None)
-@given(b=lengths, d=lengths, h=lengths, values=st.lists(parallax, min_size=9, max_size=9))
-def test_nine_point_closed_form_equals_least_squares(b, d, h, values):
-    p = _random_parallaxes(values, POINTS9)
-    s = nine_point_solution(p, b, d, h)
-    ro = relative_orientation(p, b, d, h)
-    assert _close(s.x, ro.x)
-    assert math.isclose(s.vv, ro.vv, rel_tol=1e-9, abs_tol=1e-12)
-    assert math.isclose(s.mu, ro.mu, rel_tol=1e-9, abs_tol=1e-12)  # (9): mu = sqrt([vv]) / 2
-
-
-@settings(max_examples=60, deadline=None)
-@given(b=lengths, d=lengths, h=lengths, values=st.lists(parallax, min_size=15, max_size=15))
-def test_fifteen_point_closed_form_equals_least_squares(b, d, h, values):
-    p = _random_parallaxes(values, POINTS15)
-    s = fifteen_point_solution(p, b, d, h)
-    ro = relative_orientation(p, b, d, h)
-    assert _close(s.x, ro.x)
-    assert math.isclose(s.vv, ro.vv, rel_tol=1e-9, abs_tol=1e-12)
-    assert math.isclose(s.mu, ro.mu, rel_tol=1e-9, abs_tol=1e-12)
+    assert math.isclose(s.mu, ro.mu, rel_tol=1e-9, abs_tol=1e-12)  # for 9 points (9): mu = sqrt([vv]) / 2
 
 
 def test_literal_reading_of_8_is_wrong():

@@ -332,7 +332,7 @@ def voila_command(notebook, port, token=None):
 def voila_server(artifacts, tmp_path_factory):
     """Voilà serving app/classroom.ipynb on 127.0.0.1:<free port> with a random token; always stopped."""
     if not (BIN / "voila").exists():
-        pytest.skip(f"voila is not installed in {BIN.parent}; pip install -e '.[e2e]'")
+        pytest.fail(f"voila is not installed in {BIN.parent}; pip install -e '.[e2e]'")
     tmp = tmp_path_factory.mktemp("voila")
     env = jupyter_env(tmp)
     port, token = free_port(), secrets.token_hex(24)

@@ -52,7 +52,7 @@ import numpy as np
 
 from numphot._validate import finite, named_vector, positive_lengths
 
-from numphot.parallax import POINTS6, six_point_coefficients, weight_numbers as _model_weight_numbers
+from numphot.parallax import ELEMENTS, POINTS6, six_point_coefficients, weight_numbers as _model_weight_numbers
 
 __all__ = [
     "ACCUMULATED",
@@ -69,6 +69,7 @@ __all__ = [
     "simulate_strip_corrections",
     "model_point_corrections",
     "affine_misfit",
+    "model_bending",
     "growth_exponents",
     "plot_standard_errors",
 ]
@@ -81,8 +82,6 @@ UNITS = {"dkappa": "rad", "dphi": "rad", "domega": "rad", "dby": "mm", "dbz": "m
 _BY, _BZ, _K, _P, _W = range(5)  # positions in ELEMENTS
 
 
-
-
 def _n_models(n, name="n_models"):
     try:
         k = int(n)
@@ -91,8 +90,6 @@ def _n_models(n, name="n_models"):
     if k != n or k < 1:
         raise ValueError(f"{name} must be a whole number of models (>= 1); got {n!r}.")
     return k
-
-
 
 
 # ------------------------------------------------------------------ (15)–(20)
@@ -535,6 +532,50 @@ def affine_misfit(x, y, v):
         raise ValueError(f"x, y, v must have the same length (at least 4 points); got {len(x)}, {len(y)}, {len(v)}.")
     M = np.column_stack([np.ones_like(x), x, y])
     return float(np.abs(v - M @ np.linalg.lstsq(M, v, rcond=None)[0]).max())
+
+
+def model_bending(b, d, h, *, reading="geometric", size=1e-3, n_grid=5):
+    """How much an error in model 1 bends model (1, 2) when corrected with (34)–(36).
+
+    Each of the five elements of model 1 in turn gets the error ``size`` (mm or rad);
+    Bachmann's accumulation (15)–(20) carries it into pictures 1 and 2, and
+    (34)–(36) give the corrections of the points of model (1, 2) on an
+    ``n_grid`` x ``n_grid`` grid over ``0 <= x <= b``, ``-d <= y <= d``.  Since
+    both pictures inherit the error, the model may only move as a whole, so
+    the largest deviation of dx, dy, dh from an affine field must be zero.
+
+    Parameters
+    ----------
+    b, d, h : float
+        Base, half width and projection distance (mm).
+    reading : {"geometric", "transcript"}
+        How (34) is read (see :func:`model_point_corrections`).
+    size : float
+        The error given to each element (mm or rad).
+    n_grid : int
+        Points per side of the grid (>= 2).
+
+    Returns
+    -------
+    dict
+        element name -> largest non-affine correction in mm.
+
+    Examples
+    --------
+    >>> bend = model_bending(92, 92, 150)
+    >>> max(bend.values()) < 1e-12
+    True
+    """
+    b, d, h = positive_lengths(b=b, d=d, h=h)
+    X, Y = np.meshgrid(np.linspace(0, b, n_grid), np.linspace(-d, d, n_grid))
+    out = {}
+    for j, name in enumerate(ELEMENTS):
+        e = np.zeros((2, 5))
+        e[0, j] = size
+        left, right = accumulate(e, b, h)
+        dx, dy, dh = model_point_corrections(X, Y, b, h, left, right, reading=reading)
+        out[name] = max(affine_misfit(X, Y, v) for v in (dx, dy, dh))
+    return out
 
 
 def growth_exponents(n1, n2, b, d, h):

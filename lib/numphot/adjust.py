@@ -369,8 +369,6 @@ class Adjustment:
         return out
 
 
-
-
 def adjust(A, l, P=None, *, names: Sequence[str] | None = None) -> Adjustment:
     """Adjust indirect observations ``A x = l + v`` by least squares, Molnár (2.1).
 

@@ -40,7 +40,7 @@ with (2.6), ``v^- = (Q^+)^(-1/2) v_bar``, the bound that is equivalent to
 from __future__ import annotations
 
 import csv
-import importlib
+import html
 import itertools
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -48,10 +48,11 @@ from pathlib import Path
 from typing import Sequence
 
 import numpy as np
-
-from numphot._validate import positive
 from scipy import stats
 
+from numphot import layouts as layouts_module
+from numphot import stereogram
+from numphot._validate import positive
 from numphot.adjust import Adjustment, adjust
 
 __all__ = [
@@ -611,15 +612,6 @@ def error_and_trial(A, l, P=None, *, delta, names=None, max_excluded=None) -> Er
     return ErrorAndTrial(adj, active, excluded, readmitted, steps, test_values, located, message, names)
 
 
-def _stereogram():
-    try:
-        return importlib.import_module("numphot.stereogram")
-    except ImportError:  # pragma: no cover - only before the module exists
-        raise ValueError(
-            "numphot.stereogram is not available; Molnár's relative orientation is needed here."
-        ) from None
-
-
 def error_and_trial_relative_orientation(left, right, c, *, delta, names=None, **kwargs) -> ErrorAndTrial:
     """The "error and trial" search on Molnár's nonlinear relative orientation (1.21), 2.2.2 footnote.
 
@@ -656,7 +648,7 @@ def error_and_trial_relative_orientation(left, right, c, *, delta, names=None, *
     ['2020']
     """
     delta = positive(delta, "delta")
-    st = _stereogram()
+    st = stereogram
     left = np.asarray(left, dtype=float)
     right = np.asarray(right, dtype=float)
     if left.shape != right.shape or left.ndim != 2 or left.shape[1] != 2:
@@ -1164,13 +1156,11 @@ def mu_z(t, c, p):
 
 
 # --------------------------------------------------------------------------- layouts and simulation
-def _layouts():
-    return importlib.import_module("numphot.layouts")
 
 
 @lru_cache(maxsize=None)
 def _layout(name, b=90.0, d=90.0):
-    names, xy = _layouts().molnar(name, b=b, d=d)
+    names, xy = layouts_module.molnar(name, b=b, d=d)
     return tuple(str(s) for s in names), np.asarray(xy, dtype=float)
 
 
@@ -1178,10 +1168,6 @@ def _layout(name, b=90.0, d=90.0):
 #: normal case does not depend on it (:mod:`numphot.layouts`); 152 mm is the
 #: standard wide-angle camera of Molnár 2.2.3.2 d.
 C_MM = 152.0
-
-
-def _principal_distance():
-    return C_MM
 
 
 def layout_qvv(layout, *, b=90.0, d=90.0):
@@ -1208,8 +1194,7 @@ def layout_qvv(layout, *, b=90.0, d=90.0):
     (8, 3.0)
     """
     names, xy = _layout(layout, b, d)
-    A = _layouts().normal_case_design_matrix(xy, b, _principal_distance())
-    return names, adjust(A, np.zeros(len(names))).Qvv
+    return names, layouts_module.qvv_summary(xy, b, C_MM, names=names).Qvv
 
 
 def most_dependent_pair(layout, *, b=90.0, d=90.0):
@@ -1301,7 +1286,7 @@ def _solve_batch(left, right, c, model, Q_lin):
     if model == "linear":
         v = -np.einsum("ij,mj->mi", Q_lin, left[..., 1] - right[..., 1])
         return v, Q_lin[None]
-    res = _stereogram().relative_orientation_batch(left, right, c)
+    res = stereogram.relative_orientation_batch(left, right, c)
     get = (lambda k: res[k]) if isinstance(res, dict) else (lambda k: getattr(res, k))
     return np.asarray(get("v")), np.asarray(get("Qvv"))
 
@@ -1455,7 +1440,7 @@ def location_experiment(
         raise ValueError(f"unknown layout {layout!r}; choose one of {', '.join(_LAYOUT_ORDER)}.")
     names, xy = _layout(layout, b, d)
     n = len(names)
-    c = _principal_distance()
+    c = C_MM
     Q_lin = layout_qvv(layout, b=b, d=d)[1]
     r = n - 5
     if r < 1:
@@ -1717,7 +1702,7 @@ def table_2_6_html(table, *, trials, blunders=(3, 4, 5, 6, 7, 8, 9, 10), printed
     """
     ci = table_2_6_intervals(table, trials=trials, confidence=confidence)
     head = "<tr><th>layout</th><th>n</th><th>blunder</th>" + "".join(
-        f"<th>{_html_escape(INDICATOR_LABELS[k])}</th>" for k in INDICATORS) + "</tr>"
+        f"<th>{html.escape(INDICATOR_LABELS[k])}</th>" for k in INDICATORS) + "</tr>"
     rows = []
     for lay, rates in table.items():
         n = len(_layout(lay)[0])
@@ -1994,7 +1979,7 @@ class BlunderTable:
                 f"<td>{row['sqrt_q']:.3f}</td><td>{cells[1]}</td><td>{cells[2]}</td><td>{note}</td></tr>"
             )
         foot = (
-            f"<p>σ<sub>0</sub> = ±{self.sigma0:.3f} mm; {_html_escape(str(self.f_test))}: "
+            f"<p>σ<sub>0</sub> = ±{self.sigma0:.3f} mm; {html.escape(str(self.f_test))}: "
             f"{'rejected' if self.f_test.rejected else 'not rejected'}</p>"
         )
         return (
@@ -2003,28 +1988,9 @@ class BlunderTable:
         )
 
 
-def _html_escape(text):
-    import html
-
-    return html.escape(text)
-
-
 def _orientation_adjustment(left, right, c):
-    """Molnár's iterated relative orientation of one pair, as the Adjustment of its last linearization.
-
-    Solved with :func:`numphot.stereogram.relative_orientation_batch` (which,
-    unlike the single solver, accepts the double points of layout "D"); then
-    (1.21) is set up once more at the final angles, so that the residuals,
-    ``Qvv`` and the diagnostics of :mod:`numphot.adjust` are those of the
-    converged orientation.
-    """
-    from numphot.rotation import project, rotation_matrix
-
-    st = _stereogram()
-    res = st.relative_orientation_batch(left[None], right[None], c)
-    right_t = project(rotation_matrix(res.omega[0], res.phi[0], res.kappa[0]), right, c)
-    A, l = st.observation_equations(left, right_t, c)
-    return adjust(A, l)
+    """Molnár's iterated relative orientation of one pair: the Adjustment of its last iteration."""
+    return stereogram.relative_orientation(left, right, c).adjustment
 
 
 def blunder_table(layout, point, blunder, *, sigma=0.01, seed=0, unit="mm", drop=(), model="nonlinear",
@@ -2090,11 +2056,11 @@ def blunder_table(layout, point, blunder, *, sigma=0.01, seed=0, unit="mm", drop
         raise ValueError(f"point '{point}' is distorted but also dropped; choose another point.")
     names = tuple(nm for nm in names if nm not in drop)
     left, right = left[keep], right[keep]
-    c = _principal_distance()
+    c = C_MM
     if model == "nonlinear":
         adj = _orientation_adjustment(left, right, c)
     else:
-        A, l = _stereogram().observation_equations(left, right, c)  # (1.21) at omega = phi = kappa = 0
+        A, l = stereogram.observation_equations(left, right, c)  # (1.21) at omega = phi = kappa = 0
         adj = adjust(A, l)
     _check_adjustment(adj)
     q = np.diag(adj.Qvv)
@@ -2160,7 +2126,7 @@ def comparison_html(table_id, *, seed=0):
         )
     head = ("<tr><th></th><th>N</th><th>v printed</th><th>v ours</th><th>√q printed</th><th>√q ours</th>"
             "<th>v̄ printed</th><th>v̄ ours</th></tr>")
-    foot = f"<p>ours: σ<sub>0</sub> = ±{t.sigma0:.3f} mm, {_html_escape(str(t.f_test))}"
+    foot = f"<p>ours: σ<sub>0</sub> = ±{t.sigma0:.3f} mm, {html.escape(str(t.f_test))}"
     if p["sigma0"] is not None:
         foot += f"; printed: σ<sub>0</sub> = ±{p['sigma0']:.3f} mm ({p['f_ratio']} vs {p['f_critical']})"
     return (f"<p><b>Table {table_id}</b>: layout \"{t.layout}\", y'' of {t.point} + {t.blunder:.3f} mm "
@@ -2210,7 +2176,7 @@ def indication_frequencies(table_id, *, trials=1000, seed=0, ties="share"):
     right = (left - np.array([90.0, 0.0])).copy()
     right[..., 1] += rng.normal(0.0, 0.01, (trials, n))
     right[:, j, 1] += p["blunder"]
-    res = _stereogram().relative_orientation_batch(left, right, _principal_distance())
+    res = stereogram.relative_orientation_batch(left, right, C_MM)
     q = np.diagonal(res.Qvv, axis1=1, axis2=2)
     values = {"max_abs_scaled": res.v / np.sqrt(q), "max_abs_loo": res.v / q, "max_abs_v": res.v}
     out = {}

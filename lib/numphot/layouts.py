@@ -174,8 +174,6 @@ HALLERT_NAMES = {
 UNCHECKABLE_Q = 1e-9
 
 
-
-
 def _as_xy(xy, names=None):
     arr = np.asarray(xy, dtype=float)
     if arr.ndim != 2 or arr.shape[1] != 2:

@@ -316,8 +316,6 @@ class PhotoResult:
         return tuple(r.name for r in self.readings if r.dropped)
 
 
-
-
 def _check_readings(name, r, t):
     """Molnár 2.2.3.2 b: deviations of repeated readings from their mean within ``±t``."""
     k = len(r)

@@ -27,8 +27,6 @@ from numphot._validate import finite, principal_distance
 __all__ = ["rotation_matrix", "angles_from_matrix", "project", "elementary_rotations"]
 
 
-
-
 def elementary_rotations(omega, phi, kappa):
     """The three elementary rotations ``R_omega, R_phi, R_kappa`` of Molnár (1.1).
 
