@@ -1,0 +1,5 @@
+"""Test configuration: hypothesis runs derandomized, so CI sees the same examples every run."""
+from hypothesis import settings
+
+settings.register_profile("numphot", derandomize=True, database=None, print_blob=True)
+settings.load_profile("numphot")
