@@ -7,6 +7,11 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 PYTEST_ARGS ?= -n auto --dist loadfile
+LAB_ARGS ?=
+APP_PORT ?= 8866
+# A browser test that ran out of time may be a slow machine: it runs once more. Any
+# other failure (a wrong number, an element that is not on the page) fails at once.
+E2E_ARGS ?= --reruns 1 --only-rerun '^E2ETimeout: '
 
 # The course solves many tiny systems (5 unknowns, 6 to 50 observations); a
 # multi-threaded BLAS only adds start-up and contention to those (20x slower
@@ -15,16 +20,27 @@ export OPENBLAS_NUM_THREADS ?= 1
 export OMP_NUM_THREADS ?= 1
 export MKL_NUM_THREADS ?= 1
 
-.PHONY: lab test exercises check-exercises clean-notebooks clean help app e2e bench
+.PHONY: lab test exercises check-exercises clean-notebooks clean help app e2e bench versions
 
 help:
-	@echo "make lab              open the course in JupyterLab (installs on first use)"
-	@echo "make test             run the library tests and execute every notebook"
-	@echo "make exercises        regenerate exercises/ from solutions/"
-	@echo "make clean-notebooks  strip outputs and widget state from all notebooks"
-	@echo "make app              the classroom page (Q_vv explorer + blunder widget) with Voila"
-	@echo "make e2e              browser tests of the widgets (needs Chromium)"
-	@echo "make bench            compare numphot with OpenCV, pycolmap, statsmodels; writes benchmarks/RESULTS.md"
+	@echo "Targets (each installs what it needs into .venv on first use):"
+	@echo "  make lab              open the course in JupyterLab"
+	@echo "  make test             check exercises/ is current, run the library tests, execute every notebook"
+	@echo "  make exercises        regenerate exercises/ from solutions/"
+	@echo "  make check-exercises  fail if a committed exercise is not what solutions/ generates"
+	@echo "  make clean-notebooks  strip outputs and widget state from all notebooks"
+	@echo "  make app              the classroom page (Q_vv explorer + blunder widget) with Voila"
+	@echo "  make e2e              browser tests of the widgets (needs Chromium)"
+	@echo "  make bench            compare numphot with OpenCV, pycolmap, statsmodels; writes benchmarks/RESULTS.md"
+	@echo "  make versions         print the versions of the key packages and of Chromium"
+	@echo "  make clean            remove .venv and the test caches"
+	@echo ""
+	@echo "Variables (make VAR=value target):"
+	@echo "  PYTHON=$(PYTHON)          interpreter that creates .venv (Python >= 3.10)"
+	@echo "  LAB_ARGS=$(LAB_ARGS)               extra JupyterLab options, e.g. LAB_ARGS=--allow-root or \"--no-browser --port 8890\""
+	@echo "  APP_PORT=$(APP_PORT)           port of make app (on 127.0.0.1)"
+	@echo "  PYTEST_ARGS=$(PYTEST_ARGS)  options of make test's pytest"
+	@echo "  E2E_ARGS=$(E2E_ARGS)  options of make e2e's pytest"
 
 $(BIN)/python:
 	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info >= (3, 10) else "numphot needs Python >= 3.10; this is " + sys.version.split()[0] + ". Run: make PYTHON=python3.12 ...")'
@@ -34,8 +50,6 @@ $(STAMP): pyproject.toml | $(BIN)/python
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e ".[test]"
 	@touch $(STAMP)
-
-LAB_ARGS ?=
 
 lab: $(STAMP)
 	$(BIN)/jupyter lab $(LAB_ARGS) notebooks/00-introduction.ipynb
@@ -58,7 +72,6 @@ clean:
 
 APP_STAMP := $(VENV)/.installed-app
 E2E_STAMP := $(VENV)/.installed-e2e
-APP_PORT  ?= 8866
 
 $(APP_STAMP): pyproject.toml | $(STAMP)
 	$(BIN)/python -m pip install --quiet -e ".[test,app]"
@@ -69,10 +82,13 @@ $(E2E_STAMP): pyproject.toml | $(STAMP)
 	@touch $@
 
 app: $(APP_STAMP)
-	$(BIN)/voila app/classroom.ipynb --Voila.ip=127.0.0.1 --port=$(APP_PORT) --theme=light
+	$(BIN)/voila app/classroom.ipynb --Voila.ip=127.0.0.1 --port=$(APP_PORT) --no-browser --theme=light
 
 e2e: $(E2E_STAMP)
-	$(BIN)/python -m pytest tests_e2e -v
+	$(BIN)/python -m pytest tests_e2e -v $(E2E_ARGS)
+
+versions: $(STAMP)
+	@$(BIN)/python tools/versions.py
 
 BENCH_STAMP := $(VENV)/.installed-bench
 

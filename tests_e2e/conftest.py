@@ -21,7 +21,9 @@ E2E_CHROMIUM
     ``chromium``, ``chromium-browser`` or ``google-chrome`` on the PATH); set it
     to ``playwright`` to use a browser installed by ``playwright install``.
 E2E_ARTIFACTS
-    Where screenshots and server logs go (default ``/tmp/numphot-e2e``).
+    Where screenshots and server logs go (default: a fresh temporary folder
+    per run, ``numphot-e2e-XXXXXXXX`` in the system's temp dir; its path is
+    printed at the start and at the end of the run).
 E2E_TIMEOUT
     Scale factor for every wait (default 1; e.g. 3 on a slow machine).
 """
@@ -47,7 +49,7 @@ from helpers import seconds
 
 REPO = Path(__file__).resolve().parents[1]
 BIN = Path(sys.executable).parent          # the venv that runs pytest also runs the servers
-ARTIFACTS = Path(os.environ.get("E2E_ARTIFACTS", "/tmp/numphot-e2e"))
+_ARTIFACTS = {}
 CHROMIUM = os.environ.get("E2E_CHROMIUM") or next(
     (p for p in ("/usr/bin/chromium", shutil.which("chromium"), shutil.which("chromium-browser"),
                  shutil.which("google-chrome")) if p and Path(p).exists()), "/usr/bin/chromium")
@@ -211,6 +213,31 @@ def pytest_configure(config):
         os.environ[var] = os.path.join(tmp, sub)
 
 
+def artifacts_dir():
+    """This run's folder for screenshots and logs: ``E2E_ARTIFACTS`` or a fresh temporary folder."""
+    if "path" not in _ARTIFACTS:
+        if os.environ.get("E2E_ARTIFACTS"):
+            path = Path(os.environ["E2E_ARTIFACTS"])
+            path.mkdir(parents=True, exist_ok=True)
+        else:
+            path = Path(tempfile.mkdtemp(prefix="numphot-e2e-"))
+        _ARTIFACTS["path"] = path
+    return _ARTIFACTS["path"]
+
+
+def pytest_report_header(config):
+    sys.path.insert(0, str(REPO / "tools"))
+    from versions import versions
+
+    tested = ", ".join(f"{k} {v}" for k, v in versions().items() if v != "-")
+    return [f"numphot e2e: screenshots, server logs and console errors go to {artifacts_dir()}",
+            f"numphot e2e: tested with {tested}"]
+
+
+def pytest_terminal_summary(terminalreporter, exitstatus, config):
+    terminalreporter.write_line(f"numphot e2e: screenshots, server logs and console errors are in {artifacts_dir()}")
+
+
 def pytest_unconfigure(config):
     if "tmp" in _OWN_DIRS:
         shutil.rmtree(_OWN_DIRS.pop("tmp"), ignore_errors=True)
@@ -218,9 +245,8 @@ def pytest_unconfigure(config):
 
 @pytest.fixture(scope="session")
 def artifacts():
-    """Directory for screenshots and logs (not committed: it is outside the repo or git-ignored)."""
-    ARTIFACTS.mkdir(parents=True, exist_ok=True)
-    return ARTIFACTS
+    """This run's directory for screenshots and logs (outside the repo; see ``E2E_ARTIFACTS``)."""
+    return artifacts_dir()
 
 
 @pytest.fixture(scope="session")

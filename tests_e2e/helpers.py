@@ -23,6 +23,10 @@ class E2EError(AssertionError):
     """A step of a browser test failed (the message says which and what was shown)."""
 
 
+class E2ETimeout(E2EError):
+    """A wait ran out of time: the page may be right but slow (the only failure CI runs again)."""
+
+
 def wait_until(what, predicate, timeout, describe=lambda: "", interval=0.2):
     """Poll ``predicate()`` until it returns a truthy value; raise E2EError after ``timeout`` s."""
     deadline = time.monotonic() + timeout
@@ -36,7 +40,7 @@ def wait_until(what, predicate, timeout, describe=lambda: "", interval=0.2):
             last_exc = exc
         if time.monotonic() > deadline:
             extra = describe()
-            raise E2EError(f"timed out after {timeout:.0f} s waiting for {what}."
+            raise E2ETimeout(f"timed out after {timeout:.0f} s waiting for {what}."
                            + (f"\nlast error: {last_exc!r}" if last_exc else "")
                            + (f"\nshown: {extra}" if extra else ""))
         time.sleep(interval)
@@ -78,10 +82,34 @@ def open_notebook(page, server, relpath, timeout=90):
     return st
 
 
+def lab_command(page, command, args=None):
+    """Execute a JupyterLab command by its id through the application's command registry.
+
+    Command ids (``notebook:run-all-cells``, ``application:toggle-top``, ...) are
+    JupyterLab's public API and stay the same across releases, unlike menu labels
+    and ARIA roles (4.7 turned "Run All Cells" from a ``menuitem`` into a
+    ``menuitemcheckbox``). A command that does not exist fails at once, naming it.
+    """
+    res = page.evaluate(
+        """([id, args]) => {
+        const app = window.jupyterapp;
+        if (!app) return {error: 'window.jupyterapp is missing (is the server started with --LabApp.expose_app_in_browser?)'};
+        if (!app.commands.hasCommand(id)) return {error: 'JupyterLab has no command ' + JSON.stringify(id)};
+        if (!app.commands.isEnabled(id, args || {})) return {error: 'the command ' + JSON.stringify(id) + ' is disabled here'};
+        app.commands.execute(id, args || {});
+        return {ok: true};
+    }""", [command, args])
+    if res.get("error"):
+        raise E2EError(f"JupyterLab command {command!r}: {res['error']}")
+
+
 def run_all_cells(page, relpath, timeout=120):
-    """Run > Run All Cells from the menu bar; wait until every code cell ran; raise on an error output."""
-    page.get_by_role("menuitem", name="Run", exact=True).click()
-    page.get_by_role("menuitem", name=re.compile(r"^Run All Cells")).click()
+    """Run every cell of the notebook in front (command ``notebook:run-all-cells``); wait until each
+    code cell ran; raise on an error output.
+
+    Works without the menu bar (tested with the top panel hidden).
+    """
+    lab_command(page, "notebook:run-all-cells")
     t0 = time.monotonic()
 
     def done():
@@ -99,6 +127,21 @@ def run_all_cells(page, relpath, timeout=120):
         i, c = errors[0]
         raise E2EError(f"running all cells of {relpath}: code cell {i} ({c['source']!r}...) raised {c['error']}")
     return time.monotonic() - t0
+
+
+def find(locator, what, timeout=5):
+    """``locator`` once it matches at least one element; fail fast, naming ``what``, if it never does.
+
+    Playwright's own actions wait 30 s for a locator that matches nothing and then
+    report a bare timeout; a wrong selector is not a slow machine, so this waits
+    only a few seconds and says which element of the page was not found.
+    """
+    try:
+        locator.first.wait_for(state="attached", timeout=seconds(timeout) * 1000)
+    except Exception as exc:  # noqa: BLE001 - re-raised with the element named
+        raise E2EError(f"element not found on the page: {what} (selector {locator}); "
+                       f"the page layout or a widget library may have changed") from exc
+    return locator
 
 
 # ---------------------------------------------------------------------------- the kernel behind a page

@@ -36,9 +36,9 @@ import numpy as np
 import pytest
 
 from conftest import REPO
-from helpers import (E2EError, diff_readouts, expected_qvv_readout, kernel_probe, lab_state, open_notebook,
-                     parse_parallax_readout, parse_qvv_readout, run_all_cells, seconds, wait_canvas_redrawn,
-                     wait_until)
+from helpers import (E2EError, E2ETimeout, diff_readouts, expected_qvv_readout, find, kernel_probe, lab_command,
+                     lab_state, open_notebook, parse_parallax_readout, parse_qvv_readout, run_all_cells, seconds,
+                     wait_canvas_redrawn, wait_until)
 
 CH11 = "notebooks/11-geometric-weights.ipynb"
 CH02 = "notebooks/02-y-parallax-and-relative-orientation.ipynb"
@@ -86,8 +86,8 @@ def qvv_scenario(page, server, relpath, artifacts, tag, point="1030", target=(25
         has_text="trace(Qvv)")
     wait_until("the Q_vv explorer (ipympl canvas + readout) to render", lambda: out.count() == 1, seconds(30),
                describe=lambda: f"{out.count()} matching outputs")
-    canvas = out.locator(".jupyter-matplotlib-canvas-div canvas").last
-    readout = out.locator(".widget-html").filter(has_text="trace(Qvv)").first
+    canvas = find(out.locator(".jupyter-matplotlib-canvas-div canvas"), "the explorer's ipympl canvas").last
+    readout = find(out.locator(".widget-html").filter(has_text="trace(Qvv)"), "the explorer's readout").first
     canvas.scroll_into_view_if_needed()
     wait_until("the ipympl canvas to get its size", lambda: (canvas.bounding_box() or {}).get("width", 0) > 100,
                seconds(20))
@@ -170,17 +170,18 @@ def qvv_scenario(page, server, relpath, artifacts, tag, point="1030", target=(25
         expect(f"drag {point}", names, xy1)
         wait_canvas_redrawn(canvas, png_start, f"step 'drag {point}'")
         timings["drag"] = time.monotonic() - t1
-        sel = out.locator("select").first.input_value()
+        sel = find(out.locator("select"), "the explorer's point dropdown").first.input_value()
         if sel != point:
             raise E2EError(f"step 'drag {point}': the dropdown shows {sel!r}, the dragged point is {point!r}")
         _shot(page, artifacts, tag, "2-dragged")
 
         # ---- step 2: the +y button moves the selected point by the step shown
-        step_mm = float(out.locator(".widget-text", has_text="step (mm)").locator("input").input_value())
+        step_mm = float(find(out.locator(".widget-text", has_text="step (mm)").locator("input"),
+                             "the explorer's 'step (mm)' field").first.input_value())
         xy2 = xy1.copy()
         xy2[i, 1] += step_mm
         t2 = time.monotonic()
-        out.locator("button[title='move the point +y']").click()
+        find(out.locator("button[title='move the point +y']"), "the explorer's +y button").first.click()
         expect(f"+y button ({step_mm} mm)", names, xy2)
         timings["nudge"] = time.monotonic() - t2
         _shot(page, artifacts, tag, "3-nudged")
@@ -189,7 +190,7 @@ def qvv_scenario(page, server, relpath, artifacts, tag, point="1030", target=(25
         names3 = [n for n in names if n != point]
         xy3 = np.delete(xy2, i, axis=0)
         t3 = time.monotonic()
-        out.get_by_role("button", name="remove").click()
+        find(out.locator("button", has_text="remove"), "the explorer's remove button").first.click()
         exp3 = expect(f"remove {point}", names3, xy3)
         timings["remove"] = time.monotonic() - t3
         _shot(page, artifacts, tag, "4-removed")
@@ -290,7 +291,8 @@ def test_parallax_sliders_in_lab(lab_server, page, artifacts, untouched, record_
                 for k in ("b", "d", "h")}
         return vals, geom
 
-    table = out.locator(".widget-html").filter(has_text="Points an element does not affect").first
+    table = find(out.locator(".widget-html").filter(has_text="Points an element does not affect"),
+                 "the parallax widget's y-parallax table").first
 
     def shown_parallaxes():
         return parse_parallax_readout(table.inner_text())
@@ -299,10 +301,10 @@ def test_parallax_sliders_in_lab(lab_server, page, artifacts, untouched, record_
     vals0, _ = readout_values()
     page.screenshot(path=str(artifacts / "lab-parallax-1-start.png"))
 
-    canvas = out.locator(".jupyter-matplotlib-canvas-div canvas").last
+    canvas = find(out.locator(".jupyter-matplotlib-canvas-div canvas"), "the parallax widget's ipympl canvas").last
     png_start = canvas.screenshot()
     presses = 5
-    handle = slider("dphi").locator(".noUi-handle").first
+    handle = find(slider("dphi").locator(".noUi-handle"), "the handle of the dphi slider").first
     t1 = time.monotonic()
     handle.focus()
     for _ in range(presses):
@@ -339,3 +341,36 @@ def test_parallax_sliders_in_lab(lab_server, page, artifacts, untouched, record_
                "keys+update": round(t_move, 2)}
     record_property("timings", json.dumps(timings))
     print("timings (s):", timings)
+
+
+# ------------------------------------------------------------------------------------------ the helpers themselves
+def test_run_all_without_menu_bar(lab_server, page, repo_work_dir):
+    """The run-all helper drives JupyterLab's command registry, not its menus: it works with the menu
+    bar hidden, and an unknown command or a selector that matches nothing fails at once, by name."""
+    import nbformat
+
+    nb = nbformat.v4.new_notebook()
+    nb.cells = [nbformat.v4.new_code_cell("x = 6 * 7"), nbformat.v4.new_code_cell("assert x == 42\nx")]
+    nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
+    path = repo_work_dir / "menu-bar-hidden.ipynb"
+    nbformat.write(nb, path)
+    rel = str(path.relative_to(REPO))
+    try:
+        open_notebook(page, lab_server, rel)
+        # take the menu bar out of the page altogether (whatever its roles and labels in this release)
+        page.evaluate("() => document.querySelectorAll('#jp-menu-panel, .lm-MenuBar').forEach(e => e.remove())")
+        assert page.locator(".lm-MenuBar").count() == 0
+        assert page.get_by_role("menuitem", name="Run", exact=True).count() == 0
+        run_all_cells(page, rel, timeout=60)
+        st = lab_state(page)
+        assert [c["count"] for c in st["cells"]] == [1, 2], st
+        # fail fast and by name: an unknown command, an element that is not there
+        t0 = time.monotonic()
+        with pytest.raises(E2EError, match='has no command "notebook:no-such-command"'):
+            lab_command(page, "notebook:no-such-command")
+        with pytest.raises(E2EError, match="element not found on the page: a button that does not exist") as info:
+            find(page.locator("button.numphot-no-such-button"), "a button that does not exist", timeout=1)
+        assert not isinstance(info.value, E2ETimeout), "a missing element must not be retried as a slow machine"
+        assert time.monotonic() - t0 < seconds(10)
+    finally:
+        path.unlink(missing_ok=True)
