@@ -1,0 +1,11 @@
+"""Task definitions of the exercises, one module per exercise (``ex01`` ... ``ex14``).
+
+Each task is a function registered under its id (``"01.4"``) that builds the
+task's data exactly as the exercise does and returns ``{answer name: Expect}``.
+Importing this package registers all tasks.
+"""
+import importlib
+import pkgutil
+
+for _m in sorted(m.name for m in pkgutil.iter_modules(__path__) if m.name.startswith("ex")):
+    importlib.import_module(f"{__name__}.{_m}")

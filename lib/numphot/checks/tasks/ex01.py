@@ -1,0 +1,93 @@
+"""Exercise 01 · least squares refresher (a plane through ten spot heights, Molnár 2.1-2.14)."""
+from functools import lru_cache
+
+import numpy as np
+
+from numphot.adjust import adjust
+from numphot.checks._core import Expect, Mistake, register
+from numphot.examples import plane_design_matrix, spot_heights
+
+
+@lru_cache(maxsize=None)
+def data():
+    """The field of the exercise: ten spot heights, a 5 cm blunder in P03."""
+    d = spot_heights(10, sigma=0.01, seed=3, blunder=(2, 0.05))
+    A = plane_design_matrix(d.XY)
+    return d, A, adjust(A, d.z)
+
+
+@register("01.1")
+def _t1():
+    d, A, res = data()
+    n, r = len(d.z), res.r
+    vv = float(res.v @ res.v)
+    sq = np.sqrt(np.diag(res.Qxx))
+    return {
+        "sigma0": Expect(res.sigma0, rtol=1e-8, mistakes=(
+            Mistake(np.sqrt(vv / n), "you divided [vv] by n, the number of observations; divide by the redundancy r = n - u."),
+            Mistake(np.sqrt(vv / (n - 1)), "you divided [vv] by n - 1; the plane has u = 3 unknowns, so r = n - 3."),
+        )),
+        "std_x": Expect(res.sigma0 * sq, "array", rtol=1e-6, mistakes=(
+            Mistake(res.sigma0 * np.diag(res.Qxx), "take the square root of the diagonal of Qxx (a cofactor is a squared quantity)."),
+            Mistake(sq, "the square roots of the cofactors must still be multiplied by sigma0."),
+            Mistake(np.sqrt(vv / n) * sq, "sigma0 is [vv]/r under the root, not [vv]/n."),
+        )),
+    }
+
+
+@register("01.2")
+def _t2():
+    d, A, res = data()
+    q = res.redundancy_numbers
+    return {
+        "r_i": Expect(q, "array", rtol=1e-8, mistakes=(
+            Mistake(1 - q, "these are the diagonal elements of the hat matrix H = A (A^T A)^-1 A^T; Qvv is I - H."),
+        )),
+        "r_sum": Expect(float(res.r), rtol=1e-9, mistakes=(
+            Mistake(3.0, "that is the number of unknowns u (the trace of H); the trace of Qvv is r = n - u."),
+            Mistake(float(len(d.z)), "that is n; the trace of Qvv is the redundancy r = n - u."),
+        )),
+    }
+
+
+@register("01.3")
+def _t3():
+    d, A, res = data()
+    vm = res.leave_one_out_residuals()
+    q = res.redundancy_numbers
+    return {
+        "v_minus": Expect(vm[2], rtol=1e-8, mistakes=(
+            Mistake(res.v[2], "that is the residual of P03 in the full adjustment; P03 must not take part in the fit."),
+            Mistake(res.v[2] / np.sqrt(q[2]), "that is the scaled residual v/sqrt(q) (2.4), not the left-out residual."),
+            Mistake(vm[1], "that is the left-out residual of P02: P03 has index 2 (Python counts from 0)."),
+            Mistake(vm[3], "that is the left-out residual of P04: P03 has index 2 (Python counts from 0)."),
+        )),
+    }
+
+
+@register("01.4")
+def _t4():
+    d, A, res = data()
+    v, vb, vm = res.v, res.scaled_residuals, res.leave_one_out_residuals()
+    no_abs = "take the absolute value before looking for the largest."
+    return {
+        "i_v": Expect(int(np.argmax(np.abs(v))), "index", mistakes=(Mistake(int(np.argmax(v)), no_abs),)),
+        "i_scaled": Expect(int(np.nanargmax(np.abs(vb))), "index", mistakes=(Mistake(int(np.nanargmax(vb)), no_abs),)),
+        "i_loo": Expect(int(np.nanargmax(np.abs(vm))), "index", mistakes=(Mistake(int(np.nanargmax(vm)), no_abs),)),
+    }
+
+
+@register("01.5")
+def _t5():
+    d, A, res = data()
+    q = res.redundancy_numbers
+    names = list(d.names)
+    return {
+        "least_checked": Expect(names[int(np.argmin(q))], "name", mistakes=(
+            Mistake(names[int(np.argmax(q))], "that point has the largest redundancy number: it is the best checked."),
+        )),
+        "mdb_ratio": Expect(float(np.max(1 / np.sqrt(q)) / np.min(1 / np.sqrt(q))), rtol=1e-6, mistakes=(
+            Mistake(float(np.max(1 / q) / np.min(1 / q)), "(2.14) divides by sqrt(q_ii), not by q_ii."),
+            Mistake(float(np.min(1 / np.sqrt(q)) / np.max(1 / np.sqrt(q))), "that is the ratio upside down (smallest over largest)."),
+        )),
+    }
