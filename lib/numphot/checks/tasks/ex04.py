@@ -1,0 +1,77 @@
+"""Exercise 04 · Hallert's appendix: three cameras (cameras B and C, distortion)."""
+from functools import lru_cache
+
+import numpy as np
+
+from numphot.checks._core import Expect, Mistake, register
+from numphot.data import hallert_dataset
+from numphot.parallax import (ELEMENTS, POINTS6, POINTS15, design_matrix, distortion_parallaxes,
+                              relative_orientation, smallest_parallax_change, symmetry_rms)
+
+
+@lru_cache(maxsize=None)
+def data():
+    return hallert_dataset("C", "Dowdy"), hallert_dataset("B", "Mahoney")
+
+
+@register("04.1")
+def _t1():
+    cc, _ = data()
+    p, b, d, h = cc.parallaxes(), cc.b, cc.d, cc.h
+    ro6 = relative_orientation(p, b, d, h, use=POINTS6)
+    ro15 = relative_orientation(p, b, d, h, use=POINTS15)
+    wrong_pair = h / (2 * d * b) * (p["31"] - p["33"] - p["11"] + p["13"])
+    return {
+        "dphi": Expect(ro6.dphi, rtol=1e-9, mistakes=(
+            Mistake(wrong_pair, "wrong pair of points: (4) combines the corners 11, 13, 51, 53."),
+            Mistake(ro6.dphi * b, "(4) divides by 2 d b: the factor 1/b is missing."),
+        )),
+        "mu15": Expect(ro15.mu, rtol=1e-9, mistakes=(
+            Mistake(np.sqrt(ro15.vv / 15), "you divided [vv] by n = 15; divide by the redundancy r = 15 - 5."),
+            Mistake(np.sqrt(ro15.vv / 14), "you divided [vv] by n - 1; the model has five unknowns, r = 15 - 5."),
+            Mistake(ro15.vv / 10, "take the square root: [vv]/r is the variance."),
+        )),
+    }
+
+
+@register("04.2")
+def _t2():
+    _, cb = data()
+    ro = relative_orientation(cb.parallaxes(), cb.b, cb.d, cb.h, use=POINTS6)
+    v15 = np.array([ro.residuals[k] for k in POINTS15])
+    rms = symmetry_rms(ro.residuals)
+    order = sorted(rms, key=rms.get)
+    return {
+        "v15": Expect(v15, "array", rtol=1e-8, atol=1e-12),
+        "largest": Expect(order[-1], "name", mistakes=(Mistake(order[0], "that is the class with the smallest rms."),)),
+    }
+
+
+@register("04.3")
+def _t3():
+    _, cb = data()
+    printed = {e: cb.printed[e] for e in ELEMENTS}
+    ch = smallest_parallax_change(cb.parallaxes(), cb.b, cb.d, cb.h, printed, cb.decimals, use=POINTS6)
+    return {
+        "max_change": Expect(ch.max_change, rtol=0.02, mistakes=(
+            Mistake(ch.max_change * 1000, "the answer is wanted in mm, not in micrometres."),
+        )),
+        "within_rounding": Expect(bool(ch.max_change < 0.0005), "bool",
+                                  hint="Compare max_change with half a unit of the last printed decimal of the parallaxes."),
+    }
+
+
+@register("04.4")
+def _t4():
+    field = distortion_parallaxes(POINTS15, 90, 90, [1e-7, 1e-11])
+    mu6 = relative_orientation(field, 90, 90, 153, use=POINTS6).mu
+    mu15 = relative_orientation(field, 90, 90, 153).mu
+    only_r5 = relative_orientation(distortion_parallaxes(POINTS15, 90, 90, [1e-7, 0.0]), 90, 90, 153).mu
+    return {
+        "predict_mu6_zero": Expect(bool(abs(mu6) < 1e-12), "bool",
+                                   hint="Look at the symmetry of a radial distortion field on the six points."),
+        "mu6_dist": Expect(mu6, atol=1e-12),
+        "mu15_dist": Expect(mu15, rtol=1e-9, mistakes=(
+            Mistake(only_r5, "that is the field of the r^3 term alone; use k = [1e-7, 1e-11]."),
+        )),
+    }
