@@ -1,0 +1,64 @@
+"""Exercise 06 · error propagation along a strip (Hallert 15-36)."""
+import math
+
+import numpy as np
+
+from numphot import accumulation as S
+from numphot.checks._core import Expect, Mistake, register
+from numphot.parallax import POINTS6, weight_numbers as model_weight_numbers
+
+b, d, h = 92.0, 92.0, 150.0
+mu = 0.02
+DPHI = np.array([0.8, -0.3, 0.5, 0.1, -0.6, 0.4]) * 1e-3
+DBZ = np.array([0.05, 0.02, -0.04, 0.03, 0.00, -0.01])
+
+
+def _dbz(k_shift=0):
+    return np.array([-b * sum((n - i + k_shift) * DPHI[i - 1] for i in range(1, n + 1)) + DBZ[:n].sum()
+                     for n in range(1, 7)])
+
+
+@register("06.1")
+def _t1():
+    elements = np.zeros((6, 5))
+    elements[:, 1], elements[:, 3] = DBZ, DPHI
+    return {"Dbz": Expect(S.accumulate(elements, b, h)[:, 4], "array", rtol=1e-9, atol=1e-12, mistakes=(
+        Mistake(_dbz(1), "the lever arm is off by one: picture n is reached by the models i < n with arm (n - i)."),
+        Mistake(_dbz(-1), "the lever arm is off by one: the arm of model i at picture n is (n - i)."),
+    ))}
+
+
+@register("06.2")
+def _t2():
+    Q = model_weight_numbers(POINTS6, b, d, h)
+    Qpp, Qpz, Qzz = Q[3, 3], Q[3, 1], Q[1, 1]
+    return {"Q5": Expect(S.printed_weight_numbers(5, b, d, h)["dbz"], rtol=1e-9, mistakes=(
+        Mistake(sum((b * k) ** 2 * Qpp + 2 * b * k * Qpz + Qzz for k in range(5)), "the sign of the correlation term: (19) has -b d(phi), so the cross term is -2bk Q_phi,bz."),
+        Mistake(sum((b * k) ** 2 * Qpp + Qzz for k in range(5)), "the correlation term -2bk Q_phi,bz is missing."),
+        Mistake(sum((b * k) ** 2 * Qpp - 2 * b * k * Qpz + Qzz for k in range(1, 6)), "k runs from 0 to n - 1 (off by one)."),
+        Mistake(sum((b * k) ** 2 * Qpp - b * k * Qpz + Qzz for k in range(5)), "the cross term has the factor 2."),
+    ))}
+
+
+@register("06.3")
+def _t3():
+    Q_X = S.weight_numbers(10, b, d, h)["dX"]
+    return {"m_X10": Expect(mu * math.sqrt(Q_X), rtol=1e-9, mistakes=(
+        Mistake(mu * Q_X, "take the square root of the weight number: m = mu sqrt(Q)."),
+        Mistake(mu * math.sqrt(S.weight_numbers(9, b, d, h)["dX"]), "that is picture 9: n = 10 (off by one)."),
+        Mistake(mu * math.sqrt(S.weight_numbers(11, b, d, h)["dX"]), "that is picture 11: n = 10 (off by one)."),
+    ))}
+
+
+@register("06.4")
+def _t4():
+    m = mu * np.sqrt(S.weight_numbers(np.arange(1, 101), b, d, h)["dbz"])
+    return {"n_max": Expect(int(np.sum(m <= 1.0)), "int")}
+
+
+@register("06.6")
+def _t6():
+    return {
+        "too_small": Expect(["dby", "dbz"], "names", mistakes=(Mistake(["dX"], "dX is the one that comes out too large."),)),
+        "too_large": Expect(["dX"], "names", mistakes=(Mistake(["dby", "dbz"], "dby and dbz come out too small, not too large."),)),
+    }
