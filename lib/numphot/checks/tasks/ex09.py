@@ -1,0 +1,65 @@
+"""Exercise 09 · strip homogenization (Molnár 1.24-1.27)."""
+from functools import lru_cache
+
+import numpy as np
+
+from numphot.checks._core import Expect, Mistake, register
+from numphot.simulate import strip as simulate_strip
+from numphot.strip import deformation_1_24, deformation_1_25, homogenize_strip, orient_strip
+
+N = 6
+
+
+@lru_cache(maxsize=None)
+def data():
+    rng = np.random.default_rng(9)
+    injected = {k: (rng.normal(0, 3e-4), rng.normal(0, 3e-4)) for k in range(2, N)}
+    sim = simulate_strip(N, seed=40, sigma_x=0.003, sigma_y=0.003)
+    strip = orient_strip(sim, sim.c, errors=injected).formation
+    weak_sim = simulate_strip(N, seed=40, sigma_x=0.003, sigma_y=0.003, jitter=0.0, base_variation=0.0)
+    weak = orient_strip(weak_sim, weak_sim.c, errors=injected).formation
+    return strip, weak
+
+
+@register("09.1")
+def _t1():
+    Y, Z, B = 80.0, 152.0, 90.0
+    dw1, dk1, dw2, dk2 = 2e-4, 0.0, -1e-4, 3e-4
+    return {
+        "dZ": Expect(deformation_1_25(Y, Z, B, dw1, dw2, dk1, dk2), rtol=1e-10, mistakes=(
+            Mistake(Y * Z * ((dw1 + dw2) / Z + (dk1 - dk2) / B), "the kappa difference is next minus previous: dk'' - dk'."),
+            Mistake(Y * Z * ((dw1 - dw2) / Z + (dk2 - dk1) / B), "the two omega errors add up in (1.25); they do not cancel."),
+        )),
+        "dY": Expect(deformation_1_24(Y, Z, B, dw1, dw2, dk1, dk2), rtol=1e-10, mistakes=(
+            Mistake(-Y**2 * ((dw1 + dw2) / Z + (dk2 - dk1) / B), "the omega term of (1.24) has the factor 1/(2Z)."),
+            Mistake(-Y**2 * ((dw1 + dw2) / (2 * Z) + (dk1 - dk2) / B), "the kappa difference is next minus previous: dk'' - dk'."),
+        )),
+    }
+
+
+@register("09.2")
+def _t2():
+    strip, _ = data()
+    out = {}
+    for key, h in (("factor_ok", homogenize_strip(strip, "omega-kappa", sigma_Y=0.004, sigma_Z=0.008)),
+                   ("factor_planes", homogenize_strip(strip, "planes", sigma_Z=0.008))):
+        f = h.rms_before[1] / h.rms_after[1]
+        out[key] = Expect(f, rtol=1e-6, mistakes=(
+            Mistake(1 / f, "that is after divided by before; the improvement factor is before / after."),
+            Mistake(h.rms_before[0] / h.rms_after[0], "that is the factor of the Y discrepancies; Z is the second column of rms_before/rms_after."),
+        ))
+    return out
+
+
+@register("09.3")
+def _t3():
+    _, weak = data()
+    cp = homogenize_strip(weak, "planes").condition
+    ch = homogenize_strip(weak, "hyperboloids").condition
+    cw = homogenize_strip(weak, "hyperboloids", sigma_prior=1e-3).condition
+    return {
+        "worse": Expect("hyperboloids" if ch > cp else "planes", "name"),
+        "cond_planes": Expect(cp, rtol=1e-6),
+        "cond_hyp": Expect(ch, rtol=1e-6),
+        "cond_hyp_weighted": Expect(cw, rtol=1e-6),
+    }
