@@ -1,0 +1,86 @@
+"""Exercise 13 · comparing blunder indicators (Molnár 2.2.3.1.3, Table 2.6)."""
+import math
+
+import numpy as np
+from scipy import stats
+
+from numphot import blunders as B
+from numphot.checks._core import Expect, Mistake, register
+
+z = stats.norm.ppf(0.975)
+
+
+@register("13.1")
+def _t1():
+    printed = B.printed_table_2_6()
+    k, n = int(printed["E"]["max_abs_scaled"][2]), int(printed["E"]["n"])
+    ref = stats.binomtest(k, n).proportion_ci(0.95, method="wilson")
+    p = k / n
+    wald = z * math.sqrt(p * (1 - p) / n)
+    return {
+        "lo": Expect(ref.low, rtol=1e-9, mistakes=(Mistake(p - wald, "that is the Wald interval p +- z sqrt(p(1-p)/n); use Wilson's formula."),
+                                                     Mistake(ref.high, "lo and hi are swapped."))),
+        "hi": Expect(ref.high, rtol=1e-9, mistakes=(Mistake(p + wald, "that is the Wald interval p +- z sqrt(p(1-p)/n); use Wilson's formula."),
+                                                      Mistake(ref.low, "lo and hi are swapped."))),
+    }
+
+
+@register("13.2")
+def _t2():
+    n = int(math.ceil(z**2 * 0.2 * 0.8 / 0.02**2))
+    return {"n_needed": Expect(n, "int", mistakes=(
+        Mistake(int(math.ceil(z**2 * 0.2 * 0.8 / 0.04**2)), "h is the half-width of the interval (2 points), not its full width."),
+        Mistake(int(math.ceil(1.645**2 * 0.2 * 0.8 / 0.02**2)), "a 95 % two-sided interval needs z = 1.96, not the one-sided 1.645."),
+        Mistake(int(math.ceil(z * 0.2 * 0.8 / 0.02**2)), "z enters squared."),
+    ))}
+
+
+@register("13.3")
+def _t3():
+    names, Q = B.layout_qvv("C")
+    names = list(names)
+    top = np.argmax(np.abs(Q), axis=0)
+    blamed = {names[j]: names[i] for j, i in enumerate(top) if i != j}
+    top_signed = np.argmax(Q, axis=0)
+    return {
+        "plateau_v": Expect(B.asymptotic_mistake_rates(Q)["max_abs_v"], rtol=1e-9, mistakes=(
+            Mistake(float(np.mean(top_signed != np.arange(len(names)))), "take the absolute values of the column before looking for its largest entry."),
+        )),
+        "blamed": Expect(blamed, "mapping", mistakes=(
+            Mistake({v: k for k, v in blamed.items()}, "keys and values are swapped: map the blundered point to the point blamed."),
+        )),
+    }
+
+
+@register("13.4")
+def _t4():
+    names, Q = B.layout_qvv("E")
+    names = list(names)
+    d0 = B.baarda_delta0(0.001, 0.80)[1]
+    mdb = B.minimal_detectable_blunder(Q, 0.01, alpha=0.001, beta=0.80)
+    q = np.diag(Q)
+    return {
+        "delta0": Expect(d0, rtol=1e-9, mistakes=(
+            Mistake(stats.norm.ppf(1 - 0.001) + stats.norm.ppf(0.80), "the w-test is two-sided: use z of 1 - alpha/2."),
+            Mistake(stats.norm.ppf(1 - 0.001 / 2) + stats.norm.ppf(0.20), "the power term is z of beta = 0.80 (positive), not of 1 - beta."),
+        )),
+        "mdb": Expect(mdb, "array", rtol=1e-9, mistakes=(
+            Mistake(d0 * 0.01 / q, "divide by the square root of q_ii."),
+            Mistake(d0 * 0.01 / np.sqrt(1 - q), "you used 1 - q_ii (the hat-matrix diagonal) instead of q_ii."),
+        )),
+        "weakest": Expect([nm for nm, m in zip(names, mdb, strict=True) if m > mdb.max() - 0.001], "names", mistakes=(
+            Mistake([nm for nm, m in zip(names, mdb, strict=True) if m < mdb.min() + 0.001], "those are the strongest points (smallest mdb)."),
+        )),
+    }
+
+
+@register("13.5")
+def _t5():
+    sizes = np.arange(3, 16)
+    tab = B.table_2_6(layouts=("C",), blunders=sizes, trials=50, seed=1)
+    hi = B.table_2_6_intervals(tab, trials=50)["C"]["max_abs_scaled"][1]
+    ok = hi < 0.05
+    safe = int(next(s for i, s in enumerate(sizes) if ok[i:].all()))
+    first = int(next(s for i, s in enumerate(sizes) if ok[i]))
+    mistakes = (Mistake(first, "that is the first size below 5 %, but the bound rises above 5 % again later: it must stay below."),) if first != safe else ()
+    return {"safe_from": Expect(safe, "int", mistakes=mistakes)}
