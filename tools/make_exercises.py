@@ -15,10 +15,19 @@ this script writes ``exercises/NN-name.ipynb``:
   marked by hand;
 * outputs, execution counts and widget state are removed.
 
+The solutions are also nbgrader source notebooks (``nbgrader generate_assignment``
+makes the same exercises): every code cell with a solution region is an
+*autograded answer*, every check cell (``check("NN.k", ...)``) an *autograder
+test* worth one point per answer it checks, every markdown cell with a
+solution region a *manually graded answer* worth one point.  ``--metadata``
+writes that nbgrader cell metadata into ``solutions/``; ``--check`` also fails
+when it is missing or out of date.
+
 Usage::
 
-    python tools/make_exercises.py           # (re)write exercises/
-    python tools/make_exercises.py --check   # exit 1 if exercises/ is stale
+    python tools/make_exercises.py              # (re)write exercises/
+    python tools/make_exercises.py --metadata   # (re)write the nbgrader metadata of solutions/
+    python tools/make_exercises.py --check      # exit 1 if exercises/ or the metadata is stale
 """
 from __future__ import annotations
 
@@ -36,6 +45,7 @@ END = re.compile(r"^\s*### END SOLUTION\s*$")
 CODE_PLACEHOLDER = ["# YOUR CODE HERE", "raise NotImplementedError()"]
 TEXT_PLACEHOLDER = "YOUR ANSWER HERE"
 RAISES = "raises-exception"
+NBGRADER_SCHEMA = 3
 NEEDS = "needs-answer"
 
 
@@ -158,6 +168,52 @@ def make_exercise(nb: dict, where: str = "notebook") -> dict:
     return ex
 
 
+def _check_call(src: str):
+    """``(task id, number of answers)`` of the check call in a cell, or None."""
+    try:
+        tree = ast.parse(_strip_magics(src))
+    except SyntaxError:
+        return None
+    for node in ast.walk(tree):
+        if (isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id == "check"
+                and node.args and isinstance(node.args[0], ast.Constant) and isinstance(node.args[0].value, str)):
+            return node.args[0].value, max(1, len(node.keywords))
+    return None
+
+
+def nbgrader_metadata(nb: dict, where: str = "notebook") -> dict:
+    """Return a copy of the solution notebook ``nb`` with nbgrader cell metadata.
+
+    Answer cells (code with a solution region) become autograded answers, check
+    cells autograder tests (locked, one point per checked answer), markdown
+    cells with a solution region manually graded answers (one point); every
+    other cell loses any nbgrader metadata.
+    """
+    out = copy.deepcopy(nb)
+    n_answer = n_written = 0
+    for k, cell in enumerate(out.get("cells", [])):
+        src = _source(cell)
+        meta = cell.setdefault("metadata", {})
+        meta.pop("nbgrader", None)
+        _, chunks = split_solution(src, f"{where}, cell {k}")
+        ng = None
+        if cell.get("cell_type") == "code" and chunks:
+            n_answer += 1
+            ng = {"grade": False, "solution": True, "locked": False, "grade_id": f"answer-{n_answer:02d}"}
+        elif cell.get("cell_type") == "code" and _check_call(src):
+            task, points = _check_call(src)
+            ng = {"grade": True, "solution": False, "locked": True, "points": points,
+                  "grade_id": "check-" + task.replace(".", "-")}
+        elif cell.get("cell_type") == "markdown" and chunks:
+            n_written += 1
+            ng = {"grade": True, "solution": True, "locked": False, "points": 1,
+                  "grade_id": f"written-{n_written:02d}"}
+        if ng is not None:
+            ng["schema_version"] = NBGRADER_SCHEMA
+            meta["nbgrader"] = dict(sorted(ng.items()))
+    return out
+
+
 def dumps(nb: dict) -> str:
     """Serialize like Jupyter does (indent 1, sorted keys, trailing newline)."""
     return json.dumps(nb, indent=1, sort_keys=True, ensure_ascii=False) + "\n"
@@ -172,15 +228,40 @@ def generate(root: Path = ROOT) -> dict[Path, str]:
     return result
 
 
+def stale_metadata(root: Path = ROOT) -> dict[Path, str]:
+    """Map each solution whose nbgrader metadata is missing or stale to the text it must have."""
+    result = {}
+    for sol in sorted((root / "solutions").glob("*.ipynb")):
+        text = sol.read_text(encoding="utf-8")
+        nb = json.loads(text)
+        want = dumps(nbgrader_metadata(nb, where=str(sol.relative_to(root))))
+        if want != text:
+            result[sol] = want
+    return result
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--check", action="store_true", help="only report stale or missing exercises")
+    ap.add_argument("--metadata", action="store_true", help="(re)write the nbgrader metadata of solutions/")
     args = ap.parse_args(argv)
     try:
+        meta = stale_metadata()
+        if args.metadata:
+            for p, text in meta.items():
+                p.write_text(text, encoding="utf-8")
+                print(f"wrote nbgrader metadata of {p.relative_to(ROOT)}")
+            meta = {}
         wanted = generate()
     except MarkerError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    if meta:
+        for p in meta:
+            print(f"stale: {p.relative_to(ROOT)} lacks current nbgrader metadata", file=sys.stderr)
+        print("run `python tools/make_exercises.py --metadata` and commit the result", file=sys.stderr)
+        if args.check:
+            return 1
     existing = set((ROOT / "exercises").glob("*.ipynb"))
     stale = [p for p, text in wanted.items() if not p.exists() or p.read_text(encoding="utf-8") != text]
     orphans = sorted(existing - set(wanted))
