@@ -98,3 +98,126 @@ def test_exercise_has_tasks_and_no_solution(path):
     assert len(placeholders) + text.count("YOUR ANSWER HERE") >= 3, "an exercise needs at least three tasks"
     for c in placeholders:
         assert "raises-exception" in c["metadata"].get("tags", [])
+
+
+# ----------------------------------------------------------------- no answer in sight, placeholders
+import ast  # noqa: E402
+import contextlib  # noqa: E402
+import io  # noqa: E402
+import re  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+PAIRS = [(p, ROOT / "exercises" / p.name) for p in sorted((ROOT / "solutions").glob("*.ipynb"))]
+TRIVIAL_LINE = re.compile(r"^(#.*|[\w\s,=]*=\s*\.\.\.|else:|try:|break|continue|pass|return\b.*|\)+|\]|\}|.{0,11})$")
+
+
+def _cells(path):
+    return [(c["cell_type"], "".join(c["source"]) if isinstance(c["source"], list) else c["source"])
+            for c in json.loads(path.read_text(encoding="utf-8"))["cells"]]
+
+
+def _regions(src):
+    _, chunks = mx.split_solution(src, "cell")
+    return chunks
+
+
+def _number_strings(v: float) -> set[str]:
+    a = abs(v)
+    if a == round(a):
+        return {str(int(round(a)))}
+    out = {f"{a:.{k}f}" for k in range(2, 9)} | {f"{a:.{k}g}" for k in range(4, 7)} | {repr(a)}
+    # only strings with at least four significant digits say anything about the answer
+    return {s for s in out if len(s.replace(".", "").lstrip("0")) >= 4}
+
+
+def _expected_numbers(spec):
+    if spec.kind not in ("number", "array", "int", "index"):
+        return []
+    arr = np.asarray(spec.value, dtype=float).ravel()
+    if spec.kind in ("int", "index"):      # counts and indices: only those that say something
+        return [float(v) for v in arr if abs(v) >= 10]
+    # integer entries of numbers and arrays are data (b = 90, c = 152), not results
+    return [float(v) for v in arr if np.isfinite(v) and abs(v - round(v)) > 1e-9]
+
+
+@pytest.mark.parametrize("sol, ex", PAIRS, ids=lambda p: p.name[:2] if hasattr(p, "name") else str(p))
+def test_no_answer_in_sight(sol, ex):
+    """No solution line, expected value or answer name appears in the generated exercise."""
+    from numphot.checks import expected_values, task_ids
+
+    ex_cells = _cells(ex)
+    ex_text = "\n".join(src for _, src in ex_cells)
+    ex_lines = {ln.strip() for _, src in ex_cells for ln in src.splitlines()}
+    ex_code = "\n".join(src for kind, src in ex_cells if kind == "code")
+    for kind, src in _cells(sol):
+        for chunk in _regions(src):
+            for ln in chunk.splitlines():
+                s = ln.strip()
+                if kind == "code" and not TRIVIAL_LINE.match(s):
+                    assert s not in ex_lines, f"{ex.name}: the solution line {s!r} is in the exercise"
+                if kind == "markdown" and len(s) > 40:
+                    assert s not in ex_text, f"{ex.name}: the written answer {s[:50]!r}... is in the exercise"
+    number = ex.name[:2]
+    tasks = [t for t in task_ids() if t.startswith(number + ".")]
+    assert tasks, f"{ex.name}: no task of numphot.checks belongs to this exercise"
+    for t in tasks:
+        assert f'check("{t}"' in ex_code, f"{ex.name}: task {t} has no check cell"
+        for name, spec in expected_values(t).items():
+            for v in _expected_numbers(spec):
+                for s in _number_strings(v):
+                    hit = re.search(rf"(?<![\d.]){re.escape(s)}(?![\d])", ex_text)
+                    assert not hit, f"{ex.name}: the expected value of {name} ({t}) is in sight as {s!r}"
+            if spec.kind == "name":
+                # a cell may list all the options (a dict of candidates), but not name the answer
+                for kind, src in ex_cells:
+                    if kind != "code":
+                        continue
+                    quoted = re.findall(r"[\"']([^\"'\n]+)[\"']", src)
+                    if spec.value in quoted:
+                        options = [q for q in quoted if len(q) == len(spec.value) and q != spec.value]
+                        assert len(set(options)) >= 2, f"{ex.name}: the answer {name} of {t} is written in a code cell"
+
+
+@pytest.mark.parametrize("sol, ex", PAIRS, ids=lambda p: p.name[:2] if hasattr(p, "name") else str(p))
+def test_every_checked_answer_has_a_placeholder(sol, ex):
+    """Every answer a check cell passes is assigned earlier in the exercise (a placeholder), never a NameError."""
+    defined: set[str] = set()
+    for kind, src in _cells(ex):
+        if kind != "code":
+            continue
+        tree = ast.parse(mx._strip_magics(src))
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Call) and getattr(node.func, "id", None) == "check":
+                for kw in node.keywords:
+                    for n in ast.walk(kw.value):
+                        if isinstance(n, ast.Name):
+                            assert n.id in defined, f"{ex.name}: {n.id} is checked but never defined before"
+        defined |= mx._names(src)[0]
+
+
+@pytest.mark.parametrize("sol, ex", PAIRS, ids=lambda p: p.name[:2] if hasattr(p, "name") else str(p))
+def test_unanswered_exercise_says_no_value_yet(sol, ex, monkeypatch):
+    """Run the blank exercise: every check cell fails with 'has no value yet', none with a NameError."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from numphot.checks import AnswerMissing
+
+    monkeypatch.chdir(ROOT)
+    ns: dict = {}
+    seen = 0
+    for kind, src in _cells(ex):
+        if kind != "code":
+            continue
+        try:
+            with contextlib.redirect_stdout(io.StringIO()):
+                exec(compile(src, ex.name, "exec"), ns)
+        except NotImplementedError:
+            assert "raise NotImplementedError()" in src
+        except AnswerMissing as exc:
+            assert "has no value yet: replace the placeholder" in str(exc)
+            seen += 1
+        except NameError as exc:  # pragma: no cover - the failure this test exists for
+            pytest.fail(f"{ex.name}: a cell raises NameError ({exc}); a placeholder is missing")
+    assert seen >= 3

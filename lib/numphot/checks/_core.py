@@ -100,6 +100,8 @@ UNIT_FACTORS = [
 
 
 def _is_missing(answer) -> bool:
+    if isinstance(answer, (list, tuple)) and answer and all(x is None or x is Ellipsis for x in answer):
+        return True
     return answer is None or answer is Ellipsis
 
 

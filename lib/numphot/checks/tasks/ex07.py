@@ -57,7 +57,7 @@ def _t3():
         )),
         "px0": Expect(px0, "array", rtol=1e-9),
         "Bx": Expect(Bx, rtol=1e-12, mistakes=(
-            Mistake(float(np.mean(px0)), "program MODEL rounds a mean parallax between 80 and 100 mm to a round base (1.2.2.5)."),
+            Mistake(float(np.mean(px0)), "that is the plain mean parallax; program MODEL has its own convention for the base (1.2.2.5, st.default_Bx)."),
         )),
         "X_model": Expect(X, "array", rtol=1e-8, mistakes=(
             Mistake(np.column_stack([m * left[:, 0], m * left[:, 1], -m * c]), "Y of (1.22) is the mean of y' and y''_0."),

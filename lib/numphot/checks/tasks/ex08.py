@@ -45,7 +45,6 @@ def _t3():
     D = np.asarray(con.discrepancies)
     return {
         "rms": Expect(con.rms, "array", rtol=1e-8, mistakes=(
-            Mistake(np.sqrt(np.mean(D**2, axis=1)), "the RMS is taken over the five points (axis 0), once per coordinate."),
             Mistake(np.sqrt(np.sum(D**2, axis=0)), "divide the square sum by the number of points before the root."),
             Mistake(np.sqrt(np.sum(D**2, axis=0) / (len(D) - 1)), "the RMS divides by n, the number of points, not by n - 1."),
         )),

@@ -1,0 +1,180 @@
+"""numphot.checks: every diagnosis of a usual mistake, the report of a task, the task definitions."""
+import math
+import re
+
+import numpy as np
+import pytest
+
+from numphot.checks import AnswerMissing, Expect, Mistake, check, expected_values, judge, task_ids
+
+
+# ------------------------------------------------------------------------------ generic diagnoses
+@pytest.mark.parametrize(
+    "answer, expected, words",
+    [
+        (0.5, 0.25, "twice"),                          # factor 2
+        (0.125, 0.25, "half"),                         # factor 1/2
+        (0.25 * math.sqrt(2), 0.25, "sqrt(2) times too large"),
+        (0.25 / math.sqrt(2), 0.25, "sqrt(2) times too small"),
+        (0.09, 0.3, "squared"),                        # a variance for a standard error
+        (0.3, 0.09, "square root"),                    # a standard error for a variance
+        (-0.3, 0.3, "wrong sign"),
+        (300.0, 0.3, "1000"),                          # m vs mm
+        (np.degrees(0.0053), 0.0053, "degrees instead of radians"),
+        (np.inf, 0.3, "NaN or infinite"),
+    ],
+)
+def test_generic_diagnoses_never_show_the_value(answer, expected, words):
+    msg = judge(answer, Expect(expected, rtol=1e-9), "x")
+    assert words in msg
+    for text in (f"{expected}", f"{expected:.3g}", f"{expected:.4f}"):
+        assert text not in msg
+
+
+def test_transposed_square_and_rectangular():
+    M = np.arange(9.0).reshape(3, 3) + np.eye(3)
+    assert "transposed" in judge(M.T, Expect(M, "array"), "Q")
+    R = np.arange(6.0).reshape(2, 3)
+    assert "transposed" in judge(R.T, Expect(R, "array"), "A")
+
+
+def test_wrong_shape_and_wrong_entries():
+    assert "shape (2,)" in judge([1.0, 2.0], Expect([[1.0], [2.0]], "array"), "x")
+    msg = judge([1.0, 2.0, 5.0], Expect([1.0, 2.0, 3.0], "array"), "x")
+    assert "1 of 3 entries differ, the first at index [2]" in msg and "3.0" not in msg
+
+
+def test_index_off_by_one_and_absolute_value():
+    spec = Expect(2, "index", mistakes=(Mistake(7, "take the absolute value."),))
+    assert "off by one" in judge(3, spec, "i_v") and "off by one" in judge(1, spec, "i_v")
+    assert "absolute value" in judge(7, spec, "i_v")
+    assert judge(2, spec, "i_v") == "" and judge(np.int64(2), spec, "i_v") == ""
+    assert "whole number" in judge(2.5, spec, "i_v")
+
+
+def test_count_off_by_one():
+    assert "off by one" in judge(1538, Expect(1537, "int"), "n")
+
+
+def test_names_bool_mapping():
+    spec = Expect(["dby", "domega"], "names")
+    assert judge(["domega", "dby"], spec, "s") == ""
+    assert "1 name missing" in judge(["dby"], spec, "s")
+    assert "not belong" in judge(["dby", "domega", "dbz"], spec, "s")
+    assert "not indices" in judge([0, 4], spec, "s")
+    assert "wrong order" in judge(["b", "a"], Expect(["a", "b"], "names", ordered=True), "s")
+    assert "True or False" in judge(1, Expect(True, "bool"), "ok")
+    assert "not right" in judge(False, Expect(True, "bool"), "ok")
+    assert "values are not right" in judge({"a": "x"}, Expect({"a": "y"}, "mapping"), "m")
+    assert "not an index" in judge(3, Expect("1010", "name"), "worst")
+
+
+def test_placeholder_says_no_value_yet():
+    for placeholder in (..., None):
+        assert judge(placeholder, Expect(1.0), "std_x") == \
+            "std_x has no value yet: replace the placeholder ... with your computation."
+
+
+# -------------------------------------------------------------------- mistakes of the exercises
+@pytest.mark.parametrize(
+    "task, name, wrong, words",
+    [
+        ("01.1", "sigma0", lambda e: e["sigma0"].mistakes[0].value, "divided [vv] by n"),      # n vs r
+        ("01.2", "r_i", lambda e: 1 - e["r_i"].value, "hat matrix"),                          # 1 - q vs q
+        ("11.1", "q_E", lambda e: 1 - e["q_E"].value, "hat matrix"),
+        ("12.1", "absorbed", lambda e: e["kept"].value, "the part that stays"),
+        ("01.3", "v_minus", lambda e: e["v_minus"].mistakes[1].value, "scaled residual"),     # v/sqrt(q) for v-
+        ("12.2", "v_minus", lambda e: e["v_bar"].value, "not the left-out residual"),
+        ("01.3", "v_minus", lambda e: e["v_minus"].mistakes[2].value, "index 2"),             # off-by-one point
+        ("03.1", "vv9", lambda e: e["vv9"].mistakes[0].value, "literal reading of (8)"),
+        ("03.1", "mu9", lambda e: e["mu9"].mistakes[0].value, "factor 1/2"),                  # missing 1/2 in (9)
+        ("03.3", "dbz6", lambda e: e["dbz6"].mistakes[0].value, "wrong pair of points"),      # wrong point of a pair
+        ("11.4", "v_minus_pair", lambda e: e["v_minus_pair"].mistakes[0].value, "single-point formula"),
+        ("12.3", "F_crit", lambda e: e["F_crit"].mistakes[0].value, "divide by f"),           # F test, f forgotten
+        ("12.3", "ratio", lambda e: e["ratio"].mistakes[0].value, "variances"),               # squared vs not
+        ("06.2", "Q5", lambda e: e["Q5"].mistakes[2].value, "off by one"),
+        ("06.3", "m_X10", lambda e: e["m_X10"].mistakes[0].value, "square root"),
+        ("13.2", "n_needed", lambda e: e["n_needed"].value + 1, "off by one"),
+        ("13.2", "n_needed", lambda e: e["n_needed"].mistakes[0].value, "half-width"),
+        ("02.6", "r_corner", lambda e: e["r_corner"].mistakes[0].value, "hat matrix"),
+        ("07.3", "X_model", lambda e: e["X_model"].value[:, ::-1].copy()[:, ::-1] * 1000, "1000"),  # units
+        ("07.1", "A1", lambda e: e["A1"].value.T, "transposed"),
+        ("14.1", "M", lambda e: e["M"].value / 1000, "1/1000"),
+        ("04.1", "mu15", lambda e: e["mu15"].mistakes[0].value, "divided [vv] by n"),
+    ],
+)
+def test_task_mistakes_are_diagnosed(task, name, wrong, words):
+    e = expected_values(task)
+    msg = judge(wrong(e), e[name], name)
+    assert words in msg, msg
+
+
+def test_every_registered_mistake_is_recognised_and_differs_from_the_answer():
+    for task in task_ids():
+        for name, spec in expected_values(task).items():
+            assert judge(spec.value, spec, name) == "", (task, name)
+            for m in spec.mistakes:
+                msg = judge(m.value, spec, name)
+                assert msg, f"{task} {name}: a registered mistake equals the right answer"
+                assert any(mm.message in msg for mm in spec.mistakes), (task, name, msg)
+
+
+def _numbers(value):
+    try:
+        arr = np.asarray(value, dtype=float).ravel()
+    except (TypeError, ValueError):
+        return []
+    return [float(v) for v in arr if np.isfinite(v) and abs(v) > 1e-12]
+
+
+def test_no_diagnosis_reveals_an_expected_value():
+    for task in task_ids():
+        for name, spec in expected_values(task).items():
+            values = _numbers(spec.value)
+            for m in spec.mistakes:
+                msg = judge(m.value, spec, name)
+                for v in values:
+                    if abs(v - round(v)) < 1e-12 and abs(v) < 10:
+                        continue
+                    for s in (f"{abs(v):.3g}", f"{abs(v):.4f}"):
+                        assert not re.search(rf"(?<![\d.]){re.escape(s)}(?!\d)", msg), (task, name, msg)
+
+
+# -------------------------------------------------------------------------------- the report
+def test_check_reports_every_answer_before_failing(capsys):
+    e = expected_values("01.4")
+    with pytest.raises(AssertionError) as info:
+        check("01.4", i_v=e["i_v"].value, i_scaled=e["i_scaled"].value + 1, i_loo=...)
+    text = str(info.value)
+    assert "2 of 3" in text
+    assert "\u2713 i_v: correct." in text
+    assert "\u2717 i_scaled is off by one" in text
+    assert "\u2717 i_loo has no value yet" in text
+    assert not isinstance(info.value, AnswerMissing)
+
+
+def test_check_all_placeholders_is_answer_missing_and_success_prints(capsys):
+    with pytest.raises(AnswerMissing, match="sigma0 has no value yet"):
+        check("01.1", sigma0=..., std_x=...)
+    e = expected_values("01.1")
+    check("01.1", sigma0=e["sigma0"].value, std_x=e["std_x"].value)
+    out = capsys.readouterr().out
+    assert "all 2 answer(s) correct" in out
+
+
+def test_check_names_a_forgotten_or_unknown_answer():
+    e = expected_values("01.1")
+    with pytest.raises(AssertionError, match=r"std_x was not given to check\(\): add std_x=std_x"):
+        check("01.1", sigma0=e["sigma0"].value)
+    with pytest.raises(TypeError, match="expects sigma0, std_x"):
+        check("01.1", sigma=1.0)
+    with pytest.raises(ValueError, match="not a task of the exercises"):
+        check("99.1", x=1)
+
+
+def test_every_exercise_has_at_least_three_checked_tasks():
+    per = {}
+    for t in task_ids():
+        per.setdefault(t.split(".")[0], []).append(t)
+    assert sorted(per) == [f"{k:02d}" for k in range(1, 15)]
+    assert all(len(v) >= 3 for v in per.values()), {k: len(v) for k, v in per.items()}
