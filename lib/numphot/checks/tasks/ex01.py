@@ -1,5 +1,5 @@
 """Exercise 01 · least squares refresher (a plane through ten spot heights, Molnár 2.1-2.14)."""
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 
@@ -8,7 +8,7 @@ from numphot.checks._core import Expect, Mistake, register
 from numphot.examples import plane_design_matrix, spot_heights
 
 
-@lru_cache(maxsize=None)
+@cache
 def data():
     """The field of the exercise: ten spot heights, a 5 cm blunder in P03."""
     d = spot_heights(10, sigma=0.01, seed=3, blunder=(2, 0.05))
@@ -19,7 +19,7 @@ def data():
 @register("01.1")
 def _t1():
     d, A, res = data()
-    n, r = len(d.z), res.r
+    n = len(d.z)
     vv = float(res.v @ res.v)
     sq = np.sqrt(np.diag(res.Qxx))
     return {

@@ -1,5 +1,5 @@
 """Exercise 02 · y-parallax and relative orientation (Dowdy's camera C, Hallert 1-7)."""
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 
@@ -10,7 +10,7 @@ from numphot.parallax import POINTS6, design_matrix, relative_orientation
 PATTERN = np.array([1, -1, -2, 2, 1, -1])
 
 
-@lru_cache(maxsize=None)
+@cache
 def data():
     ds = hallert_dataset("C", "Dowdy")
     p = ds.parallaxes()

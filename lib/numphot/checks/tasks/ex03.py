@@ -1,5 +1,5 @@
 """Exercise 03 · Hallert's closed-form adjustment (Mahoney, camera A, Hallert 1-10)."""
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 
@@ -9,7 +9,7 @@ from numphot.data import hallert_dataset
 from numphot.parallax import POINTS6, POINTS9, design_matrix, nine_point_vv_as_printed, relative_orientation
 
 
-@lru_cache(maxsize=None)
+@cache
 def data():
     ds = hallert_dataset("A", "Mahoney")
     p = ds.parallaxes()

@@ -1,15 +1,15 @@
 """Exercise 04 · Hallert's appendix: three cameras (cameras B and C, distortion)."""
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 
 from numphot.checks._core import Expect, Mistake, register
 from numphot.data import hallert_dataset
-from numphot.parallax import (ELEMENTS, POINTS6, POINTS15, design_matrix, distortion_parallaxes,
+from numphot.parallax import (ELEMENTS, POINTS6, POINTS15, distortion_parallaxes,
                               relative_orientation, smallest_parallax_change, symmetry_rms)
 
 
-@lru_cache(maxsize=None)
+@cache
 def data():
     return hallert_dataset("C", "Dowdy"), hallert_dataset("B", "Mahoney")
 

@@ -1,7 +1,6 @@
 """Exercise 05 · model corrections and their accuracy (Dowdy, camera A, Hallert 11-14)."""
-from functools import lru_cache
+from functools import cache
 
-import numpy as np
 
 from numphot import corrections as C
 from numphot.checks._core import Expect, Mistake, register
@@ -9,7 +8,7 @@ from numphot.data import hallert_dataset
 from numphot.parallax import POINTS6, point_xy, six_point_solution
 
 
-@lru_cache(maxsize=None)
+@cache
 def data():
     ds = hallert_dataset("A", "Dowdy")
     p = {k: ds.parallaxes()[k] for k in POINTS6}

@@ -1,14 +1,13 @@
 """Exercise 07 · relative orientation by constructing a normal stereogram (Molnár 1.1-1.22)."""
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 
 from numphot import stereogram as st
 from numphot.checks._core import Expect, Mistake, register
-from numphot.rotation import project, rotation_matrix
 
 
-@lru_cache(maxsize=None)
+@cache
 def data():
     d = st.relor_sample()
     names, left, right, c = d["names"], d["left"], d["right"], d["c"]

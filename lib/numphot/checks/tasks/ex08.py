@@ -1,5 +1,5 @@
 """Exercise 08 · model coordinates and strip formation (Molnár 1.22-1.23, App. III, V)."""
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 
@@ -8,7 +8,7 @@ from numphot.simulate import strip as simulate_strip
 from numphot.strip import orient_strip
 
 
-@lru_cache(maxsize=None)
+@cache
 def data():
     sim = simulate_strip(4, seed=30, sigma_x=0.1, sigma_y=0.007, base_variation=0.0, jitter=0.0)
     oriented = orient_strip(sim, sim.c)

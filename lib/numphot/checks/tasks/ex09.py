@@ -1,5 +1,5 @@
 """Exercise 09 · strip homogenization (Molnár 1.24-1.27)."""
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 
@@ -10,7 +10,7 @@ from numphot.strip import deformation_1_24, deformation_1_25, homogenize_strip, 
 N = 6
 
 
-@lru_cache(maxsize=None)
+@cache
 def data():
     rng = np.random.default_rng(9)
     injected = {k: (rng.normal(0, 3e-4), rng.normal(0, 3e-4)) for k in range(2, N)}

@@ -1,5 +1,5 @@
 """Exercise 10 · systematic image errors (Molnár App. I, Hallert 4)."""
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 
@@ -10,7 +10,7 @@ from numphot.systematic import (distortion_orientation_errors, distortion_y_para
                                 random_film_deformation)
 
 
-@lru_cache(maxsize=None)
+@cache
 def data():
     film = random_film_deformation(12, torsion_sd=2e-7)
     measured = film.inverse(FIDUCIALS, two_stage=False)

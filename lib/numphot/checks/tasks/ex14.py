@@ -1,6 +1,6 @@
 """Exercise 14 · capstone: a self-checking strip (Molnár 1-2, App. I-III)."""
 import dataclasses
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 
@@ -11,7 +11,7 @@ from numphot.pipeline import PLANTED_FIDUCIALS, compare_with_truth, flagged, mod
 t = 0.010
 
 
-@lru_cache(maxsize=None)
+@cache
 def data():
     sim, camera, measurements = planted_strip()
     return sim, camera, measurements, [photo(m, camera, t=t) for m in measurements]
@@ -50,7 +50,7 @@ def _t2():
     }
 
 
-@lru_cache(maxsize=None)
+@cache
 def _run(blunders):
     sim, camera, ms = planted_strip(blunders=dict(blunders), reading_blunders={}, fiducial_blunders={})
     return sim, model([photo(m, camera, t=t) for m in ms], camera, t=t)
