@@ -15,7 +15,7 @@ export OPENBLAS_NUM_THREADS ?= 1
 export OMP_NUM_THREADS ?= 1
 export MKL_NUM_THREADS ?= 1
 
-.PHONY: lab test exercises check-exercises clean-notebooks clean help app e2e bench
+.PHONY: lab test exercises check-exercises clean-notebooks clean help app e2e bench book book-offline
 
 help:
 	@echo "make lab              open the course in JupyterLab (installs on first use)"
@@ -24,6 +24,7 @@ help:
 	@echo "make clean-notebooks  strip outputs and widget state from all notebooks"
 	@echo "make app              the classroom page (Q_vv explorer + blunder widget) with Voila"
 	@echo "make e2e              browser tests of the widgets (needs Chromium)"
+	@echo "make book             the web edition: every chapter with its outputs, in build/book/html"
 	@echo "make bench            compare numphot with OpenCV, pycolmap, statsmodels; writes benchmarks/RESULTS.md"
 
 $(BIN)/python:
@@ -82,3 +83,29 @@ $(BENCH_STAMP): pyproject.toml | $(STAMP)
 
 bench: $(BENCH_STAMP)
 	$(BIN)/python benchmarks/run.py
+
+# The web edition (README: "The web edition"). Installing needs PyPI and the npm
+# registry (once); the build itself runs offline: `make book-offline` runs it in a
+# network namespace without any network but loopback (Linux, root or user namespaces).
+BOOK_STAMP   := $(VENV)/.installed-book
+BOOK_BUILD   ?= build/book
+MATHJAX_VER  := 3.2.2
+MATHJAX_JS   := $(BOOK_BUILD)/vendor/node_modules/mathjax/es5/tex-chtml.js
+SPHINX_BOOK  = $(BIN)/python -m sphinx -b html -W --keep-going -q -c docs . $(BOOK_BUILD)/html
+
+$(BOOK_STAMP): pyproject.toml | $(STAMP)
+	$(BIN)/python -m pip install --quiet -e ".[test,book]"
+	@touch $@
+
+$(MATHJAX_JS):
+	@command -v npm >/dev/null 2>&1 || { echo "make book needs npm to install MathJax $(MATHJAX_VER) (apt-get install npm, or any Node.js)" >&2; exit 1; }
+	npm install --prefix $(BOOK_BUILD)/vendor --no-save --no-audit --no-fund --loglevel=error mathjax@$(MATHJAX_VER)
+	@test -f $@
+
+book: $(BOOK_STAMP) $(MATHJAX_JS)
+	NUMPHOT_BOOK_BUILD=$(abspath $(BOOK_BUILD)) $(SPHINX_BOOK)
+	@echo "book: $(BOOK_BUILD)/html/index.html"
+
+book-offline: $(BOOK_STAMP) $(MATHJAX_JS)
+	unshare -n sh -c 'ip link set lo up && NUMPHOT_BOOK_BUILD=$(abspath $(BOOK_BUILD)) $(SPHINX_BOOK)'
+	@echo "book (built without network): $(BOOK_BUILD)/html/index.html"

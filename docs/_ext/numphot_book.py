@@ -1,0 +1,119 @@
+"""Sphinx glue of the numphot web edition (loaded by docs/conf.py).
+
+* writes the table of contents of the front page from the chapters found in
+  ``notebooks/`` (``{numphot-chapters}`` in ``docs/index.md``) and an ``index.html`` at the top of
+  the site that leads to it, the bibliography when
+  it exists and the preview of the classroom app -- no chapter is listed by hand;
+* copies the parts of the vendored MathJax 3 the pages use into ``_static/mathjax``;
+* turns a link from a chapter to a repository file that is not a page of the book
+  (an exercise, a solution, the README) into a link to that file in the repository
+  when its address is configured, else into plain text -- it is never a broken link;
+* leaves the saved widget state out of the pages: with no widget JavaScript on a
+  static page it would only add weight (half a megabyte in chapter 02); the widgets
+  are shown as the pictures ``docs/_kernel/static_widgets.py`` makes.
+"""
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+from docutils import nodes
+
+MARKER = "{numphot-chapters}"
+# What the pages load from MathJax 3 (tex-chtml): the component, the TeX extensions it
+# loads on demand, the CommonHTML output with its woff2 fonts, the menu and assistive MathML.
+MATHJAX_PARTS = ["tex-chtml.js", "input", "output/chtml.js", "output/chtml", "a11y", "ui", "adaptors"]
+
+
+def _toctree(app):
+    cfg = app.config
+    lines = ["```{toctree}", ":maxdepth: 1", ":caption: Chapters", ""]
+    lines += [f"/notebooks/{stem}" for stem in cfg.numphot_chapters]
+    lines += ["```", ""]
+    extra = []
+    if cfg.numphot_has_references:
+        extra.append("/notebooks/references")
+    if cfg.numphot_has_app:
+        extra.append("/app/classroom")
+    if extra:
+        lines += ["```{toctree}", ":maxdepth: 1", ":caption: More", ""] + extra + ["```", ""]
+    return "\n".join(lines)
+
+
+def on_source_read(app, docname, source):
+    if docname == app.config.root_doc and MARKER in source[0]:
+        source[0] = source[0].replace(MARKER, _toctree(app))
+
+
+def copy_mathjax(app, exception):
+    if exception is not None or app.builder.format != "html":
+        return
+    src = Path(app.config.numphot_mathjax_dir)
+    dst = Path(app.outdir) / "_static" / "mathjax"
+    for part in MATHJAX_PARTS:
+        s, d = src / part, dst / part
+        d.parent.mkdir(parents=True, exist_ok=True)
+        if s.is_dir():
+            shutil.copytree(s, d, dirs_exist_ok=True)
+        else:
+            shutil.copy2(s, d)
+
+
+def on_missing_reference(app, env, node, contnode):
+    """A chapter's link to a repository file outside the book: link the repository, or keep the text."""
+    if node.get("reftype") not in ("myst", "doc"):
+        return None
+    target = node.get("reftarget", "").split("#", 1)[0]
+    if not target or "://" in target:
+        return None
+    repo = Path(app.srcdir).resolve()                # the source folder is the repository
+    doc = Path(env.doc2path(node.get("refdoc", app.config.root_doc))).resolve()
+    path = (doc.parent / target).resolve()
+    if not path.exists() or not path.is_relative_to(repo):
+        return None
+    url = app.config.html_theme_options.get("repository_url")
+    if not url:
+        return contnode
+    branch = app.config.html_theme_options.get("repository_branch", "main")
+    kind = "tree" if path.is_dir() else "blob"
+    ref = nodes.reference("", "", internal=False, refuri=f"{url}/{kind}/{branch}/{path.relative_to(repo).as_posix()}")
+    ref += contnode
+    return ref
+
+
+def write_root_index(app, exception):
+    """``index.html`` at the top of the site: the front page lives at docs/index.html."""
+    if exception is not None or app.builder.format != "html":
+        return
+    target = app.builder.get_target_uri(app.config.root_doc)
+    (Path(app.outdir) / "index.html").write_text(
+        '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8"><title>numphot</title>'
+        f'<meta http-equiv="refresh" content="0; url={target}"><link rel="canonical" href="{target}"></head>'
+        f'<body><p><a href="{target}">numphot — the web edition</a></p></body></html>\n', encoding="utf-8")
+
+
+def _drop_widget_state():
+    from myst_nb.core.render import NbElementRenderer
+
+    original = NbElementRenderer.render_nb_finalise
+    if getattr(original, "_numphot", False):
+        return
+
+    def render_nb_finalise(self, metadata):
+        return original(self, {k: v for k, v in metadata.items() if k != "widgets"})
+
+    render_nb_finalise._numphot = True
+    NbElementRenderer.render_nb_finalise = render_nb_finalise
+
+
+def setup(app):
+    _drop_widget_state()
+    app.add_config_value("numphot_chapters", [], "env")
+    app.add_config_value("numphot_has_references", False, "env")
+    app.add_config_value("numphot_has_app", False, "env")
+    app.add_config_value("numphot_mathjax_dir", "", "env")
+    app.connect("source-read", on_source_read)
+    app.connect("build-finished", copy_mathjax)
+    app.connect("missing-reference", on_missing_reference)
+    app.connect("build-finished", write_root_index)
+    return {"parallel_read_safe": True, "parallel_write_safe": True, "version": "1", "env_version": 2}
