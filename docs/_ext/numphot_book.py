@@ -8,21 +8,47 @@
 * turns a link from a chapter to a repository file that is not a page of the book
   (an exercise, a solution, the README) into a link to that file in the repository
   when its address is configured, else into plain text -- it is never a broken link;
+* makes the papers' equation and table numbers searchable: the search index and the
+  search box keep ``1.21``, ``(2.18)``, ``IV.15`` or ``2.2.3.1.2`` as one word
+  (Sphinx's English splitter would cut them into ``1`` and ``21``, and drop both);
 * leaves the saved widget state out of the pages: with no widget JavaScript on a
   static page it would only add weight (half a megabyte in chapter 02); the widgets
   are shown as the pictures ``docs/_kernel/static_widgets.py`` makes.
 """
 from __future__ import annotations
 
+import re
 import shutil
 from pathlib import Path
 
 from docutils import nodes
+from sphinx.search.en import SearchEnglish
 
 MARKER = "{numphot-chapters}"
 # What the pages load from MathJax 3 (tex-chtml): the component, the TeX extensions it
 # loads on demand, the CommonHTML output with its woff2 fonts, the menu and assistive MathML.
 MATHJAX_PARTS = ["tex-chtml.js", "input", "output/chtml.js", "output/chtml", "a11y", "ui", "adaptors"]
+
+
+# An equation/table number of the papers: 1.21, 2.2.3.1.2, IV.15 -- not a decimal such as 0.523.
+EQUATION_NUMBER = r"(?<![\w.])(?:[1-9][0-9]?|[IVXivx]+)(?:\.[0-9]{1,2})+(?!\w|\.[0-9])"
+# The same in JavaScript (Unicode classes for \w, as in Sphinx's own splitter).
+_W = r"[\p{Letter}\p{Number}_]"
+_EQUATION_NUMBER_JS = EQUATION_NUMBER.replace(r"[\w.]", _W[:-1] + ".]").replace(r"\w", _W)
+
+
+class SearchEnglishEquations(SearchEnglish):
+    """English search that keeps the papers' equation numbers as single words."""
+
+    _word_re = re.compile(EQUATION_NUMBER + r"|\w+")
+    js_splitter_code = (
+        "var splitQuery = (query) => {\n"
+        "  const eq = /" + _EQUATION_NUMBER_JS + "/gu;\n"
+        "  const numbers = query.match(eq) || [];\n"
+        r"  const words = query.replace(eq, ' ').split(/[^\p{Letter}\p{Number}_\p{Emoji_Presentation}]+/gu);" "\n"
+        "  return numbers.concat(words).filter((term) => term);\n"
+        "};\n"
+    )
 
 
 def _toctree(app):
@@ -108,6 +134,7 @@ def _drop_widget_state():
 
 def setup(app):
     _drop_widget_state()
+    app.add_search_language(SearchEnglishEquations)
     app.add_config_value("numphot_chapters", [], "env")
     app.add_config_value("numphot_has_references", False, "env")
     app.add_config_value("numphot_has_app", False, "env")
@@ -116,4 +143,4 @@ def setup(app):
     app.connect("build-finished", copy_mathjax)
     app.connect("missing-reference", on_missing_reference)
     app.connect("build-finished", write_root_index)
-    return {"parallel_read_safe": True, "parallel_write_safe": True, "version": "1", "env_version": 2}
+    return {"parallel_read_safe": True, "parallel_write_safe": True, "version": "1", "env_version": 3}
