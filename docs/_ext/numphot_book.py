@@ -22,6 +22,8 @@ import shutil
 from pathlib import Path
 
 from docutils import nodes
+from sphinx import addnodes
+from sphinx.transforms.post_transforms import SphinxPostTransform
 from sphinx.search.en import SearchEnglish
 
 MARKER = "{numphot-chapters}"
@@ -85,26 +87,51 @@ def copy_mathjax(app, exception):
             shutil.copy2(s, d)
 
 
-def on_missing_reference(app, env, node, contnode):
-    """A chapter's link to a repository file outside the book: link the repository, or keep the text."""
-    if node.get("reftype") not in ("myst", "doc"):
-        return None
-    target = node.get("reftarget", "").split("#", 1)[0]
-    if not target or "://" in target:
-        return None
-    repo = Path(app.srcdir).resolve()                # the source folder is the repository
-    doc = Path(env.doc2path(node.get("refdoc", app.config.root_doc))).resolve()
-    path = (doc.parent / target).resolve()
-    if not path.exists() or not path.is_relative_to(repo):
-        return None
-    url = app.config.html_theme_options.get("repository_url")
-    if not url:
-        return contnode
-    branch = app.config.html_theme_options.get("repository_branch", "main")
-    kind = "tree" if path.is_dir() else "blob"
-    ref = nodes.reference("", "", internal=False, refuri=f"{url}/{kind}/{branch}/{path.relative_to(repo).as_posix()}")
-    ref += contnode
-    return ref
+class RepositoryLinks(SphinxPostTransform):
+    """Links from a page to repository files that are not pages of the book.
+
+    A chapter may point to its exercise (``../exercises/05-....ipynb``), to the README or
+    to the library; in JupyterLab those links open the file. In the book they become
+    links to the file in the repository when its address is configured, else plain
+    text. Runs just before MyST's resolver, which would warn (and so fail the build).
+    """
+
+    default_priority = 8          # MyST's MystReferenceResolver is 9
+    formats = ("html",)
+
+    def run(self, **kwargs):
+        repo = Path(self.app.srcdir).resolve()            # the source folder is the repository
+        for node in list(self.document.findall(addnodes.pending_xref)):
+            if node.get("reftype") != "myst":
+                continue
+            target = node.get("reftarget", "")
+            if node.get("refdomain") == "doc":
+                if target in self.env.all_docs:
+                    continue
+                found = [p for p in (repo / target).parent.glob(Path(target).name + ".*")
+                         if p.suffix in (".ipynb", ".md", ".rst")] if target else []
+                path = found[0] if found else None
+            else:
+                target = target.split("#", 1)[0]
+                if not target or "://" in target or target.startswith("#"):
+                    continue
+                doc = Path(self.env.doc2path(node.get("refdoc", self.env.docname))).resolve()
+                path = (doc.parent / target).resolve()
+                if not path.exists():
+                    continue
+            if path is None or not path.is_relative_to(repo):
+                continue
+            contnode = node[0].deepcopy() if node.children else nodes.literal(target, target)
+            url = self.config.html_theme_options.get("repository_url")
+            if url:
+                branch = self.config.html_theme_options.get("repository_branch") or "main"
+                kind = "tree" if path.is_dir() else "blob"
+                ref = nodes.reference("", "", internal=False,
+                                      refuri=f"{url}/{kind}/{branch}/{path.relative_to(repo).as_posix()}")
+                ref += contnode
+                node.replace_self(ref)
+            else:
+                node.replace_self(contnode)
 
 
 def write_root_index(app, exception):
@@ -141,6 +168,6 @@ def setup(app):
     app.add_config_value("numphot_mathjax_dir", "", "env")
     app.connect("source-read", on_source_read)
     app.connect("build-finished", copy_mathjax)
-    app.connect("missing-reference", on_missing_reference)
+    app.add_post_transform(RepositoryLinks)
     app.connect("build-finished", write_root_index)
-    return {"parallel_read_safe": True, "parallel_write_safe": True, "version": "1", "env_version": 3}
+    return {"parallel_read_safe": True, "parallel_write_safe": True, "version": "1", "env_version": 4}
