@@ -91,6 +91,9 @@ _KERNEL_STARTUP = DOCS / "_kernel" / "static_widgets.py"
 _startup_hash = hashlib.sha256(_KERNEL_STARTUP.read_bytes()).hexdigest()[:10]
 nb_execution_mode = "cache"
 nb_execution_cache_path = str(BUILD / f"jupyter_cache-{_startup_hash}")
+for _old in BUILD.glob("jupyter_cache-*"):          # caches of an earlier start-up file
+    if _old.name != Path(nb_execution_cache_path).name:
+        shutil.rmtree(_old, ignore_errors=True)
 nb_execution_timeout = 900
 nb_execution_raise_on_error = True      # a failing cell fails the book
 nb_execution_show_tb = True

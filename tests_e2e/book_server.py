@@ -34,14 +34,15 @@ def ensure_book(timeout=3600):
                           timeout=timeout, stdin=subprocess.DEVNULL)
     if proc.returncode != 0:
         lines = [ln for ln in (proc.stdout + proc.stderr).splitlines() if "IPKernelApp" not in ln]
-        raise RuntimeError("`make book` failed (exit %d); its last lines:\n%s" % (proc.returncode, "\n".join(lines[-40:])))
+        tail = "\n".join(lines[-40:])
+        raise RuntimeError(f"`make book` failed (exit {proc.returncode}); its last lines:\n{tail}")
     if not (DEFAULT_SITE / "index.html").exists():
         raise RuntimeError(f"`make book` succeeded but wrote no {DEFAULT_SITE / 'index.html'}")
     return DEFAULT_SITE
 
 
 class _QuietHandler(http.server.SimpleHTTPRequestHandler):
-    def log_message(self, format, *args):  # noqa: A002 (the base class's name)
+    def log_message(self, format, *args):
         pass
 
 

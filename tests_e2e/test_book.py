@@ -237,6 +237,27 @@ def test_widgets_are_pictures_with_a_note(visit, server, site):
     visit.check_clean(page_of(APP))
 
 
+def test_widget_picture_without_a_browser():
+    """The kernel start-up file pictures a widget tree: a bqplot figure redrawn, controls with their values."""
+    bq = pytest.importorskip("bqplot", reason="bqplot is not installed (the widgets do not use it yet)")
+    import ipywidgets as w
+    import numpy as np
+
+    sys.path.insert(0, str(REPO / "docs" / "_kernel"))
+    import static_widgets
+
+    sx, sy = bq.LinearScale(min=-100, max=100), bq.LinearScale(min=-100, max=100)
+    points = bq.Scatter(x=np.array([-90.0, 0, 90]), y=np.array([90.0, 0, -90]), names=["1010", "1030", "1050"],
+                        scales={"x": sx, "y": sy})
+    fig = bq.Figure(marks=[points], axes=[bq.Axis(scale=sx, label="x (mm)"),
+                                          bq.Axis(scale=sy, side="left", label="y (mm)")])
+    tree = w.VBox([fig, w.FloatSlider(description="step", value=2.5), w.Button(description="reset")])
+    html = static_widgets.snapshot(tree)
+    assert html.count("data:image/png;base64,") == 1, "the bqplot figure is not pictured"
+    assert "step" in html and "2.5" in html and "reset" in html
+    assert "drawn in the browser" not in html
+
+
 # --- the site as files --------------------------------------------------------------------
 class _Links(HTMLParser):
     def __init__(self):

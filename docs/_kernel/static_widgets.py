@@ -9,9 +9,11 @@ the widget itself is live in JupyterLab and in the classroom app. The static
 pages show that picture; JupyterLab and Voilà still show the live widget.
 
 The widgets' own code is untouched: the picture is drawn from the widget tree
-(``children`` of boxes, ``figure`` of a canvas, ``value``/``description`` of a
-control). A part it cannot draw on the server -- a figure that only a browser
-draws -- is shown as a labelled box instead of being left out silently.
+(``children`` of boxes, ``figure`` of an ipympl canvas, ``value``/``description``
+of a control). A bqplot figure, which only a browser draws, is redrawn here with
+matplotlib from its marks and scales (lines, scatter with point names, labels,
+bars, heat maps, histograms: what the course uses); any other part that cannot be
+drawn on the server is shown as a labelled box instead of being left out silently.
 """
 from __future__ import annotations
 
@@ -38,6 +40,103 @@ def _img(b64, alt):
     return f'<img class="numphot-widget-figure" alt="{html.escape(alt)}" src="data:image/png;base64,{b64}">'
 
 
+def _px(value, default):
+    """``"480px"`` -> 480.0; anything else -> ``default``."""
+    try:
+        return float(str(value).removesuffix("px"))
+    except (TypeError, ValueError):
+        return default
+
+
+def _color(colors, i=0, default="C0"):
+    try:
+        import matplotlib.colors as mc
+
+        c = list(colors)[i % len(colors)] if colors is not None and len(colors) else default
+        mc.to_rgba(c)
+        return c
+    except (TypeError, ValueError):
+        return default
+
+
+_MARKERS = {"circle": "o", "square": "s", "cross": "P", "diamond": "D", "triangle-up": "^",
+            "triangle-down": "v", "arrow": ">", "rectangle": "s", "ellipse": "o", "plus": "+"}
+_STYLES = {"solid": "-", "dashed": "--", "dotted": ":", "dash_dotted": "-."}
+
+
+def _bqplot_mark(ax, mark):
+    import numpy as np
+
+    kind = type(mark).__name__
+    if kind == "Lines":
+        x, y = np.atleast_2d(np.asarray(mark.x, float)), np.atleast_2d(np.asarray(mark.y, float))
+        if x.shape[0] == 1 and y.shape[0] > 1:
+            x = np.repeat(x, y.shape[0], axis=0)
+        for i, (xi, yi) in enumerate(zip(x, y, strict=False)):
+            ax.plot(xi, yi, color=_color(mark.colors, i), lw=float(getattr(mark, "stroke_width", 2)) * 0.75,
+                    ls=_STYLES.get(getattr(mark, "line_style", "solid"), "-"))
+    elif kind == "Scatter":
+        x, y = np.asarray(mark.x, float), np.asarray(mark.y, float)
+        ax.scatter(x, y, s=float(getattr(mark, "default_size", 64)) * 0.5, c=_color(mark.colors),
+                   marker=_MARKERS.get(getattr(mark, "marker", "circle"), "o"), zorder=3)
+        names = getattr(mark, "names", None)
+        if names is not None and getattr(mark, "display_names", True) and len(names) == len(x):
+            for xi, yi, name in zip(x, y, names, strict=True):
+                ax.annotate(str(name), (xi, yi), xytext=(4, 4), textcoords="offset points", fontsize=8)
+    elif kind == "Label":
+        for i, (xi, yi, t) in enumerate(zip(np.asarray(mark.x, float), np.asarray(mark.y, float), mark.text,
+                                            strict=False)):
+            ax.annotate(str(t), (xi, yi), color=_color(mark.colors, i, "black"), fontsize=8)
+    elif kind == "Bars":
+        y = np.atleast_2d(np.asarray(mark.y, float))
+        ax.bar(np.arange(y.shape[1]) if np.asarray(mark.x).dtype.kind not in "iuf" else np.asarray(mark.x, float),
+               y[0], color=_color(mark.colors))
+    elif kind == "Hist":
+        ax.hist(np.asarray(mark.sample, float), bins=int(getattr(mark, "bins", 10)), color=_color(mark.colors))
+    elif kind in ("GridHeatMap", "HeatMap"):
+        im = ax.imshow(np.asarray(mark.color, float), cmap="RdBu_r", aspect="auto")
+        ax.figure.colorbar(im, ax=ax)
+    else:
+        raise TypeError(kind)
+
+
+def _bqplot_png(fig):
+    """A bqplot Figure (drawn by the browser) redrawn with matplotlib from its state."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    width, height = _px(fig.layout.width, 480.0), _px(fig.layout.height, 400.0)
+    out = Figure(figsize=(width / 100, height / 100), dpi=100, layout="constrained")
+    FigureCanvasAgg(out)
+    ax = out.add_subplot()
+    skipped = []
+    for mark in fig.marks:
+        if not getattr(mark, "visible", True):
+            continue
+        try:
+            _bqplot_mark(ax, mark)
+        except Exception:  # an unusual mark must not cost the rest of the picture
+            skipped.append(type(mark).__name__)
+    for axis in fig.axes:
+        scale = getattr(axis, "scale", None)
+        vertical = getattr(axis, "side", None) in ("left", "right") or getattr(axis, "orientation", None) == "vertical"
+        (ax.set_ylabel if vertical else ax.set_xlabel)(getattr(axis, "label", "") or "")
+        lo, hi = getattr(scale, "min", None), getattr(scale, "max", None)
+        if lo is not None and hi is not None:
+            (ax.set_ylim if vertical else ax.set_xlim)(float(lo), float(hi))
+        if type(scale).__name__ == "LogScale":
+            (ax.set_yscale if vertical else ax.set_xscale)("log")
+    if getattr(fig, "title", ""):
+        ax.set_title(fig.title)
+    if skipped:
+        ax.text(0.01, 0.01, "not drawn here: " + ", ".join(skipped), transform=ax.transAxes, fontsize=7, color="0.4")
+    return _png(out)
+
+
+def _is_bqplot(wd, name):
+    return type(wd).__module__.split(".")[0] == "bqplot" and type(wd).__name__ == name
+
+
 def _output_widget(wd):
     parts = []
     for out in getattr(wd, "outputs", ()):
@@ -60,6 +159,10 @@ def snapshot(wd):
     figure = getattr(wd, "figure", None)
     if figure is not None and hasattr(figure, "savefig"):          # ipympl canvas
         return _img(_png(figure), "figure of the widget")
+    if _is_bqplot(wd, "Figure"):
+        return _img(_bqplot_png(wd), "figure of the widget (redrawn for this page)")
+    if _is_bqplot(wd, "Toolbar"):
+        return ""
     if isinstance(wd, w.Box):
         direction = "row" if isinstance(wd, w.HBox) else "column"
         inner = "".join(snapshot(c) for c in wd.children)
