@@ -25,6 +25,7 @@ help:
 	@echo "make app              the classroom page (Q_vv explorer + blunder widget) with Voila"
 	@echo "make e2e              browser tests of the widgets (needs Chromium)"
 	@echo "make book             the web edition: every chapter with its outputs, in build/book/html"
+	@echo "make book-offline     the same, built in a network namespace with loopback only (proves it needs no network)"
 	@echo "make bench            compare numphot with OpenCV, pycolmap, statsmodels; writes benchmarks/RESULTS.md"
 
 $(BIN)/python:
