@@ -20,7 +20,7 @@ export OPENBLAS_NUM_THREADS ?= 1
 export OMP_NUM_THREADS ?= 1
 export MKL_NUM_THREADS ?= 1
 
-.PHONY: lab test exercises check-exercises clean-notebooks clean help app e2e bench versions
+.PHONY: lab test exercises check-exercises clean-notebooks clean help app e2e bench versions book book-offline
 
 help:
 	@echo "Targets (each installs what it needs into .venv on first use):"
@@ -31,6 +31,8 @@ help:
 	@echo "  make clean-notebooks  strip outputs and widget state from all notebooks"
 	@echo "  make app              the classroom page (Q_vv explorer + blunder widget) with Voila"
 	@echo "  make e2e              browser tests of the widgets (needs Chromium)"
+	@echo "  make book             the web edition: every chapter with its outputs, in build/book/html"
+	@echo "  make book-offline     the same, built in a network namespace with loopback only (proves it needs no network)"
 	@echo "  make bench            compare numphot with OpenCV, pycolmap, statsmodels; writes benchmarks/RESULTS.md"
 	@echo "  make versions         print the versions of the key packages and of Chromium"
 	@echo "  make clean            remove .venv and the test caches"
@@ -41,6 +43,7 @@ help:
 	@echo "  APP_PORT=$(APP_PORT)           port of make app (on 127.0.0.1)"
 	@echo "  PYTEST_ARGS=$(PYTEST_ARGS)  options of make test's pytest"
 	@echo "  E2E_ARGS=$(E2E_ARGS)  options of make e2e's pytest"
+	@echo "  BOOK_BUILD=$(BOOK_BUILD)     where make book writes the site and its execution cache"
 
 $(BIN)/python:
 	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info >= (3, 10) else "numphot needs Python >= 3.10; this is " + sys.version.split()[0] + ". Run: make PYTHON=python3.12 ...")'
@@ -98,3 +101,29 @@ $(BENCH_STAMP): pyproject.toml | $(STAMP)
 
 bench: $(BENCH_STAMP)
 	$(BIN)/python benchmarks/run.py
+
+# The web edition (README: "The web edition"). Installing needs PyPI and the npm
+# registry (once); the build itself runs offline: `make book-offline` runs it in a
+# network namespace without any network but loopback (Linux, root or user namespaces).
+BOOK_STAMP   := $(VENV)/.installed-book
+BOOK_BUILD   ?= build/book
+MATHJAX_VER  := 3.2.2
+MATHJAX_JS   := $(BOOK_BUILD)/vendor/node_modules/mathjax/es5/tex-chtml.js
+SPHINX_BOOK  = $(BIN)/python -m sphinx -b html -W --keep-going -q -c docs . $(BOOK_BUILD)/html
+
+$(BOOK_STAMP): pyproject.toml | $(STAMP)
+	$(BIN)/python -m pip install --quiet -e ".[test,book]"
+	@touch $@
+
+$(MATHJAX_JS):
+	@command -v npm >/dev/null 2>&1 || { echo "make book needs npm to install MathJax $(MATHJAX_VER) (apt-get install npm, or any Node.js)" >&2; exit 1; }
+	npm install --prefix $(BOOK_BUILD)/vendor --no-save --no-audit --no-fund --loglevel=error mathjax@$(MATHJAX_VER)
+	@test -f $@
+
+book: $(BOOK_STAMP) $(MATHJAX_JS)
+	NUMPHOT_BOOK_BUILD=$(abspath $(BOOK_BUILD)) $(SPHINX_BOOK)
+	@echo "book: $(BOOK_BUILD)/html/index.html"
+
+book-offline: $(BOOK_STAMP) $(MATHJAX_JS)
+	unshare -n sh -c 'ip link set lo up && NUMPHOT_BOOK_BUILD=$(abspath $(BOOK_BUILD)) $(SPHINX_BOOK)'
+	@echo "book (built without network): $(BOOK_BUILD)/html/index.html"
