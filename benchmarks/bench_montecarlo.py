@@ -15,7 +15,8 @@ from __future__ import annotations
 
 import time
 
-from numphot.blunders import indicate, layout_qvv, normal_case_pair, table_2_6
+from numphot.blunders import indicate
+from numphot.experiments import layout_qvv, normal_case_pair, table_2_6
 from numphot.stereogram import relative_orientation
 
 __all__ = ["LAYOUTS", "BLUNDERS", "orientations_of", "time_batched", "time_one_at_a_time"]

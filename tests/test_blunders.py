@@ -5,9 +5,12 @@ import pytest
 from hypothesis import given, settings, strategies as st
 from scipy import stats
 
+from numphot import blunder_tables, experiments, significance, tolerances
 from numphot import blunders as B
+from numphot.data import printed_table_2_6, printed_tables
 from numphot.adjust import adjust
 from numphot.layouts import molnar, printed_sqrt_qii
+from numphot.plots.blunders import blunder_table_html
 from numphot.stereogram import relative_orientation, relative_orientation_batch
 
 
@@ -59,7 +62,7 @@ def test_leave_one_out_is_the_discrepancy_without_the_point():
 
 def test_scaled_residual_maximum_is_at_the_blunder_for_large_blunders():
     """(2.20) |q_ij| <= sqrt(q_ii q_jj): v = nabla Qvv[:, j] has its largest |v_bar| at j."""
-    names, Q = B.layout_qvv("B")
+    names, Q = experiments.layout_qvv("B")
     for j in range(len(names)):
         assert B.max_abs_scaled_batch(Q[:, j], Q) == j
 
@@ -149,7 +152,7 @@ def test_error_and_trial_weights_enter_the_test():
 
 
 def test_error_and_trial_relative_orientation_finds_the_blunder():
-    names, left, right = B.normal_case_pair("B", sigma=0.01, seed=5, point="1041", blunder=0.08)
+    names, left, right = experiments.normal_case_pair("B", sigma=0.01, seed=5, point="1041", blunder=0.08)
     res = B.error_and_trial_relative_orientation(left, right, 152.0, delta=0.03, names=names)
     assert res.excluded_names == ["1041"]
     ref = relative_orientation(np.delete(left, 8, 0), np.delete(right, 8, 0), 152.0)
@@ -162,13 +165,13 @@ def test_stefanovic_k1_and_k2():
     t = np.arange(8.0)
     A = np.column_stack([np.ones(8), t])
     noise = np.array([0.01, -0.01, 0.0, 0.01, 0.0, -0.01, 0.01, 0.0])
-    r1 = B.stefanovic(adjust(A, 0.5 * t + noise + 0.1 * np.eye(8)[5]), 0.01)
+    r1 = significance.stefanovic(adjust(A, 0.5 * t + noise + 0.1 * np.eye(8)[5]), 0.01)
     assert r1.k == 1 and r1.blunders == [(5,)]
     assert r1.Delta[1][5] == pytest.approx(adjust(A, 0.5 * t + noise + 0.1 * np.eye(8)[5]).scaled_residuals[5] ** 2)
     l = 0.5 * t + noise
     l[2] += 0.08
     l[6] -= 0.08
-    r2 = B.stefanovic(adjust(A, l), 0.01, names=list("abcdefgh"))
+    r2 = significance.stefanovic(adjust(A, l), 0.01, names=list("abcdefgh"))
     assert r2.k == 2 and r2.blunder_names == [("c", "g")]
     # (2.17) equals the drop of the square sum when the group is left out
     g = r2.groups[2].index((2, 6))
@@ -184,23 +187,23 @@ def test_stefanovic_singular_groups_and_k_above_r():
     A = np.column_stack([np.ones(n), np.arange(n, dtype=float), np.zeros(n)])
     A[2, 2], A[3, 2] = 1.0, -1.0
     l = A[:, :2] @ [1, 0.5]  # exact data: nothing is found, every group is tested
-    res = B.stefanovic(adjust(A, l), 0.01, names=list("abcdefgh"))
+    res = significance.stefanovic(adjust(A, l), 0.01, names=list("abcdefgh"))
     assert res.k is None and res.blunders == []
     assert res.singular[2] == [(2, 3)]
     assert res.singular[1] == []
     assert np.isnan(res.Delta[2][res.groups[2].index((2, 3))])
     assert any(m.startswith("group c, d") and "singular" in m for m in res.messages)
     with pytest.raises(ValueError, match="needs k <= r = 1"):
-        B.stefanovic(adjust(A[:4], l[:4]), 0.01, k_max=2)
+        significance.stefanovic(adjust(A[:4], l[:4]), 0.01, k_max=2)
 
 
 def test_stefanovic_layout_D_pair_1030_2030_is_singular():
     """Molnár 2.2.3.1.1 D: the submatrix 1030-2030 of Qvv is singular."""
-    names, left, right = B.normal_case_pair("D", sigma=0.01, seed=0)
-    a = B._orientation_adjustment(left, right, 152.0)
+    names, left, right = experiments.normal_case_pair("D", sigma=0.01, seed=0)
+    a = blunder_tables.orientation_adjustment(left, right, 152.0)
     bat = relative_orientation_batch(left[None], right[None], 152.0)
     np.testing.assert_allclose(a.v, bat.v[0], atol=1e-12)  # the Adjustment is the converged orientation
-    res = B.stefanovic(a, 0.01, k_max=2, names=names)
+    res = significance.stefanovic(a, 0.01, k_max=2, names=names)
     i, j = names.index("1030"), names.index("2030")
     assert (i, j) in res.singular[2]
     assert any("1030, 2030" in m for m in res.messages)
@@ -208,35 +211,35 @@ def test_stefanovic_layout_D_pair_1030_2030_is_singular():
 
 # ----------------------------------------------------------------------------- Baarda, F, tolerances
 def test_baarda_delta0():
-    k, d0 = B.baarda_delta0(0.001, 0.80)
+    k, d0 = significance.baarda_delta0(0.001, 0.80)
     assert (round(k, 2), round(d0, 2)) == (3.29, 4.13)
-    k, d0 = B.baarda_delta0(0.05, 0.80)
+    k, d0 = significance.baarda_delta0(0.05, 0.80)
     assert (round(k, 2), round(d0, 2)) == (1.96, 2.80)
     with pytest.raises(ValueError, match="alpha must lie strictly between 0 and 1"):
-        B.baarda_delta0(1.5)
+        significance.baarda_delta0(1.5)
 
 
 def test_w_test_and_minimal_detectable_blunder():
     A, l = line(10, blunders=[(4, 0.1)], seed=7)
     a = adjust(A, l)
-    res = B.w_test(a, 0.01)
+    res = significance.w_test(a, 0.01)
     assert res.indicated == 4 and res.rejected[4]
     np.testing.assert_allclose(res.w, a.scaled_residuals / 0.01)
-    np.testing.assert_allclose(res.mdb, B.baarda_delta0()[1] * 0.01 / np.sqrt(np.diag(a.Qvv)), rtol=1e-4)
-    np.testing.assert_allclose(B.minimal_detectable_blunder(a.Qvv, 0.01), a.minimal_detectable_blunder(0.01))
+    np.testing.assert_allclose(res.mdb, significance.baarda_delta0()[1] * 0.01 / np.sqrt(np.diag(a.Qvv)), rtol=1e-4)
+    np.testing.assert_allclose(significance.minimal_detectable_blunder(a.Qvv, 0.01), a.minimal_detectable_blunder(0.01))
     np.testing.assert_allclose(
-        B.minimal_detectable_blunder(a.Qvv, 0.01, alpha=0.001, beta=0.8), res.mdb, rtol=1e-12
+        significance.minimal_detectable_blunder(a.Qvv, 0.01, alpha=0.001, beta=0.8), res.mdb, rtol=1e-12
     )
     A0, l0 = line(10, seed=7)
-    assert B.w_test(adjust(A0, l0), 0.01).indicated is None
+    assert significance.w_test(adjust(A0, l0), 0.01).indicated is None
     with pytest.raises(ValueError, match="give both alpha and beta"):
-        B.minimal_detectable_blunder(a.Qvv, 0.01, alpha=0.01)
+        significance.minimal_detectable_blunder(a.Qvv, 0.01, alpha=0.01)
 
 
 def test_mdb_2_14_of_layouts():
     """(2.14): 3 sigma / sqrt(q_ii); a corner of E (q = .24) needs 0.061 mm, the middle points 0.037 mm."""
-    names, Q = B.layout_qvv("E")
-    mdb = B.minimal_detectable_blunder(Q, 0.01)
+    names, Q = experiments.layout_qvv("E")
+    mdb = significance.minimal_detectable_blunder(Q, 0.01)
     assert mdb[names.index("1010")] == pytest.approx(0.03 / 0.491, abs=1e-3)
     assert mdb[names.index("1011")] == pytest.approx(0.03 / 0.819, abs=1e-3)
 
@@ -246,50 +249,50 @@ def test_mdb_2_14_of_layouts():
 )
 def test_f_test_printed_values(table, r):
     """Tables 2.2-2.5: sigma0^2/sigma^2 and F_{.05, r, inf} as printed (one decimal)."""
-    t = B.PRINTED_TABLES[table]
-    res = B.f_test_sigma0(t["sigma0"], 0.01, r)
+    t = printed_tables()[table]
+    res = significance.f_test_sigma0(t["sigma0"], 0.01, r)
     assert round(res.critical, 1) == t["f_critical"]
     assert abs(res.ratio - t["f_ratio"]) <= 0.06
     assert res.rejected == (t["f_ratio"] > t["f_critical"])
 
 
 def test_f_test_errors_and_arrays():
-    res = B.f_test_sigma0([0.01, 0.02], 0.01, 3)
+    res = significance.f_test_sigma0([0.01, 0.02], 0.01, 3)
     assert res.rejected.tolist() == [False, True]
     with pytest.raises(ValueError, match="redundancy r >= 1"):
-        B.f_test_sigma0(0.01, 0.01, 0)
+        significance.f_test_sigma0(0.01, 0.01, 0)
 
 
 def test_tolerances_2_2_3_2():
-    assert B.tolerance_relative_orientation(0.01) == pytest.approx(0.03)
-    assert B.mu_xy(0.01, 3000) == pytest.approx(0.03)
-    assert B.mu_xy(0.01, 1000) == pytest.approx(0.03)  # M < 3000 taken as 3000
-    assert B.mu_xy(0.01, 18000) == pytest.approx(0.06)
-    np.testing.assert_allclose(B.mu_xy(0.012, [2000, 10500]), [0.036, 0.036 * 1.5])
-    assert B.mu_z(0.01, 152.0, 90.0) == pytest.approx(5 * 152 / 90 * 0.01)
+    assert tolerances.tolerance_relative_orientation(0.01) == pytest.approx(0.03)
+    assert tolerances.mu_xy(0.01, 3000) == pytest.approx(0.03)
+    assert tolerances.mu_xy(0.01, 1000) == pytest.approx(0.03)  # M < 3000 taken as 3000
+    assert tolerances.mu_xy(0.01, 18000) == pytest.approx(0.06)
+    np.testing.assert_allclose(tolerances.mu_xy(0.012, [2000, 10500]), [0.036, 0.036 * 1.5])
+    assert tolerances.mu_z(0.01, 152.0, 90.0) == pytest.approx(5 * 152 / 90 * 0.01)
     with pytest.raises(ValueError, match="t must be a positive"):
-        B.mu_xy(-0.01, 5000)
+        tolerances.mu_xy(-0.01, 5000)
     with pytest.raises(ValueError, match="photo-scale denominator"):
-        B.mu_xy(0.01, 0)
+        tolerances.mu_xy(0.01, 0)
     with pytest.raises(ValueError, match="p must be a positive"):
-        B.mu_z(0.01, 152.0, 0.0)
+        tolerances.mu_z(0.01, 152.0, 0.0)
 
 
 # ----------------------------------------------------------------------------- Wilson
 def test_wilson_matches_scipy():
     for k, n in [(0, 15), (2, 15), (7, 10), (1000, 1000), (37, 1500)]:
-        lo, hi = B.wilson_interval(k, n)
+        lo, hi = experiments.wilson_interval(k, n)
         ci = stats.binomtest(k, n).proportion_ci(0.95, method="wilson")
         assert (lo, hi) == pytest.approx((ci.low, ci.high), abs=1e-12)
     with pytest.raises(ValueError, match="0 <= successes <= n"):
-        B.wilson_interval(5, 4)
+        experiments.wilson_interval(5, 4)
 
 
 # ----------------------------------------------------------------------------- layouts, printed tables
 @pytest.mark.parametrize("layout", ["B", "C", "D", "E"])
 def test_sqrt_qii_match_the_printed_tables(layout):
     """sqrt(q_ii) of the normal-case orientation vs the three-digit columns of tables 2.4, 2.7, 2.8, 2.5."""
-    names, Q = B.layout_qvv(layout)
+    names, Q = experiments.layout_qvv(layout)
     pnames, s = printed_sqrt_qii(layout)
     assert names == pnames
     assert np.max(np.abs(np.sqrt(np.diag(Q)) - s)) < 0.02
@@ -297,15 +300,15 @@ def test_sqrt_qii_match_the_printed_tables(layout):
 
 def test_table_2_3_layout_is_six_points():
     """Table 2.3: r = 1, all |v_bar| equal -- the blunder can be detected but not located."""
-    t = B.blunder_table("F1", "1010", 0.05, drop=("1031",), seed=0)
-    assert t.names == B.PRINTED_TABLES["2.3"]["names"]
+    t = blunder_tables.blunder_table("F1", "1010", 0.05, drop=("1031",), seed=0)
+    assert t.names == printed_tables()["2.3"]["names"]
     np.testing.assert_allclose(np.abs(t.v_bar), np.abs(t.v_bar[0]), rtol=1e-6)
-    np.testing.assert_allclose(t.sqrt_q, B.PRINTED_TABLES["2.3"]["sqrt_q"], atol=0.02)
+    np.testing.assert_allclose(t.sqrt_q, printed_tables()["2.3"]["sqrt_q"], atol=0.02)
     assert t.f_test.r == 1
 
 
 def test_printed_table_2_6_percentages():
-    t = B.printed_table_2_6()
+    t = printed_table_2_6()
     assert sorted(t) == ["B", "C", "D", "E", "F1"]
     assert sum(v["n"] for v in t.values()) * 8 == 400  # "the results of 400 of them"
     assert t["C"]["max_abs_loo"].tolist() == [7] + [5] * 7
@@ -315,7 +318,7 @@ def test_printed_table_2_6_percentages():
 def test_deterministic_plateaus_match_the_printed_columns():
     """For large blunders the printed constant columns are fixed by Qvv alone (2.2):
     C 4 of 10 by max|v|, D 1 of 10 by max|v_minus| and max|v|, E 3 and 5 of 8."""
-    rates = {lay: B.asymptotic_mistake_rates(B.layout_qvv(lay)[1]) for lay in "BCDE"}
+    rates = {lay: experiments.asymptotic_mistake_rates(experiments.layout_qvv(lay)[1]) for lay in "BCDE"}
     assert rates["B"] == {"max_abs_scaled": 0.0, "max_abs_loo": 0.0, "max_abs_v": 0.0}
     assert rates["C"]["max_abs_v"] == pytest.approx(0.4)
     assert rates["D"]["max_abs_loo"] == pytest.approx(0.1) and rates["D"]["max_abs_v"] == pytest.approx(0.1)
@@ -324,51 +327,52 @@ def test_deterministic_plateaus_match_the_printed_columns():
 
 # ----------------------------------------------------------------------------- simulation
 def test_normal_case_pair():
-    names, left, right = B.normal_case_pair("C", sigma=0.0, point="2020", blunder=0.05)
+    names, left, right = experiments.normal_case_pair("C", sigma=0.0, point="2020", blunder=0.05)
     d = left - right
     np.testing.assert_allclose(d[:, 0], 90.0)
     assert d[names.index("2020"), 1] == pytest.approx(-0.05)
     assert np.count_nonzero(d[:, 1]) == 1
-    _, _, r2 = B.normal_case_pair("C", sigma=0.01, seed=3, point="2020", blunder=0.05, noise_on_blunder=False)
+    _, _, r2 = experiments.normal_case_pair("C", sigma=0.01, seed=3, point="2020", blunder=0.05, noise_on_blunder=False)
     assert r2[names.index("2020"), 1] - left[names.index("2020"), 1] == pytest.approx(0.05)
     with pytest.raises(ValueError, match="point '3030' is not in layout 'C'"):
-        B.normal_case_pair("C", point="3030", blunder=0.1)
+        experiments.normal_case_pair("C", point="3030", blunder=0.1)
 
 
 def test_blunder_table_rows_and_markers():
-    t = B.blunder_table("C", "1010", 0.10, seed=2)
+    t = blunder_tables.blunder_table("C", "1010", 0.10, seed=2)
     assert [r["N"] for r in t.rows] == list(t.names)
     assert t.rows[0]["distorted"] and sum(r["distorted"] for r in t.rows) == 1
     marked = {k for r in t.rows for k in r["marks"]}
     assert marked == set(B.INDICATORS)
-    assert "&lt;-- max abs" in t.html() and "xxx" in t.html()
+    html = blunder_table_html(t)
+    assert "&lt;-- max abs" in html and "xxx" in html
     np.testing.assert_allclose(t.v_bar, t.v / t.sqrt_q)
     np.testing.assert_allclose(t.v_minus, t.v / t.sqrt_q**2)
-    t2 = B.blunder_table("C", "1010", 10, unit="sigma", seed=2)
+    t2 = blunder_tables.blunder_table("C", "1010", 10, unit="sigma", seed=2)
     np.testing.assert_allclose(t2.v, t.v)
     with pytest.raises(ValueError, match="unit must be 'mm' or 'sigma'"):
-        B.blunder_table("C", "1010", 1, unit="cm")
+        blunder_tables.blunder_table("C", "1010", 1, unit="cm")
     with pytest.raises(ValueError, match="unknown layout 'Z'"):
-        B.blunder_table("Z", "1010", 1)
+        blunder_tables.blunder_table("Z", "1010", 1)
 
 
 def test_table_2_7_corner_blunder_pattern():
     """Table 2.7: without noise, max|v| of a blunder in corner 1010 of "C" lies at 1020, max|v_bar| at 1010."""
-    t = B.blunder_table("C", "1010", 0.10, sigma=1e-6, seed=0)
+    t = blunder_tables.blunder_table("C", "1010", 0.10, sigma=1e-6, seed=0)
     assert t.indicated["max_abs_v"] == "1020"
     assert t.indicated["max_abs_scaled"] == "1010"
 
 
 # ----------------------------------------------------------------------------- Table 2.6
 def test_table_2_6_api_and_determinism():
-    t = B.table_2_6(layouts=("B", "E"), blunders=(3, 10), trials=4, seed=11)
+    t = experiments.table_2_6(layouts=("B", "E"), blunders=(3, 10), trials=4, seed=11)
     assert list(t) == ["B", "E"]
     for lay in t:
         assert list(t[lay]) == ["max_abs_scaled", "max_abs_loo", "max_abs_v"]
         for rates in t[lay].values():
             assert isinstance(rates, np.ndarray) and rates.shape == (2,)
             assert np.all((0 <= rates) & (rates <= 1))
-    t2 = B.table_2_6(layouts=("B", "E"), blunders=(3, 10), trials=4, seed=11)
+    t2 = experiments.table_2_6(layouts=("B", "E"), blunders=(3, 10), trials=4, seed=11)
     for lay in t:
         for k in t[lay]:
             np.testing.assert_array_equal(t[lay][k], t2[lay][k])
@@ -395,8 +399,8 @@ def test_table_2_6_batch_matches_single_solver():
 
 def test_linear_and_nonlinear_experiments_agree():
     """The same random errors through v = -Qvv l and through the iterated orientation give equal rates."""
-    a = B.location_experiment("C", blunders=(4, 8), trials=20, model="nonlinear")
-    b = B.location_experiment("C", blunders=(4, 8), trials=20, model="linear")
+    a = experiments.location_experiment("C", blunders=(4, 8), trials=20, model="nonlinear")
+    b = experiments.location_experiment("C", blunders=(4, 8), trials=20, model="linear")
     for k in B.INDICATORS:
         assert np.max(np.abs(a.rates()[k] - b.rates()[k])) <= 0.02
 
@@ -405,7 +409,7 @@ def test_main_finding_of_table_2_6():
     """Molnár 2.2.3.1.3: from 5 sigma on, max|v_bar| makes no more mistakes than the other
     indicators (Wilson 95 % intervals overlap or lie below)."""
     for lay in ("B", "C", "E"):
-        ex = B.location_experiment(lay, blunders=(5, 7, 10), trials=40, model="linear")
+        ex = experiments.location_experiment(lay, blunders=(5, 7, 10), trials=40, model="linear")
         ci = ex.intervals()
         for other in ("max_abs_loo", "max_abs_v"):
             assert np.all(ci["max_abs_scaled"][0] <= ci[other][1])
@@ -413,27 +417,27 @@ def test_main_finding_of_table_2_6():
 
 def test_ties_are_shared():
     """F1: the four corners have fully dependent residuals; for large blunders max|v_bar| ties among them."""
-    ex = B.location_experiment("F1", blunders=(50,), trials=5, model="linear")
+    ex = experiments.location_experiment("F1", blunders=(50,), trials=5, model="linear")
     assert ex.rates()["max_abs_scaled"][0] == pytest.approx(3 / 7, abs=0.02)
-    ex = B.location_experiment("F1", blunders=(50,), trials=5, model="linear", ties="mistake")
+    ex = experiments.location_experiment("F1", blunders=(50,), trials=5, model="linear", ties="mistake")
     assert ex.rates()["max_abs_scaled"][0] >= 4 / 7
 
 
 def test_experiment_input_errors():
     with pytest.raises(ValueError, match="unknown layout 'G'"):
-        B.location_experiment("G")
+        experiments.location_experiment("G")
     with pytest.raises(ValueError, match="trials must be a positive integer"):
-        B.location_experiment("B", trials=0)
+        experiments.location_experiment("B", trials=0)
     with pytest.raises(ValueError, match="model must be 'nonlinear' or 'linear'"):
-        B.location_experiment("B", model="quadratic")
+        experiments.location_experiment("B", model="quadratic")
     with pytest.raises(ValueError, match="ties must be"):
-        B.location_experiment("B", ties="coin")
+        experiments.location_experiment("B", ties="coin")
     with pytest.raises(ValueError, match="blunders must be a non-empty sequence"):
-        B.location_experiment("B", blunders=())
+        experiments.location_experiment("B", blunders=())
 
 
 def test_probability_of_printed_and_common_noise():
-    ex = B.location_experiment("B", blunders=(3, 4, 5, 6, 7, 8, 9, 10), trials=30, model="linear", common_noise=True)
-    p = B.probability_of_printed(ex, B.printed_table_2_6()["B"])
+    ex = experiments.location_experiment("B", blunders=(3, 4, 5, 6, 7, 8, 9, 10), trials=30, model="linear", common_noise=True)
+    p = experiments.probability_of_printed(ex, printed_table_2_6()["B"])
     assert set(p) == set(B.INDICATORS) and all(0 <= x <= 1 for x in p.values())
     assert ex.per_trial["max_abs_v"].sum(axis=1) == pytest.approx(ex.mistakes["max_abs_v"])

@@ -12,15 +12,8 @@ from numphot.data import (
     hallert_dataset,
     hallert_decisions,
 )
-from numphot.parallax import (
-    ELEMENTS,
-    POINTS6,
-    POINTS9,
-    POINTS15,
-    relative_orientation,
-    rounding_bound,
-    smallest_parallax_change,
-)
+from numphot.parallax import ELEMENTS, POINTS6, POINTS9, POINTS15, relative_orientation
+from numphot.appendix import rounding_bound, smallest_parallax_change
 
 DATA = hallert_appendix()
 KEYS = list(DATA)

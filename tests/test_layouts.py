@@ -5,20 +5,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from numphot.adjust import adjust
-from numphot.layouts import (
-    MOLNAR_LAYOUTS,
-    compare_with_printed,
-    draw_geometric_weights,
-    grid_xy,
-    hallert,
-    molnar,
-    normal_case_design_matrix,
-    printed_qvv,
-    printed_sqrt_qii,
-    qvv_summary,
-    simulate_parallaxes,
-    simulate_residuals,
-)
+from numphot.layouts import (MOLNAR_LAYOUTS, compare_with_printed, grid_xy, hallert, molnar, normal_case_design_matrix, printed_qvv, printed_sqrt_qii, qvv_summary, simulate_parallaxes, simulate_residuals)
+from numphot.plots.residuals import draw_geometric_weights
 from numphot.parallax import design_matrix, nine_point_vv, six_point_vv
 
 ALL = tuple(MOLNAR_LAYOUTS)

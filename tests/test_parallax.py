@@ -11,32 +11,10 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from numphot.adjust import NothingCheckedWarning, adjust
-from numphot.parallax import (
-    ELEMENTS,
-    POINTS6,
-    POINTS9,
-    POINTS15,
-    design_matrix,
-    fifteen_point_solution,
-    fifteen_point_vv,
-    nine_point_solution,
-    nine_point_vv,
-    nine_point_vv_as_printed,
-    plot_residuals,
-    point_xy,
-    printed_formulas,
-    relative_orientation,
-    rounding_bound,
-    six_point_coefficients,
-    six_point_solution,
-    six_point_vv,
-    smallest_parallax_change,
-    solution_coefficients,
-    symbolic_design_matrix,
-    symbolic_normal_equations,
-    symbolic_solution,
-    weight_numbers,
-)
+from numphot.parallax import (ELEMENTS, POINTS6, POINTS9, POINTS15, design_matrix, fifteen_point_solution, fifteen_point_vv, nine_point_solution, nine_point_vv, nine_point_vv_as_printed, point_xy, relative_orientation, six_point_coefficients, six_point_solution, six_point_vv, solution_coefficients, weight_numbers)
+from numphot.plots.parallax import plot_residuals
+from numphot.parallax_symbolic import (printed_formulas, symbolic_design_matrix, symbolic_normal_equations, symbolic_solution)
+from numphot.appendix import rounding_bound, smallest_parallax_change
 
 # Camera A, operator Dowdy (appendix 2.1), the six orientation points
 DOWDY_A = {"11": 0.340, "13": 0.816, "31": 0.0, "33": 0.802, "51": 0.384, "53": 1.490}

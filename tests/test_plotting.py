@@ -9,7 +9,7 @@ from hypothesis import given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
-from numphot import plotting as npl  # noqa: E402
+from numphot.plots import drawing as npl  # noqa: E402
 from numphot.parallax import POINTS6, POINTS9, POINTS15, design_matrix, point_xy  # noqa: E402
 
 B, D, H = 100.0, 100.0, 150.0

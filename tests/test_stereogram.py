@@ -11,13 +11,8 @@ from hypothesis import given, settings, strategies as st
 from numphot.bundle import bundle_relative_orientation
 from numphot.rotation import project, rotation_matrix
 from numphot.simulate import DISTRIBUTIONS, pair
-from numphot.stereogram import (X0_METHODS, ConvergenceError, coplanarity_determinant, default_Bx,
-                                format_history, model_coordinates, normal_image_of_ray,
-                                normal_stereogram, observation_equations,
-                                observation_equations_second_system, plot_convergence,
-                                plot_geometry, px0_second_system, relative_orientation,
-                                relative_orientation_batch, relative_orientation_second_system,
-                                symbolic_coplanarity, x0, x0_gain, x0_second_system, y0)
+from numphot.stereogram import (X0_METHODS, ConvergenceError, coplanarity_determinant, default_Bx, format_history, model_coordinates, normal_image_of_ray, normal_stereogram, observation_equations, observation_equations_second_system, px0_second_system, relative_orientation, relative_orientation_batch, relative_orientation_second_system, symbolic_coplanarity, x0, x0_gain, x0_second_system, y0)
+from numphot.plots.stereogram import plot_convergence, plot_geometry
 
 TRUTH = ("omega", "phi", "kappa", "tan_tau", "tan_nu")
 
@@ -404,7 +399,7 @@ def test_relor_sample_real_pair():
 
 def test_plot_helpers_smoke():
     import matplotlib.pyplot as plt
-    from numphot.stereogram import plot_ray_depths, plot_x0_errors
+    from numphot.plots.stereogram import plot_ray_depths, plot_x0_errors
     fig, (a1, a2) = plt.subplots(1, 2)
     xy = plot_ray_depths(a1, [-40.0, 30.0], 152.0, 90.0, 3.0, 4.0, np.linspace(-170, -130, 5))
     assert xy.shape == (5, 2)

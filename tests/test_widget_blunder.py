@@ -7,6 +7,8 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 from numphot import blunders as B  # noqa: E402
+from numphot import blunder_tables  # noqa: E402
+from numphot.data import printed_tables  # noqa: E402
 from numphot.widgets.blunder import BlunderWidget  # noqa: E402
 
 
@@ -16,7 +18,7 @@ def wdg():
 
 
 def test_initial_state_matches_the_pure_function(wdg):
-    ref = B.blunder_table("C", "1010", 0.10, seed=2)
+    ref = blunder_tables.blunder_table("C", "1010", 0.10, seed=2)
     assert wdg.panel.message == ""
     assert [r["N"] for r in wdg.table] == list(ref.names)
     np.testing.assert_allclose([r["v"] for r in wdg.table], ref.v)
@@ -28,7 +30,7 @@ def test_initial_state_matches_the_pure_function(wdg):
 
 
 def test_sqrt_q_follow_the_printed_table_2_7(wdg):
-    printed = B.PRINTED_TABLES["2.7"]["sqrt_q"]
+    printed = printed_tables()["2.7"]["sqrt_q"]
     np.testing.assert_allclose([r["sqrt_q"] for r in wdg.table], printed, atol=0.02)
 
 

@@ -8,7 +8,7 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 from numphot.parallax import POINTS15, design_matrix, point_xy  # noqa: E402
-from numphot.plotting import format_value  # noqa: E402
+from numphot.plots.drawing import format_value  # noqa: E402
 from numphot.widgets.parallax import ELEMENTS, SLIDER_UNITS, ParallaxFieldWidget  # noqa: E402
 
 B, D, H = 100.0, 100.0, 150.0

@@ -30,7 +30,7 @@ def _blunder_rows(out):
 
 
 def _expected_blunder_rows(layout, point, blunder, sigma, seed):
-    from numphot.blunders import blunder_table
+    from numphot.blunder_tables import blunder_table
 
     res = blunder_table(layout, point, blunder, sigma=sigma, seed=seed, unit="mm")
     return [["xxx" if r["distorted"] else "", r["N"], f"{r['v']:.3f}", f"{r['sqrt_q']:.3f}", f"{r['v_bar']:.3f}",

@@ -90,8 +90,6 @@ __all__ = [
     "worked_figures",
     "ModelCorrection",
     "simulate_model",
-    "plot_model_correction",
-    "plot_standard_error_h",
 ]
 
 #: The three elevation control points of Hallert (12) and of the appendix accuracy formulas.
@@ -852,93 +850,3 @@ def simulate_model(b, d, h, elements, *, mu=0.0, seed=0, n=9, printed=False):
     corr = np.column_stack([C["x"] @ est, C["y"] @ est, C["h"] @ est])
     return ModelCorrection(b=b, d=d, h=h, truth=t, estimate=est, parallaxes=parallaxes,
                            ground=ground, model=model, corrected=model + corr)
-
-
-def plot_model_correction(axes, result, *, scale=None):
-    """Draw the deformation and the residual after correction of a :class:`ModelCorrection`.
-
-    Two panels: the elevation error as colour and the plane error as arrows,
-    before (``axes[0]``) and after (``axes[1]``) the correction, with the same
-    colour scale, so the nearly empty second panel shows what the correction did.
-
-    Parameters
-    ----------
-    axes : sequence of 2 Axes
-    result : ModelCorrection
-    scale : float, optional
-        Arrow length per mm of plane error (default: largest = a fifth of ``b``).
-
-    Returns
-    -------
-    list of matplotlib artists (the two scatter plots)
-
-    Examples
-    --------
-    >>> from matplotlib.figure import Figure
-    >>> r = simulate_model(100, 100, 150, [0.5, 0.3, 4e-3, -3e-3, 2e-3])
-    >>> art = plot_model_correction(Figure().subplots(1, 2), r)
-    >>> len(art)
-    2
-    """
-    axes = list(np.ravel(axes))
-    if len(axes) != 2:
-        raise ValueError(f"need 2 axes (before, after); got {len(axes)}.")
-    D, R = result.deformation, result.residual
-    vmax = float(np.abs(D[:, 2]).max()) or 1.0
-    plane = float(np.hypot(D[:, 0], D[:, 1]).max()) or 1.0
-    scale = 0.2 * result.b / plane if scale is None else float(scale)
-    g = result.ground
-    out = []
-    for ax, E, title in ((axes[0], D, "model before correction"), (axes[1], R, "after (11), (13), (14)")):
-        sc = ax.scatter(g[:, 0], g[:, 1], c=E[:, 2], cmap="RdBu_r", vmin=-vmax, vmax=vmax, s=40)
-        ax.quiver(g[:, 0], g[:, 1], E[:, 0] * scale, E[:, 1] * scale, angles="xy",
-                  scale_units="xy", scale=1, width=0.004)
-        ax.set_title(f"{title}\nmax |dz| = {np.abs(E[:, 2]).max():.3g} mm", fontsize=10)
-        ax.set_aspect("equal")
-        ax.set_xlabel("x (mm)")
-        out.append(sc)
-    axes[0].set_ylabel("y (mm)")
-    axes[1].figure.colorbar(out[0], ax=axes, label="elevation error (mm)", shrink=0.8)
-    return out
-
-
-def plot_standard_error_h(ax, b, d, h, mu=1.0, mu_x=None, *, n=41, levels=12):
-    """Contour map of ``M_h`` (:func:`standard_error_h`) over the neat model, control points marked.
-
-    Parameters
-    ----------
-    ax : matplotlib.axes.Axes
-    b, d, h : float
-        mm.
-    mu : float
-        y-parallax standard error (mm); 1 draws ``M_h / mu``.
-    mu_x : float, optional
-        x-parallax standard error, default ``mu``.
-    n : int
-        Grid points per side.
-    levels : int
-        Number of contour levels.
-
-    Returns
-    -------
-    matplotlib.contour.QuadContourSet
-
-    Examples
-    --------
-    >>> from matplotlib.figure import Figure
-    >>> cs = plot_standard_error_h(Figure().add_subplot(), 92, 92, 150)
-    >>> round(float(cs.get_array().max()), 1) >= 2.5
-    True
-    """
-    b, d, h = positive_lengths(b=b, d=d, h=h)
-    X, Y = np.meshgrid(np.linspace(0, b, int(n)), np.linspace(-d, d, int(n)))
-    M = standard_error_h(X.ravel(), Y.ravel(), b, d, h, mu, mu_x).reshape(X.shape)
-    cs = ax.contourf(X, Y, M, levels=levels, cmap="viridis")
-    ax.figure.colorbar(cs, ax=ax, label="M_h" + (" / mu" if mu == 1.0 else " (mm)"))
-    xc, yc = point_xy(list(CONTROL_POINTS), b, d).T
-    ax.plot(xc, yc, "w^", ms=9, mec="k", clip_on=False, zorder=5, label="control points 11, 51, 33")
-    ax.set_aspect("equal")
-    ax.set_xlabel("x (mm)")
-    ax.set_ylabel("y (mm)")
-    ax.legend(loc="upper center", fontsize=8, bbox_to_anchor=(0.5, -0.15))
-    return cs

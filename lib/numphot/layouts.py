@@ -105,15 +105,14 @@ Examples
 """
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
-from importlib import resources
 
 import numpy as np
 
 from numphot._validate import positive_lengths
 
 from numphot.adjust import adjust
+from numphot.data import molnar_qvv_examples
 
 __all__ = [
     "MOLNAR_LAYOUTS",
@@ -129,7 +128,6 @@ __all__ = [
     "compare_with_printed",
     "simulate_parallaxes",
     "simulate_residuals",
-    "draw_geometric_weights",
 ]
 
 #: Unknowns of Molnár (1.21), in the order of the design-matrix columns.
@@ -328,8 +326,7 @@ def molnar(name, b=90.0, d=90.0):
 
 
 def _examples():
-    text = resources.files("numphot").joinpath("data/molnar/qvv_examples.json").read_text(encoding="utf-8")
-    return json.loads(text)
+    return molnar_qvv_examples()
 
 
 def printed_qvv(name):
@@ -714,54 +711,3 @@ def simulate_residuals(Qvv, sigma=0.01, n_sim=2000, seed=0):
     rng = np.random.default_rng(seed)
     E = rng.normal(0.0, float(sigma), (int(n_sim), Q.shape[0]))
     return -E @ Q.T
-
-
-def draw_geometric_weights(ax, names, xy, summary=None, *, b=None, d=None, title=None, scale=40.0):
-    """Draw a layout with circles of diameter ``∝ sqrt(q_ii)``, the scheme of Molnár's figures.
-
-    Poorly checked points get red circles; nearly singular pairs are joined by
-    a dashed line.  Uses :func:`numphot.plotting.draw_points`.
-
-    Parameters
-    ----------
-    ax : matplotlib.axes.Axes
-    names, xy
-        The layout (mm).
-    summary : QvvSummary, optional
-        Default: ``qvv_summary(xy, names=names)``.
-    b, d : float, optional
-        Draw the model area ``0 <= x <= b``, ``-d <= y <= d``.
-    title : str, optional
-    scale : float
-        Circle diameter in points for ``sqrt(q_ii) = 1``.
-
-    Returns
-    -------
-    matplotlib.collections.PathCollection
-        The circles.
-
-    Examples
-    --------
-    >>> from matplotlib.figure import Figure
-    >>> ax = Figure().add_subplot()
-    >>> names, xy = molnar("A")
-    >>> circles = draw_geometric_weights(ax, names, xy, b=90, d=90)
-    >>> len(circles.get_sizes())
-    6
-    """
-    from numphot.plotting import draw_points
-
-    s = qvv_summary(xy, names=names) if summary is None else summary
-    xy = np.asarray(xy, dtype=float)
-    outline = (b, d) if b is not None and d is not None else None
-    for i, j, _ in s.dependent_pairs:
-        ax.plot(xy[[i, j], 0], xy[[i, j], 1], ls="--", color="#b35c00", lw=1.2, zorder=2)
-    draw_points(ax, names, xy, outline=outline, size=10, fontsize=7)
-    bad = set(s.weak) | set(s.uncheckable)
-    circles = ax.scatter(xy[:, 0], xy[:, 1], s=(scale * s.sqrt_qii) ** 2, facecolors="none",
-                         edgecolors=["#b00020" if i in bad else "tab:blue" for i in range(s.n)],
-                         linewidths=1.3, zorder=4)
-    ax.margins(0.18)
-    if title:
-        ax.set_title(title, fontsize=10)
-    return circles

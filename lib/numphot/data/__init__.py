@@ -1,5 +1,20 @@
 """Data sets of the course, shipped inside the package (CSV/JSON, read with importlib.resources).
 
+Every number printed in the two papers that the course reproduces lives here,
+beside the README that records how each doubtful OCR cell was decided
+(``hallert/README.md``, ``molnar/README.md``):
+
+=====================================  ==============================================
+loader                                 printed values
+=====================================  ==============================================
+:func:`hallert_appendix`,              Hallert's appendix: parallaxes, residuals and
+:func:`hallert_dataset`                results of three cameras and two operators
+:func:`molnar_qvv_examples`            Molnár's ``Qvv`` of the layouts A-F2 (2.2.3.1.1)
+                                       and the three-digit ``sqrt(q_ii)`` columns
+:func:`printed_tables`                 Molnár's tables 2.2-2.5, 2.7, 2.8
+:func:`printed_table_2_6`              Molnár's Table 2.6 (mistakes of the indicators)
+=====================================  ==============================================
+
 Hallert's appendix
 ------------------
 :func:`hallert_appendix` returns the six data sets of the appendix in which Hallert
@@ -33,12 +48,15 @@ Examples
 """
 from __future__ import annotations
 
+import copy
 import csv
 import io
 import json
 from dataclasses import dataclass
 from functools import lru_cache
 from importlib import resources
+
+import numpy as np
 
 __all__ = [
     "HallertPoint",
@@ -47,7 +65,14 @@ __all__ = [
     "hallert_dataset",
     "hallert_auxiliary_positions",
     "hallert_decisions",
+    "molnar_qvv_examples",
+    "printed_tables",
+    "printed_table_2_6",
+    "TABLE_2_6_INDICATORS",
 ]
+
+#: Columns of the indicators in ``molnar/table_2_6.csv`` (the names of :data:`numphot.blunders.INDICATORS`).
+TABLE_2_6_INDICATORS = ("max_abs_scaled", "max_abs_loo", "max_abs_v")
 
 _KNOWN = {f"{r}{c}" for r in "12345" for c in "123"}
 
@@ -257,3 +282,95 @@ def hallert_auxiliary_positions() -> dict:
 def hallert_decisions() -> str:
     """The README of the Hallert data (the list of every decision about doubtful cells), as text."""
     return _text("README.md")
+
+
+# --------------------------------------------------------------------------- Molnár
+
+
+def _molnar_text(name):
+    return resources.files("numphot.data").joinpath("molnar", name).read_text(encoding="utf-8")
+
+
+@lru_cache(maxsize=1)
+def _qvv_examples():
+    return json.loads(_molnar_text("qvv_examples.json"))
+
+
+def molnar_qvv_examples() -> dict:
+    """Molnár's printed ``Qvv`` of the layouts A-F2 and the ``sqrt(q_ii)`` columns, as stored.
+
+    Returns the content of ``molnar/qvv_examples.json`` (a fresh copy):
+    ``{"examples": {layout: {"names": [...], "upper": [[q_ii, q_i,i+1, ...], ...]}},
+    "sqrt_qii_tables": {layout: {"sqrt_qii": [...], ...}}, ...}``; ``None`` marks a cell
+    lost in the transcript.  :func:`numphot.layouts.printed_qvv` builds the matrices.
+
+    Examples
+    --------
+    >>> ex = molnar_qvv_examples()
+    >>> sorted(ex["examples"])[:3], ex["examples"]["D"]["names"][2]
+    (['A', 'B', 'C'], '1030')
+    """
+    return copy.deepcopy(_qvv_examples())
+
+
+@lru_cache(maxsize=1)
+def _printed_tables():
+    return json.loads(_molnar_text("printed_tables.json"))["tables"]
+
+
+def printed_tables() -> dict:
+    """Molnár's printed example tables 2.2-2.5, 2.7, 2.8 (columns N, v, sqrt(q_ii), v_bar; mm).
+
+    Read from ``molnar/printed_tables.json``.  Table 2.3 names no layout: its
+    ``sqrt(q_ii)`` are those of von Gruber's six points, "F1" without its centre
+    point 1031 (key ``drop``).  ``sigma0``, ``f_ratio``, ``f_critical`` are None
+    where the paper prints no F test (tables 2.7, 2.8).
+
+    Returns
+    -------
+    dict
+        ``{table_id: {"layout", "point", "blunder" (mm), "names", "v", "sqrt_q",
+        "v_bar", "sigma0", "f_ratio", "f_critical"[, "drop"]}}``, sequences as tuples.
+
+    Examples
+    --------
+    >>> t = printed_tables()
+    >>> list(t), t["2.4"]["layout"], t["2.4"]["v_bar"][0]
+    (['2.2', '2.3', '2.4', '2.5', '2.7', '2.8'], 'B', 0.043)
+    """
+    out = {}
+    for key, table in _printed_tables().items():
+        out[key] = {k: tuple(v) if isinstance(v, list) else v for k, v in table.items()}
+    return out
+
+
+def printed_table_2_6() -> dict:
+    """Molnár's printed Table 2.6: mistakes of the three indicators in 1 round per point.
+
+    Read from ``molnar/table_2_6.csv`` (counts as printed; the printed
+    percentages are these over n, truncated).
+
+    Returns
+    -------
+    dict
+        ``{layout: {"n": n, "sqrt_q_min": float, "blunders": ndarray,
+        "max_abs_scaled": counts, "max_abs_loo": counts, "max_abs_v": counts}}``.
+
+    Examples
+    --------
+    >>> t = printed_table_2_6()
+    >>> t["E"]["n"], t["E"]["max_abs_scaled"].tolist()
+    (8, [6, 4, 2, 1, 1, 0, 0, 0])
+    """
+    out = {}
+    for row in csv.DictReader(io.StringIO(_molnar_text("table_2_6.csv"))):
+        lay = row["layout"]
+        t = out.setdefault(lay, {"n": int(row["n"]), "sqrt_q_min": float(row["sqrt_q_min"]), "blunders": []})
+        t["blunders"].append(float(row["blunder_sigma"]))
+        for k in TABLE_2_6_INDICATORS:
+            t.setdefault(k, []).append(int(row[k]))
+    for t in out.values():
+        t["blunders"] = np.array(t["blunders"])
+        for k in TABLE_2_6_INDICATORS:
+            t[k] = np.array(t[k])
+    return out

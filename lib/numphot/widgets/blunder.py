@@ -8,7 +8,7 @@ geometric weight coefficients ``sqrt(q_ii)``, the scaled residuals ``v_bar``
 with the point each indicator -- max|v_bar| (2.13), max|v_minus| (2.16),
 max|v| (2.15) -- points at, like Molnár's tables 2.2-2.5, 2.7 and 2.8, with
 ``sigma0`` and its F test.  The computation is
-:func:`numphot.blunders.blunder_table`.
+:func:`numphot.blunder_tables.blunder_table`.
 
 Examples
 --------
@@ -25,7 +25,8 @@ from __future__ import annotations
 import ipywidgets as w
 import numpy as np
 
-from numphot import blunders
+from numphot import blunder_tables, experiments
+from numphot.plots.blunders import blunder_table_html
 from numphot.widgets.base import ErrorPanel
 
 __all__ = ["BlunderWidget"]
@@ -54,7 +55,7 @@ class BlunderWidget:
     ----------
     widget : ipywidgets.VBox
         Display this.
-    result : numphot.blunders.BlunderTable or None
+    result : numphot.blunder_tables.BlunderTable or None
         The last successful computation.
     table : list of dict
         Its rows (N, v, sqrt_q, v_bar, v_minus, distorted, marks).
@@ -99,7 +100,7 @@ class BlunderWidget:
 
     @staticmethod
     def _names(layout):
-        names, _ = blunders._layout(layout)
+        names, _ = experiments.layout_points(layout)
         return list(names)
 
     def _on_layout(self, change=None):
@@ -121,7 +122,7 @@ class BlunderWidget:
         self._recompute()
 
     def _compute(self):
-        return blunders.blunder_table(
+        return blunder_tables.blunder_table(
             self.layout.value, self.point.value, self.blunder.value,
             sigma=self.sigma.value, seed=self.seed.value, unit=self.unit.value,
         )
@@ -131,11 +132,11 @@ class BlunderWidget:
         self.result = res
         self.table = res.rows
         self.indicated = dict(res.indicated)
-        self.html.value = res.html()
+        self.html.value = blunder_table_html(res)
         self._draw(res)
 
     def _draw(self, res):
-        names, xy = blunders._layout(res.layout)
+        names, xy = experiments.layout_points(res.layout)
         keep = [names.index(nm) for nm in res.names]
         xy = xy[keep]
         vb = res.v_bar / res.sigma

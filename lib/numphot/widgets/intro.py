@@ -12,7 +12,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from numphot import layouts
-from numphot.plotting import draw_layout_molnar, draw_points
+from numphot.plots.drawing import draw_layout_molnar, draw_points
 from numphot.widgets.base import ErrorPanel
 
 __all__ = ["LAYOUTS", "load_layout", "LayoutPicker"]

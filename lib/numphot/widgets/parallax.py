@@ -22,7 +22,7 @@ import ipywidgets as w
 import numpy as np
 
 from numphot.parallax import ELEMENTS, POINTS6, POINTS15, design_matrix, relative_orientation
-from numphot.plotting import draw_layout_hallert, draw_parallax_field, format_value
+from numphot.plots.drawing import draw_layout_hallert, draw_parallax_field, format_value
 from numphot.widgets.base import ErrorPanel
 
 __all__ = ["ParallaxFieldWidget", "ELEMENTS", "SLIDER_UNITS"]

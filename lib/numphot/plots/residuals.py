@@ -8,7 +8,10 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["qvv_heatmap", "residual_bars"]
+from numphot.layouts import qvv_summary
+from numphot.plots.drawing import draw_points
+
+__all__ = ["qvv_heatmap", "residual_bars", "draw_geometric_weights"]
 
 
 def qvv_heatmap(ax, Qvv, names=None, *, annotate=None, cmap="RdBu_r"):
@@ -116,3 +119,52 @@ def residual_bars(ax, names, series, *, unit="mm", highlight=None):
         ax.axvspan(highlight - 0.45, highlight + 0.45, color="0.85", zorder=0)
     ax.legend(fontsize=8)
     return bars
+
+
+def draw_geometric_weights(ax, names, xy, summary=None, *, b=None, d=None, title=None, scale=40.0):
+    """Draw a layout with circles of diameter ``∝ sqrt(q_ii)``, the scheme of Molnár's figures.
+
+    Poorly checked points get red circles; nearly singular pairs are joined by
+    a dashed line.  Uses :func:`numphot.plots.drawing.draw_points`.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+    names, xy
+        The layout (mm).
+    summary : QvvSummary, optional
+        Default: ``qvv_summary(xy, names=names)``.
+    b, d : float, optional
+        Draw the model area ``0 <= x <= b``, ``-d <= y <= d``.
+    title : str, optional
+    scale : float
+        Circle diameter in points for ``sqrt(q_ii) = 1``.
+
+    Returns
+    -------
+    matplotlib.collections.PathCollection
+        The circles.
+
+    Examples
+    --------
+    >>> from matplotlib.figure import Figure
+    >>> ax = Figure().add_subplot()
+    >>> names, xy = molnar("A")
+    >>> circles = draw_geometric_weights(ax, names, xy, b=90, d=90)
+    >>> len(circles.get_sizes())
+    6
+    """
+    s = qvv_summary(xy, names=names) if summary is None else summary
+    xy = np.asarray(xy, dtype=float)
+    outline = (b, d) if b is not None and d is not None else None
+    for i, j, _ in s.dependent_pairs:
+        ax.plot(xy[[i, j], 0], xy[[i, j], 1], ls="--", color="#b35c00", lw=1.2, zorder=2)
+    draw_points(ax, names, xy, outline=outline, size=10, fontsize=7)
+    bad = set(s.weak) | set(s.uncheckable)
+    circles = ax.scatter(xy[:, 0], xy[:, 1], s=(scale * s.sqrt_qii) ** 2, facecolors="none",
+                         edgecolors=["#b00020" if i in bad else "tab:blue" for i in range(s.n)],
+                         linewidths=1.3, zorder=4)
+    ax.margins(0.18)
+    if title:
+        ax.set_title(title, fontsize=10)
+    return circles

@@ -1,5 +1,7 @@
 """Drawing helpers shared by the chapters: point layouts and y-parallax fields.
 
+(Presentation layer: formerly ``numphot.plotting``.)
+
 Everything here draws into an :class:`matplotlib.axes.Axes` that the caller
 made, so the helpers work with any backend (ipympl in the notebooks, Agg in
 the tests; this module never selects a backend).  Functions that a widget
@@ -31,10 +33,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from numphot._validate import positive, positive_lengths
 from matplotlib import colors as mcolors
 from matplotlib.collections import LineCollection
 from matplotlib.patches import Rectangle
+
+from numphot import parallax
+from numphot._validate import positive, positive_lengths
+from numphot.parallax import design_matrix, point_xy
 
 __all__ = [
     "LAYOUT_KEYS",
@@ -85,8 +90,6 @@ def hallert_layout(layout):
     >>> len(hallert_layout("15"))
     15
     """
-    from numphot import parallax  # late import: parallax may import this module
-
     if isinstance(layout, str):
         key = layout.strip().lower()
         if key in LAYOUT_KEYS:
@@ -278,8 +281,6 @@ def draw_layout_hallert(ax, names, b, d, *, highlight=None, show_all=False,
     >>> art.highlight.get_sizes().tolist()
     [0.0, 0.0, 180.0, 0.0, 0.0, 0.0]
     """
-    from numphot.parallax import point_xy  # late import: parallax may import us
-
     names = hallert_layout(names)
     positive_lengths(b=b, d=d)
     xy = np.asarray(point_xy(list(names), b, d), dtype=float)
@@ -632,9 +633,7 @@ def draw_element_patterns(axes, b, d, h, *, sizes=None, names="15", scale=None):
     >>> [round(float(abs(f.p).max()), 3) for f in fields]
     [0.1, 0.067, 0.1, 0.067, 0.217]
     """
-    from numphot.parallax import ELEMENTS as _ELEMENTS
-    from numphot.parallax import design_matrix, point_xy  # late import
-
+    _ELEMENTS = parallax.ELEMENTS
     axes = list(np.ravel(axes))
     if len(axes) != 5:
         raise ValueError(f"need 5 axes, one per element {list(_ELEMENTS)}; got {len(axes)}.")
@@ -710,8 +709,6 @@ def draw_dependent_pair(ax, b, d, h, *, names="15"):
     >>> sorted(art), len(art["rays"])
     (['centres', 'elements', 'points', 'rays'], 8)
     """
-    from numphot.parallax import point_xy  # late import
-
     positive_lengths(b=b, d=d, h=h)
     names = hallert_layout(names)
     xy = np.asarray(point_xy(list(names), b, d), dtype=float)
