@@ -9,6 +9,8 @@ repeats its experiment many times.  HTML rendering is in :mod:`numphot.plots.blu
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from numphot import stereogram
@@ -28,6 +30,7 @@ __all__ = [
 ]
 
 
+@dataclass
 class BlunderTable:
     """One relative orientation with one blunder, laid out like Molnár's tables 2.2-2.5, 2.7, 2.8.
 

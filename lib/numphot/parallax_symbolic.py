@@ -69,6 +69,7 @@ def symbolic_normal_equations(names):
 
     Examples
     --------
+    >>> from numphot.parallax import POINTS6
     >>> N, n = symbolic_normal_equations(POINTS6)
     >>> N[2, 2], n[2]
     (3*b**2, b*p11 + b*p31 + b*p51)
@@ -88,6 +89,7 @@ def symbolic_solution(names):
 
     Examples
     --------
+    >>> from numphot.parallax import POINTS6
     >>> s = symbolic_solution(POINTS6)
     >>> s["dkappa"]
     (p11 - p13 + p31 - p33 + p51 - p53)/(3*b)

@@ -67,11 +67,12 @@ def compare_with_truth(result, ground):
 
     Examples
     --------
+    >>> from numphot.pipeline import Camera, measurements_from_strip, model, photo
     >>> from numphot.simulate import strip
     >>> sim = strip(3, seed=2)
     >>> cam = Camera(c=sim.c)
     >>> res = model([photo(m, cam) for m in measurements_from_strip(sim, sigma_reading=0.0)], cam)
-    >>> names, d, m = compare_with_truth(res, dict(zip(sim.names, sim.ground)))
+    >>> names, d, m = compare_with_truth(res, dict(zip(sim.names, sim.ground, strict=True)))
     >>> bool(np.abs(d).max() < 1e-6), round(float(m * res.Bx / sim.stations[1, 0]), 6)
     (True, 1.0)
     """

@@ -38,6 +38,7 @@ def plot_model_correction(axes, result, *, scale=None):
     Examples
     --------
     >>> from matplotlib.figure import Figure
+    >>> from numphot.corrections import simulate_model
     >>> r = simulate_model(100, 100, 150, [0.5, 0.3, 4e-3, -3e-3, 2e-3])
     >>> art = plot_model_correction(Figure().subplots(1, 2), r)
     >>> len(art)

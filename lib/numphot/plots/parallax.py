@@ -88,6 +88,7 @@ def plot_correlation(ax, Q, *, title=None, labels=ELEMENTS, cmap="coolwarm"):
     --------
     >>> from matplotlib.figure import Figure
     >>> ax = Figure().add_subplot()
+    >>> from numphot.parallax import POINTS6, weight_numbers
     >>> im = plot_correlation(ax, weight_numbers(POINTS6, 100, 100, 150))
     >>> im.get_array().shape
     (5, 5)

@@ -149,6 +149,7 @@ def draw_geometric_weights(ax, names, xy, summary=None, *, b=None, d=None, title
     --------
     >>> from matplotlib.figure import Figure
     >>> ax = Figure().add_subplot()
+    >>> from numphot.layouts import molnar
     >>> names, xy = molnar("A")
     >>> circles = draw_geometric_weights(ax, names, xy, b=90, d=90)
     >>> len(circles.get_sizes())
