@@ -16,7 +16,7 @@ import numpy as np
 from numphot import stereogram
 from numphot._validate import positive
 from numphot.adjust import Adjustment, adjust
-from numphot.blunders import INDICATORS, TIE_RTOL, _check_adjustment, indicate
+from numphot.blunders import INDICATORS, TIE_RTOL, _check_adjustment, _check_ties, _integer, indicate
 from numphot.data import printed_tables
 from numphot.experiments import C_MM, _check_layout, _layout, _point_index, normal_case_pair
 from numphot.significance import FTest, f_test_sigma0
@@ -241,7 +241,8 @@ def indication_frequencies(table_id, *, trials=1000, seed=0, ties="share"):
     '1010'
     """
     p = _printed(table_id)
-    trials = int(trials)
+    _check_ties(ties)
+    trials = _integer(trials, "trials")
     if trials < 1:
         raise ValueError(f"trials must be a positive integer; got {trials}.")
     names, xy = _layout(p["layout"])

@@ -90,11 +90,60 @@ SINGULAR_RTOL = 1e-3
 # --------------------------------------------------------------------------- helpers
 
 
+#: How a tie of the true point with others counts in the mistake rates (see :func:`_mistakes`).
+TIES = ("share", "mistake", "first")
+
+
 def _probability(value, name):
-    value = float(value)
+    """``value`` as a float strictly between 0 and 1 (a significance level, power or confidence)."""
+    if isinstance(value, bool):
+        raise TypeError(f"{name} must be a probability between 0 and 1, not a bool; got {value!r}.")
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be a number strictly between 0 and 1; got {value!r}.") from None
     if not 0.0 < value < 1.0:
-        raise ValueError(f"{name} must lie strictly between 0 and 1; got {value!r}.")
+        raise ValueError(f"{name} must lie strictly between 0 and 1 (e.g. 0.05); got {value!r}.")
     return value
+
+
+def _integer(value, name, minimum=None):
+    """``value`` as an int; refuses 2.5, NaN, bools and strings, and values below ``minimum``."""
+    if isinstance(value, bool) or isinstance(value, str):
+        raise TypeError(f"{name} must be an integer; got {value!r}.")
+    try:
+        as_float = float(value)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be an integer; got {value!r}.") from None
+    if not np.isfinite(as_float) or as_float != int(as_float):
+        raise ValueError(f"{name} must be a whole number; got {value!r}.")
+    out = int(as_float)
+    if minimum is not None and out < minimum:
+        raise ValueError(f"{name} must be at least {minimum}; got {out}.")
+    return out
+
+
+def _check_ties(ties):
+    if ties not in TIES:
+        raise ValueError(f"ties must be 'share', 'mistake' or 'first'; got {ties!r}.")
+    return ties
+
+
+def _check_qvv(Q, name="Qvv"):
+    """Refuse a cofactor matrix with NaN/inf entries or a negative diagonal (it must be PSD)."""
+    if not np.all(np.isfinite(Q)):
+        raise ValueError(
+            f"{name} has a non-finite entry (NaN or inf); a cofactor matrix of the residuals is finite. "
+            "Recompute it from the design matrix."
+        )
+    q = np.diagonal(Q, axis1=-2, axis2=-1)
+    if np.any(q < -Q_TOL):
+        i = np.unravel_index(int(np.argmin(q)), q.shape)
+        raise ValueError(
+            f"{name} has a negative diagonal element q_ii = {float(q[i]):.3g} (index {tuple(int(k) for k in i)}); "
+            "a cofactor matrix of the residuals is positive semi-definite, 0 <= q_ii <= 1. Recompute it."
+        )
+    return Q
 
 
 def _batch_arrays(v, Qvv=None):
@@ -120,7 +169,7 @@ def _batch_arrays(v, Qvv=None):
         raise ValueError(
             f"Qvv must have shape (m, n, n) or (n, n) matching v of shape {v.shape}; got {np.shape(Qvv)}."
         )
-    return v, Q, single
+    return v, _check_qvv(Q), single
 
 
 def _diag_q(Q, v_shape):
@@ -378,6 +427,7 @@ def _mistakes(values, true_index, ties):
     (what breaking the tie at random gives on average); 'mistake' -- any tie is
     a mistake; 'first' -- numpy's argmax decides (first maximum wins).
     """
+    _check_ties(ties)
     a = np.abs(values)
     m = a.shape[0]
     rows = np.arange(m)
@@ -450,7 +500,12 @@ def _names(names, n):
 def _diagonal_weights(P, n):
     if P is None:
         return np.ones(n)
-    P = np.asarray(P, dtype=float)
+    try:
+        P = np.asarray(P, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"weights P must be numbers (a vector or a diagonal matrix); got {P!r}.") from None
+    if P.ndim == 2 and P.shape == (n, n) and not np.all(np.isfinite(P)):
+        raise ValueError("weights P must be positive and finite; P has a NaN or inf entry.")
     if P.ndim == 2:
         if P.shape != (n, n) or np.count_nonzero(P - np.diag(np.diag(P))):
             raise ValueError(
@@ -460,6 +515,12 @@ def _diagonal_weights(P, n):
         P = np.diag(P).copy()
     if P.shape != (n,):
         raise ValueError(f"weights P must have one entry per observation ({n}); got shape {P.shape}.")
+    if not np.all(np.isfinite(P)) or np.any(P <= 0):
+        i = int(np.flatnonzero(~(np.isfinite(P) & (P > 0)))[0])
+        raise ValueError(
+            f"weights P must be positive and finite; observation {i} has weight {P[i]!r}. "
+            "A weight is 1 / variance: give every observation a positive weight, or leave it out."
+        )
     return P
 
 
@@ -495,8 +556,9 @@ def error_and_trial(A, l, P=None, *, delta, names=None, max_excluded=None) -> Er
     Raises
     ------
     ValueError
-        For a non-positive delta, bad shapes or weights, or when even the first
-        adjustment has no redundancy.
+        For a non-positive delta, bad shapes, weights that are not positive and
+        finite, a negative or non-integer ``max_excluded``, or when even the
+        first adjustment has no redundancy.
 
     Examples
     --------
@@ -519,7 +581,7 @@ def error_and_trial(A, l, P=None, *, delta, names=None, max_excluded=None) -> Er
     p = _diagonal_weights(P, n)
     if n - u < 1:
         raise ValueError(f"{n} observations for {u} unknowns leave no redundancy: nothing can be checked.")
-    limit = n - u - 1 if max_excluded is None else int(max_excluded)
+    limit = n - u - 1 if max_excluded is None else _integer(max_excluded, "max_excluded", minimum=0)
     active = np.ones(n, dtype=bool)
     steps = []
     located, message = True, "all scaled residuals within the tolerance"

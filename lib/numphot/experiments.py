@@ -28,6 +28,9 @@ from numphot import stereogram
 from numphot._validate import positive
 from numphot.blunders import (
     INDICATORS,
+    _check_qvv,
+    _check_ties,
+    _integer,
     _mistakes,
     _probability,
     leave_one_out_residuals_batch,
@@ -369,10 +372,10 @@ def location_experiment(
     """
     if model not in ("nonlinear", "linear"):
         raise ValueError(f"model must be 'nonlinear' or 'linear'; got {model!r}.")
-    if ties not in ("share", "mistake", "first"):
-        raise ValueError(f"ties must be 'share', 'mistake' or 'first'; got {ties!r}.")
+    _check_ties(ties)
     sigma = positive(sigma, "sigma")
-    trials = int(trials)
+    alpha = _probability(alpha, "alpha")
+    trials = _integer(trials, "trials")
     if trials < 1:
         raise ValueError(f"trials must be a positive integer; got {trials}.")
     bl = np.atleast_1d(np.asarray(blunders, dtype=float))
@@ -464,6 +467,8 @@ def asymptotic_mistake_rates(Qvv, *, ties="share"):
     Q = np.asarray(Qvv, dtype=float)
     if Q.ndim != 2 or Q.shape[0] != Q.shape[1]:
         raise ValueError(f"Qvv must be a square (n, n) matrix; got shape {Q.shape}.")
+    _check_qvv(Q)
+    _check_ties(ties)
     n = Q.shape[0]
     v = Q.T  # row j: residuals for a unit blunder in point j
     Qs = np.broadcast_to(Q, (n, n, n))

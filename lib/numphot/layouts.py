@@ -172,6 +172,41 @@ HALLERT_NAMES = {
 UNCHECKABLE_Q = 1e-9
 
 
+def _sigma(sigma):
+    """A standard error in mm: finite and >= 0 (0 gives error-free data)."""
+    if isinstance(sigma, bool):
+        raise TypeError(f"sigma must be a standard error in mm, not a bool; got {sigma!r}.")
+    try:
+        value = float(sigma)
+    except (TypeError, ValueError):
+        raise TypeError(f"sigma must be a number (standard error in mm); got {sigma!r}.") from None
+    if not np.isfinite(value) or value < 0:
+        raise ValueError(f"sigma must be a finite standard error >= 0 (mm); got {sigma!r}.")
+    return value
+
+
+def _psd_qvv(Qvv, tol=1e-9):
+    """A cofactor matrix of the residuals: square, finite, symmetric and positive semi-definite."""
+    try:
+        Q = np.asarray(Qvv, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"Qvv must be a square matrix of numbers; got {type(Qvv).__name__}.") from None
+    if Q.ndim != 2 or Q.shape[0] != Q.shape[1] or Q.shape[0] == 0:
+        raise ValueError(f"Qvv must be a square (n, n) matrix; got shape {Q.shape}.")
+    if not np.all(np.isfinite(Q)):
+        raise ValueError("Qvv has a NaN or inf entry; recompute it with qvv_summary().")
+    scale = max(1.0, float(np.abs(Q).max()))
+    if not np.allclose(Q, Q.T, atol=tol * scale):
+        raise ValueError("Qvv must be symmetric (a cofactor matrix is); recompute it with qvv_summary().")
+    w_min = float(np.linalg.eigvalsh((Q + Q.T) / 2).min())
+    if w_min < -tol * scale * Q.shape[0]:
+        raise ValueError(
+            f"Qvv must be positive semi-definite (a cofactor matrix of residuals is); its smallest eigenvalue "
+            f"is {w_min:.3g}. Recompute it with qvv_summary()."
+        )
+    return Q
+
+
 def _as_xy(xy, names=None):
     arr = np.asarray(xy, dtype=float)
     if arr.ndim != 2 or arr.shape[1] != 2:
@@ -682,18 +717,43 @@ def simulate_parallaxes(xy, b=90.0, c=152.0, *, elements=(0.002, -0.003, 0.001, 
     x = np.asarray(elements, dtype=float)
     if x.shape != (5,):
         raise ValueError(f"elements must be the 5 values (domega, dphi, dkappa, tan_tau, tan_nu); got shape {x.shape}.")
+    if not np.all(np.isfinite(x)):
+        raise ValueError(f"elements must be finite; got {tuple(x)}.")
     rng = np.random.default_rng(seed)
-    e = rng.normal(0.0, float(sigma), A.shape[0])
+    e = rng.normal(0.0, _sigma(sigma), A.shape[0])
     if blunder is not None:
-        i, size = blunder
-        if not 0 <= int(i) < A.shape[0]:
-            raise ValueError(f"blunder index must be 0..{A.shape[0] - 1}; got {i}.")
-        e[int(i)] += float(size)
+        try:
+            i, size = blunder
+            i_int, size = int(i), float(size)
+        except (TypeError, ValueError):
+            raise ValueError(f"blunder must be (index, size in mm); got {blunder!r}.") from None
+        if i_int != i or not 0 <= i_int < A.shape[0]:
+            raise ValueError(f"blunder index must be an integer 0..{A.shape[0] - 1}; got {i!r}.")
+        if not np.isfinite(size):
+            raise ValueError(f"blunder size must be finite (mm); got {size!r}.")
+        e[i_int] += size
     return A, A @ x + e, e
 
 
 def simulate_residuals(Qvv, sigma=0.01, n_sim=2000, seed=0):
     """Residuals of ``n_sim`` simulated adjustments by Molnár (2.2), ``v = -Q_vv W e`` (W = I).
+
+    Parameters
+    ----------
+    Qvv : array_like (n, n)
+        Cofactor matrix of the residuals (symmetric, positive semi-definite).
+    sigma : float
+        Standard error of the observations (mm, >= 0).
+    n_sim : int
+        Number of simulated sets of errors (>= 1).
+    seed : int
+        Seed of ``np.random.default_rng``.
+
+    Raises
+    ------
+    ValueError
+        For a ``Qvv`` that is not square, finite, symmetric and PSD, a negative
+        or NaN ``sigma``, or ``n_sim`` < 1.
 
     Returns
     -------
@@ -707,7 +767,14 @@ def simulate_residuals(Qvv, sigma=0.01, n_sim=2000, seed=0):
     >>> V.shape
     (500, 15)
     """
-    Q = np.asarray(Qvv, dtype=float)
+    Q = _psd_qvv(Qvv)
+    sigma = _sigma(sigma)
+    try:
+        whole = not isinstance(n_sim, bool) and float(n_sim).is_integer() and int(n_sim) >= 1
+    except (TypeError, ValueError, OverflowError):
+        whole = False
+    if not whole:
+        raise ValueError(f"n_sim must be a positive whole number of simulations; got {n_sim!r}.")
     rng = np.random.default_rng(seed)
-    E = rng.normal(0.0, float(sigma), (int(n_sim), Q.shape[0]))
+    E = rng.normal(0.0, sigma, (int(n_sim), Q.shape[0]))
     return -E @ Q.T

@@ -492,6 +492,12 @@ def _grid(p, names):
             f"p must map point names to y-parallaxes in mm, e.g. {{'11': 0.34, ...}}; got {type(p).__name__}."
         )
     keys = {str(k): k for k in p}
+    unknown = [k for k in keys if k not in POINTS15]
+    if unknown:
+        raise ValueError(
+            f"unknown point name {unknown[0]!r} in the y-parallaxes; Hallert's points are "
+            f"{', '.join(POINTS15)} (auxiliary points such as '11a' have no known position: leave them out)."
+        )
     missing = [n for n in names if n not in keys]
     if missing:
         raise ValueError(
@@ -546,7 +552,8 @@ def six_point_solution(p, b, d, h):
     Parameters
     ----------
     p : mapping of str to float or array
-        y-parallaxes (mm) of at least the six points; other points are ignored.
+        y-parallaxes (mm) of at least the six points; other points of
+        Hallert's grid are ignored, unknown names are refused (ValueError).
         Arrays broadcast (many models at once).
     b, d, h : float
         Base, half model width, projection distance (mm).

@@ -23,7 +23,7 @@ import numpy as np
 
 from numphot._validate import positive
 from numphot.adjust import Adjustment
-from numphot.blunders import Q_TOL, SINGULAR_RTOL, _check_adjustment, _names, _probability
+from numphot.blunders import Q_TOL, SINGULAR_RTOL, _check_adjustment, _check_qvv, _integer, _names, _probability
 
 __all__ = [
     "StefanovicResult",
@@ -147,7 +147,7 @@ def stefanovic(adjustment: Adjustment, sigma, *, k_max=2, alpha=0.05, names=None
     _check_adjustment(adjustment)
     sigma = positive(sigma, "sigma")
     alpha = _probability(alpha, "alpha")
-    k_max = int(k_max)
+    k_max = _integer(k_max, "k_max")
     r = adjustment.r
     n = adjustment.n
     names = _names(names, n)
@@ -326,6 +326,13 @@ def minimal_detectable_blunder(Qvv, sigma, *, alpha=None, beta=None, k=3.0):
     -------
     ndarray (n,) or (m, n), mm; ``inf`` where ``q_ii`` ~ 0.
 
+    Raises
+    ------
+    ValueError
+        For a non-square ``Qvv``, NaN/inf entries or a negative diagonal, a
+        non-positive ``sigma`` or ``k``, ``alpha``/``beta`` outside (0, 1) or only
+        one of them given.
+
     Examples
     --------
     >>> import numpy as np
@@ -343,6 +350,7 @@ def minimal_detectable_blunder(Qvv, sigma, *, alpha=None, beta=None, k=3.0):
     Q = np.asarray(Qvv, dtype=float)
     if Q.ndim not in (2, 3) or Q.shape[-1] != Q.shape[-2]:
         raise ValueError(f"Qvv must be a square matrix (n, n) or a stack (m, n, n); got shape {Q.shape}.")
+    _check_qvv(Q)
     q = np.diagonal(Q, axis1=-2, axis2=-1)
     out = np.full(q.shape, np.inf)
     ok = q > Q_TOL
@@ -390,6 +398,12 @@ def f_test_sigma0(sigma0, sigma, r, *, alpha=0.05) -> FTest:
     -------
     FTest
 
+    Raises
+    ------
+    ValueError
+        For ``alpha`` outside (0, 1), a non-integer or non-positive ``r``, a
+        non-positive ``sigma`` or a negative or non-finite ``sigma0``.
+
     Examples
     --------
     >>> res = f_test_sigma0(0.015, 0.01, 12)       # Table 2.4
@@ -400,12 +414,15 @@ def f_test_sigma0(sigma0, sigma, r, *, alpha=0.05) -> FTest:
     """
     sigma = positive(sigma, "sigma")
     alpha = _probability(alpha, "alpha")
-    r = int(r)
+    r = _integer(r, "r")
     if r < 1:
         raise ValueError(f"the F test needs redundancy r >= 1; got r = {r}.")
-    s0 = np.asarray(sigma0, dtype=float)
+    try:
+        s0 = np.asarray(sigma0, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"sigma0 must be a number or an array of numbers (mm); got {sigma0!r}.") from None
     if not np.all(np.isfinite(s0)) or np.any(s0 < 0):
-        raise ValueError("sigma0 must be finite and non-negative.")
+        raise ValueError(f"sigma0 must be finite and non-negative (mm); got {sigma0!r}.")
     ratio = s0**2 / sigma**2
     crit = float(_chi2_ppf(1 - alpha, r) / r)
     rej = ratio > crit
