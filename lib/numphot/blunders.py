@@ -179,7 +179,7 @@ def _diag_q(Q, v_shape):
     if bad.any():
         m, i = np.argwhere(bad)[0]
         raise ValueError(
-            f"q_ii = {q[m, i]:.3g} for residual {i} (adjustment {m}): that observation is not checked "
+            f"Qvv: q_ii = {q[m, i]:.3g} for residual {i} (adjustment {m}): that observation is not checked "
             "(no redundancy in its area), so its residual cannot be scaled and a blunder in it cannot be "
             "located. Add points near it."
         )

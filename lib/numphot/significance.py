@@ -230,7 +230,13 @@ def baarda_delta0(alpha=0.001, beta=0.80):
     alpha = _probability(alpha, "alpha")
     beta = _probability(beta, "beta")
     k = float(_norm_ppf(1 - alpha / 2))
-    return k, float(k + _norm_ppf(beta))
+    delta0 = float(k + _norm_ppf(beta))
+    if delta0 <= 0:
+        raise ValueError(
+            f"beta = {beta:g} is too small a power for alpha = {alpha:g}: delta0 = {delta0:.3g} <= 0. "
+            "Ask for a power of at least 0.5 (usually 0.8)."
+        )
+    return k, delta0
 
 
 @dataclass
