@@ -15,11 +15,12 @@ export OPENBLAS_NUM_THREADS ?= 1
 export OMP_NUM_THREADS ?= 1
 export MKL_NUM_THREADS ?= 1
 
-.PHONY: lab test exercises check-exercises clean-notebooks clean help app e2e bench
+.PHONY: lab lint test exercises check-exercises clean-notebooks clean help app e2e bench
 
 help:
 	@echo "make lab              open the course in JupyterLab (installs on first use)"
-	@echo "make test             run the library tests and execute every notebook"
+	@echo "make lint             ruff (pyflakes, bugbear, pyupgrade) on lib, tools, tests, benchmarks"
+	@echo "make test             lint, then run the library tests and execute every notebook"
 	@echo "make exercises        regenerate exercises/ from solutions/"
 	@echo "make clean-notebooks  strip outputs and widget state from all notebooks"
 	@echo "make app              the classroom page (Q_vv explorer + blunder widget) with Voila"
@@ -40,7 +41,10 @@ LAB_ARGS ?=
 lab: $(STAMP)
 	$(BIN)/jupyter lab $(LAB_ARGS) notebooks/00-introduction.ipynb
 
-test: $(STAMP)
+lint: $(STAMP)
+	$(BIN)/ruff check lib tools tests benchmarks
+
+test: lint
 	$(BIN)/python tools/make_exercises.py --check
 	$(BIN)/python -m pytest $(PYTEST_ARGS)
 

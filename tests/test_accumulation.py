@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from numphot import accumulation as S
-from numphot.parallax import POINTS6, six_point_coefficients
+from numphot.parallax import POINTS6
 
 GEOMETRIES = [(100.0, 100.0, 150.0), (92.0, 92.0, 150.0), (90.0, 90.0, 153.0), (72.0, 72.0, 115.0)]
 
@@ -68,7 +68,7 @@ def test_vectorized_accumulation_is_15_to_20(b, d, h):
 def test_21_to_26_are_15_to_20_of_1_to_5(b, d, h):
     rng = np.random.default_rng(1)
     p = rng.normal(0, 0.05, (6, 6))
-    P = [dict(zip(POINTS6, row)) for row in p]
+    P = [dict(zip(POINTS6, row, strict=True)) for row in p]
     assert np.allclose(S.accumulate_parallaxes(p, b, d, h), _loop_21_26(P, b, d, h))
     F = S.parallax_accumulation_matrix(6, b, d, h)
     assert np.allclose(np.einsum("nqik,ik->nq", F, p), _loop_21_26(P, b, d, h))
@@ -99,7 +99,6 @@ def test_weight_number_series_summed_in_closed_form():
         "dbz": (b * k) ** 2 * Qpp - 2 * b * k * Qpz + Qzz,
         "dX": a**2 * Qpp + 2 * a * c * Qpz + c**2 * Qzz + (b / h * (k + 1)) ** 2 * mH2,
     }
-    n_ = sp.Symbol("n", positive=True, integer=True)
     printed = {
         "dkappa": 2 * n / (3 * b**2), "dphi": h**2 * n / (b**2 * d**2), "domega": 3 * h**2 * n / (4 * d**4),
         "dby": (2 * n - 1) * (n - 1) * n / 9 + n * (9 * h**4 + 8 * d**4 + 12 * h**2 * d**2) / (12 * d**4)
@@ -171,7 +170,7 @@ def test_34_to_36_from_two_ray_intersection():
     phys = {k0: left[0], p0: -left[1], w0: -left[2], Y0: left[3], Z0: -left[4], X0: left[5],
             k1: right[0], p1: -right[1], w1: -right[2], Y1: right[3], Z1: -right[4], X1: right[5]}
     subs = {x: vals["x"], y: vals["y"], b: vals["b"], h: vals["h"], **phys}
-    got = dict(zip(("dx", "dy", "dh"), S.model_point_corrections(vals["x"], vals["y"], 100.0, 150.0, left, right)))
+    got = dict(zip(("dx", "dy", "dh"), S.model_point_corrections(vals["x"], vals["y"], 100.0, 150.0, left, right), strict=True))
     for key in geo:
         assert math.isclose(float(geo[key].subs(subs)), float(got[key]), rel_tol=1e-9, abs_tol=1e-12), key
     bad = S.model_point_corrections(vals["x"], vals["y"], 100.0, 150.0, left, right, reading="transcript")

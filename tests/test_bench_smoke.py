@@ -46,7 +46,7 @@ def test_numphot_rms_within_5_percent_of_bundle(data):
     r_np = acc.rms(data["numphot"], data["truth"])
     r_b = acc.rms(data["bundle"], data["truth"])
     ratio, ok = acc.compare_with_bundle(r_np, r_b)
-    assert ok.all(), dict(zip(acc.ELEMENTS, ratio.round(3)))
+    assert ok.all(), dict(zip(acc.ELEMENTS, ratio.round(3), strict=True))
     # the errors are those of 5 µm noise: far from zero, far from gross
     assert np.all(r_b > 1e-6) and np.all(r_b < 1e-3)
 

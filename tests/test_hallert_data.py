@@ -23,7 +23,7 @@ AUX = ("11a", "13a", "21a", "23a", "41a", "43a", "51a", "53a")
 def _recomputed(ds):
     p = ds.parallaxes()
     r6 = relative_orientation(p, ds.b, ds.d, ds.h, use=POINTS6)
-    out = dict(zip(ELEMENTS, r6.x))
+    out = dict(zip(ELEMENTS, r6.x, strict=True))
     out["mu6"] = r6.mu
     out["mu9"] = relative_orientation(p, ds.b, ds.d, ds.h, use=POINTS9).mu
     out["mu15"] = relative_orientation(p, ds.b, ds.d, ds.h, use=POINTS15).mu
@@ -36,7 +36,7 @@ def _agrees(value, printed, decimals):
 
 def test_six_data_sets_and_geometry():
     assert KEYS == [("A", "Dowdy"), ("A", "Mahoney"), ("B", "Dowdy"), ("B", "Mahoney"), ("C", "Dowdy"), ("C", "Mahoney")]
-    for (cam, op), ds in DATA.items():
+    for (cam, _op), ds in DATA.items():
         assert isinstance(ds, HallertDataset)
         assert (ds.b, ds.d, ds.h) == ((100.0, 100.0, 150.0) if cam == "A" else (90.0, 90.0, 153.0))
         assert set(ds.printed) == set(ELEMENTS) | {"mu6", "mu9", "mu15"}
@@ -74,7 +74,7 @@ def test_reduced_parallax_is_average_minus_point_31():
 def test_lost_signs_of_reduced_parallaxes_resolved():
     cells = [(k, pt) for k, ds in DATA.items() for pt in ds.points if "S1" in pt.decisions]
     assert len(cells) == 33
-    for key, pt in cells:
+    for _key, pt in cells:
         assert pt.parallax < 0 and not pt.parallax_ocr.strip().startswith(("+", "-"))
 
 

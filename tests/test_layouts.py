@@ -73,7 +73,7 @@ def test_reconstructed_diagonal_within_0_05_of_printed(name):
     _, P = printed_qvv(name)
     q = qvv_summary(xy, names=names).qii
     d = np.abs(q - np.diag(P))
-    assert np.nanmax(d) < 0.05, dict(zip(names, d.round(3)))
+    assert np.nanmax(d) < 0.05, dict(zip(names, d.round(3), strict=True))
 
 
 def test_F1_all_but_the_doubtful_cell_within_0_05():
@@ -175,7 +175,7 @@ def test_hallert_layouts_and_von_gruber_rank_one():
     np.testing.assert_allclose(adjust(Ah, np.zeros(6)).Qvv, s.Qvv, atol=1e-12)
     # and Hallert (6) is p^T Q_vv p
     p = np.array([.340, .816, 0.0, .802, .384, 1.490])
-    assert p @ s.Qvv @ p == pytest.approx(six_point_vv(dict(zip(names, p))))
+    assert p @ s.Qvv @ p == pytest.approx(six_point_vv(dict(zip(names, p, strict=True))))
 
 
 def test_hallert_9_is_eq_8():
@@ -183,7 +183,7 @@ def test_hallert_9_is_eq_8():
     Q = qvv_summary(xy, names=names).Qvv
     rng = np.random.default_rng(3)
     p = rng.normal(0, 0.01, 9)
-    assert p @ Q @ p == pytest.approx(nine_point_vv(dict(zip(names, p))), rel=1e-10)
+    assert p @ Q @ p == pytest.approx(nine_point_vv(dict(zip(names, p, strict=True))), rel=1e-10)
     assert hallert(15)[1].shape == (15, 2)
     with pytest.raises(ValueError, match="6, 9 or 15"):
         hallert(7)

@@ -113,7 +113,7 @@ def test_six_point_residual_pattern():
 
 
 def test_residuals_for_all_given_points_use_subset():
-    p = dict(zip(POINTS15, np.random.default_rng(3).normal(0, 0.01, 15)))
+    p = dict(zip(POINTS15, np.random.default_rng(3).normal(0, 0.01, 15), strict=True))
     ro = relative_orientation(p, 90, 90, 153, use=POINTS6)
     assert set(ro.residuals) == set(POINTS15)
     assert ro.used == POINTS6
@@ -125,7 +125,7 @@ def test_residuals_for_all_given_points_use_subset():
 
 
 def test_mu_uses_redundancy():
-    p = dict(zip(POINTS15, np.random.default_rng(5).normal(0, 0.01, 15)))
+    p = dict(zip(POINTS15, np.random.default_rng(5).normal(0, 0.01, 15), strict=True))
     ro = relative_orientation(p, 100, 100, 150)
     assert ro.adjustment.r == 10
     assert math.isclose(ro.mu, math.sqrt(ro.vv / 10))
@@ -134,7 +134,7 @@ def test_mu_uses_redundancy():
 
 def test_truth_recovered_from_exact_parallaxes():
     x_true = np.array([0.2, -0.3, 0.004, -0.006, 0.002])
-    p = dict(zip(POINTS9, design_matrix(POINTS9, 90, 90, 153) @ x_true))
+    p = dict(zip(POINTS9, design_matrix(POINTS9, 90, 90, 153) @ x_true, strict=True))
     ro = relative_orientation(p, 90, 90, 153)
     assert np.allclose(ro.x, x_true, atol=1e-12)
     assert ro.vv < 1e-24
@@ -142,7 +142,7 @@ def test_truth_recovered_from_exact_parallaxes():
 
 def test_result_is_frozen():
     ro = relative_orientation(DOWDY_A, 100, 100, 150)
-    with pytest.raises(Exception):
+    with pytest.raises(AttributeError):  # dataclasses.FrozenInstanceError
         ro.dby = 1.0
 
 
@@ -234,7 +234,7 @@ def test_exactly_five_points_warns():
 
 # ------------------------------------------------------------ closed forms (1)-(10)
 def _random_parallaxes(values, names):
-    return dict(zip(names, values))
+    return dict(zip(names, values, strict=True))
 
 
 @pytest.mark.parametrize(
@@ -260,7 +260,7 @@ def test_closed_form_equals_least_squares(names, solve, b, d, h, data):
 
 def test_literal_reading_of_8_is_wrong():
     rng = np.random.default_rng(8)
-    p = dict(zip(POINTS9, rng.normal(0, 0.01, 9)))
+    p = dict(zip(POINTS9, rng.normal(0, 0.01, 9), strict=True))
     ro = relative_orientation(p, 100, 100, 150)
     assert math.isclose(nine_point_vv(p), ro.vv, rel_tol=1e-12)
     assert not math.isclose(nine_point_vv_as_printed(p), ro.vv, rel_tol=1e-3)
@@ -269,7 +269,7 @@ def test_literal_reading_of_8_is_wrong():
 def test_closed_forms_vectorize():
     rng = np.random.default_rng(11)
     P = rng.normal(0, 0.05, (15, 7))
-    p = dict(zip(POINTS15, P))
+    p = dict(zip(POINTS15, P, strict=True))
     s = fifteen_point_solution(p, 90, 90, 153)
     assert np.shape(s.dby) == (7,)
     for k in range(7):
@@ -297,7 +297,7 @@ def test_symbolic_six_point_solution_is_printed_1_to_6():
 
     sol = symbolic_solution(POINTS6)
     f = printed_formulas()
-    for key, name in zip(["(1)", "(3)", "(2)", "(4)", "(5)"], ELEMENTS):
+    for key, name in zip(["(1)", "(3)", "(2)", "(4)", "(5)"], ELEMENTS, strict=True):
         assert sp.simplify(sol[name] - f[key]) == 0, key
     assert sp.expand(sol["vv"] - f["(6)"]) == 0
     assert sol["r"] == 1
@@ -330,10 +330,10 @@ def test_fifteen_point_vv_closed_form_matches_sympy():
     sol = symbolic_solution(POINTS15)
     rng = np.random.default_rng(15)
     vals = rng.normal(0, 0.02, 15)
-    subs = {sp.Symbol("p" + k): v for k, v in zip(POINTS15, vals)}
+    subs = {sp.Symbol("p" + k): v for k, v in zip(POINTS15, vals, strict=True)}
     b, d, h = sp.symbols("b d h", positive=True)
     subs.update({b: 90.0, d: 80.0, h: 153.0})
-    assert math.isclose(float(sol["vv"].xreplace(subs)), fifteen_point_vv(dict(zip(POINTS15, vals))), rel_tol=1e-10)
+    assert math.isclose(float(sol["vv"].xreplace(subs)), fifteen_point_vv(dict(zip(POINTS15, vals, strict=True))), rel_tol=1e-10)
     assert sol["vv"].free_symbols.isdisjoint({b, d, h})  # [vv]15 does not depend on b, d, h
 
 
@@ -378,7 +378,7 @@ def test_rounding_bound():
 def test_smallest_parallax_change_recovers_perturbation():
     rng = np.random.default_rng(21)
     x_true = np.array([0.3, -0.2, 0.003, -0.004, 0.005])
-    exact = dict(zip(POINTS15, design_matrix(POINTS15, 90, 90, 153) @ x_true + rng.normal(0, 0.005, 15)))
+    exact = dict(zip(POINTS15, design_matrix(POINTS15, 90, 90, 153) @ x_true + rng.normal(0, 0.005, 15), strict=True))
     rounded = {k: round(v, 3) for k, v in exact.items()}
     ro = relative_orientation(exact, 90, 90, 153, use=POINTS6)
     printed = {"dkappa": round(ro.dkappa, 6), "dphi": round(ro.dphi, 6), "dbz": round(ro.dbz, 3)}

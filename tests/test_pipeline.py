@@ -58,7 +58,7 @@ def test_relative_orientation_is_blind_to_x_and_fiducial_errors(planted):
 
 def test_final_coordinates_agree_with_truth_within_tolerances(planted):
     sim, cam, photos, res = planted
-    names, d, m = compare_with_truth(res, dict(zip(sim.names, sim.ground)))
+    names, d, m = compare_with_truth(res, dict(zip(sim.names, sim.ground, strict=True)))
     assert len(names) == len(sim.names) - 4                   # 1021, 3040, 4020, 4031 are out
     assert np.abs(d[:, :2]).max() < res.tolerances["mu_xy"]
     assert np.abs(d[:, 2]).max() < res.tolerances["mu_z"]
@@ -92,7 +92,7 @@ def test_error_free_strip_recovers_the_truth_exactly():
     res = model([photo(m, cam) for m in ms], cam)
     assert all(not v for v in flagged(res.photos, res).values())
     assert max(m.sigma0 for m in res.models) < 1e-9
-    names, d, m = compare_with_truth(res, dict(zip(sim.names, sim.ground)))
+    names, d, m = compare_with_truth(res, dict(zip(sim.names, sim.ground, strict=True)))
     assert np.abs(d).max() < 1e-8 and len(names) == len(sim.names)
     assert m == pytest.approx(sim.stations[1, 0] / res.Bx, rel=1e-9)   # Bx = 100 mm convention
 
@@ -210,10 +210,10 @@ def test_compare_with_truth_is_blind_to_a_similarity_of_the_truth(m, a, b, g, sh
     rng = np.random.default_rng(0)
     names = [str(i) for i in range(8)]
     X = rng.uniform(-100, 100, (8, 3))
-    fake = _only_coordinates(dict(zip(names, X + rng.normal(0, 0.01, X.shape))))
-    _, d1, _ = compare_with_truth(fake, dict(zip(names, X)))
+    fake = _only_coordinates(dict(zip(names, X + rng.normal(0, 0.01, X.shape), strict=True)))
+    _, d1, _ = compare_with_truth(fake, dict(zip(names, X, strict=True)))
     G = m * X @ rotation_matrix(a, b, g).T + np.array(shift)
-    _, d2, _ = compare_with_truth(fake, dict(zip(names, G)))
+    _, d2, _ = compare_with_truth(fake, dict(zip(names, G, strict=True)))
     np.testing.assert_allclose(d2, m * d1 @ rotation_matrix(a, b, g).T, atol=1e-9)
 
 

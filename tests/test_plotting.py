@@ -80,7 +80,7 @@ def test_draw_layout_hallert_uses_point_xy():
     art = npl.draw_layout_hallert(ax, "15", B, D, highlight=["31", "33"], show_all=True)
     np.testing.assert_allclose(art.points.get_offsets(), point_xy(list(POINTS15), B, D))
     assert [t.get_text() for t in art.labels] == list(POINTS15)
-    rings = dict(zip(POINTS15, art.highlight.get_sizes()))
+    rings = dict(zip(POINTS15, art.highlight.get_sizes(), strict=True))
     assert rings["31"] > 0 and rings["33"] > 0 and rings["11"] == 0
     assert art.outline.get_width() == B and art.outline.get_height() == 2 * D
 
@@ -199,7 +199,7 @@ def test_element_patterns_are_design_matrix_columns():
         np.testing.assert_allclose(f.p, A[:, j] * sizes[j], atol=1e-15)
         assert f.scale == fields[0].scale  # one common scale
     # the rings mark exactly the points an element does not move
-    for ax, j in zip(axes, range(5)):
+    for ax, j in zip(axes, range(5), strict=False):
         hl = [c for c in ax.collections if c.get_sizes().size == 15
               and np.all(np.isin(c.get_sizes(), [0.0, 180.0]))][0]
         np.testing.assert_array_equal(hl.get_sizes() > 0, np.isclose(A[:, j], 0.0))
@@ -238,7 +238,8 @@ def test_sketched_senses_reproduce_the_design_matrix_signs():
     xy = np.asarray(point_xy(list(POINTS15), B, D))
     rays = np.column_stack([xy[:, 0] - B, xy[:, 1], np.full(15, -H)])  # right bundle, O'' = (b, 0, h)
 
-    def y_right(by=0.0, bz=0.0, R=np.eye(3)):
+    def y_right(by=0.0, bz=0.0, R=None):
+        R = np.eye(3) if R is None else R
         r = rays @ R.T
         return by + (H + bz) / -r[:, 2] * r[:, 1]
 

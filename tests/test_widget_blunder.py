@@ -6,7 +6,6 @@ matplotlib.use("Agg")
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from numphot import blunders as B  # noqa: E402
 from numphot import blunder_tables  # noqa: E402
 from numphot.data import printed_tables  # noqa: E402
 from numphot.widgets.blunder import BlunderWidget  # noqa: E402

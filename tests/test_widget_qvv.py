@@ -59,7 +59,7 @@ def shown_matches_library(widget):
     np.testing.assert_allclose(np.sqrt(widget._circles.get_sizes()) / 42.0, s.sqrt_qii, atol=1e-12)
     first = widget.readout_text.splitlines()[0]
     assert first == f"n = {s.n} points, u = 5 unknowns, r = n - u = {s.r}, trace(Qvv) = {s.trace:.3f}"
-    for name, q in zip(s.names, s.qii):
+    for name, q in zip(s.names, s.qii, strict=True):
         assert f"{name:>6}  q_ii = {q:.3f}" in widget.readout_text
     return s
 

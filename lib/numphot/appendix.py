@@ -197,7 +197,7 @@ def smallest_parallax_change(parallaxes, b, d, h, printed, decimals, residuals=N
     res = linprog(c, A_ub=A_ub, b_ub=b_ub, bounds=bounds, method="highs")
     if res.status != 0:
         return ParallaxChange(max_change=float("inf"), feasible=False, parallaxes={}, solution=None)
-    new = {n: float(v) for n, v in zip(names, p0 + res.x[:m])}
+    new = {n: float(v) for n, v in zip(names, p0 + res.x[:m], strict=True)}
     t = float(np.round(res.x[-1], 12))
     return ParallaxChange(max_change=t, feasible=True, parallaxes=new,
                           solution=relative_orientation(new, b, d, h, use=use))
@@ -340,7 +340,7 @@ def recompute_appendix(dataset):
     b, d, h = dataset.b, dataset.d, dataset.h
     p = dataset.parallaxes()
     r6 = relative_orientation(p, b, d, h, use=POINTS6)
-    computed = dict(zip(ELEMENTS, (float(v) for v in r6.x)))
+    computed = dict(zip(ELEMENTS, (float(v) for v in r6.x), strict=True))
     computed["mu6"] = r6.mu
     computed["mu9"] = relative_orientation(p, b, d, h, use=POINTS9).mu
     computed["mu15"] = relative_orientation(p, b, d, h, use=POINTS15).mu
@@ -349,7 +349,7 @@ def recompute_appendix(dataset):
     diff = {k: computed[k] - printed[k] for k in keys}
     half = {k: 0.5 * 10.0 ** (-int(dataset.decimals[k])) for k in keys}
     agrees = {k: bool(abs(diff[k]) <= half[k] + 1e-9) for k in keys}
-    rb = dict(zip(ELEMENTS, rounding_bound(POINTS6, b, d, h)))
+    rb = dict(zip(ELEMENTS, rounding_bound(POINTS6, b, d, h), strict=True))
     bound = {k: half[k] + rb[k] for k in keys if k in rb}
     printed_res = dict(dataset.residuals())
     return AppendixCheck(
@@ -430,4 +430,4 @@ def distortion_parallaxes(names, b, d, k):
         return (k[None, :] * r2[:, None] ** (powers[None, :] / 2)).sum(axis=1)
 
     p = y * (ratio((x - b) ** 2 + y**2) - ratio(x**2 + y**2))
-    return {n: float(v) for n, v in zip(names, p)}
+    return {n: float(v) for n, v in zip(names, p, strict=True)}

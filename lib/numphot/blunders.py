@@ -709,7 +709,7 @@ def error_and_trial_relative_orientation(left, right, c, *, delta, names=None, *
         out = np.array([i for i, _ in steps])
         a_rows, f = _ro_rows(st, res, left[out], right[out], c)
         qff = 1.0 + np.einsum("ij,jk,ik->i", a_rows, res.adjustment.Qxx, a_rows)
-        for i, fi, qi in zip(out, f, qff):
+        for i, fi, qi in zip(out, f, qff, strict=True):
             test_values[int(i)] = float(abs(fi) / np.sqrt(qi))
             if test_values[int(i)] <= delta:
                 readmitted.append(int(i))

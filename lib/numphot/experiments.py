@@ -19,7 +19,7 @@ sizes in units of ``sigma`` unless stated otherwise.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 
@@ -74,7 +74,7 @@ def _check_layout(layout):
 
 
 # --------------------------------------------------------------------------- layouts and simulation
-@lru_cache(maxsize=None)
+@cache
 def _layout(name, b=90.0, d=90.0):
     names, xy = layouts_module.molnar(_check_layout(name), b=b, d=d)
     return tuple(str(s) for s in names), np.asarray(xy, dtype=float)

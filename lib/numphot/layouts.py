@@ -653,7 +653,7 @@ class PrintedComparison:
           1010   0.24   0.241  +0.001
         """
         lines = [" point  print  reconstr.  diff"]
-        for n, p, q, dq in zip(self.names, np.diag(self.printed), np.diag(self.reconstructed), self.diag_diff):
+        for n, p, q, dq in zip(self.names, np.diag(self.printed), np.diag(self.reconstructed), self.diag_diff, strict=True):
             ps = "   -- " if np.isnan(p) else f"{p:6.2f}"
             ds = "   -- " if np.isnan(dq) else f"{dq:+.3f}"
             lines.append(f"{n:>6} {ps}  {q:6.3f}  {ds}")

@@ -46,7 +46,7 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass, field
-from typing import Mapping
+from collections.abc import Mapping
 
 import numpy as np
 
@@ -274,7 +274,7 @@ def _parallax_dict(parallaxes):
         )
     names = _names(list(parallaxes))
     values = {}
-    for n, key in zip(names, parallaxes):
+    for n, key in zip(names, parallaxes, strict=True):
         try:
             values[n] = float(parallaxes[key])
         except (TypeError, ValueError):
@@ -449,7 +449,7 @@ def relative_orientation(parallaxes, b, d, h, use=None):
         )
     given = [n for n in p if math.isfinite(p[n])]
     v_all = design_matrix(given, b, d, h) @ adj.x - np.array([p[n] for n in given])
-    residuals = {n: float(v) for n, v in zip(given, v_all)}
+    residuals = {n: float(v) for n, v in zip(given, v_all, strict=True)}
     residuals.update({n: float("nan") for n in p if n not in residuals})
     vv = float(adj.v @ adj.v)
     mu = float(np.sqrt(vv / adj.r)) if adj.r > 0 else float("nan")

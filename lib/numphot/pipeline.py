@@ -36,7 +36,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, field
-from typing import Mapping
+from collections.abc import Mapping
 
 import numpy as np
 
@@ -429,7 +429,7 @@ def photo(measurements, camera, *, t=0.010):
     refr = None if camera.refraction is None else {"c": camera.c, **dict(camera.refraction)}
     xy = correct_image_coordinates(mean[keep_pt], film=Aff if error else T,
                                    distortion=camera.distortion, refraction=refr)
-    kept = tuple(n for n, k in zip(names, keep_pt) if k)
+    kept = tuple(n for n, k in zip(names, keep_pt, strict=True) if k)
     return PhotoResult(ph, kept, xy, tuple(checks), fid, tuple(messages), t)
 
 
@@ -616,7 +616,7 @@ def model(photos, camera, *, t=0.010, Bx=None, method="omega-kappa", sigma_prior
     if any(not isinstance(p, PhotoResult) for p in photos):
         raise ValueError("model() needs the PhotoResult objects returned by photo().")
     numbers = [p.photo for p in photos]
-    if any(b - a != 1 for a, b in zip(numbers, numbers[1:])):
+    if any(b - a != 1 for a, b in zip(numbers, numbers[1:], strict=False)):
         raise ValueError(f"photographs must be consecutive numbers along the strip; got {numbers}.")
     if method not in ("omega-kappa", "planes", "hyperboloids", None):
         raise ValueError(f"unknown homogenization method {method!r}; use 'omega-kappa', 'planes', "
@@ -637,11 +637,11 @@ def model(photos, camera, *, t=0.010, Bx=None, method="omega-kappa", sigma_prior
         right = np.array([Rt[n] for n in names])
         et = error_and_trial_relative_orientation(left, right, c, delta=delta, names=names, initial=angles)
         res = et.adjustment
-        keep = [n for n, a in zip(names, et.accepted) if a]
+        keep = [n for n, a in zip(names, et.accepted, strict=True) if a]
         rejected = {names[i]: (dict(et.steps)[i], et.test_values[i]) for i in et.excluded}
         if not et.located:
             messages.append(f"model {j}: {et.message} -- check every point of photo {numbers[j]}")
-        for nm, (vb, f) in rejected.items():
+        for nm, (vb, _f) in rejected.items():
             messages.append(f"model {j}: point {nm} rejected in relative orientation "
                             f"(|v̄| = {vb:.3f} mm > δ = {delta:.3f} mm)")
         adj = res.adjustment
@@ -698,7 +698,7 @@ def model(photos, camera, *, t=0.010, Bx=None, method="omega-kappa", sigma_prior
     # ---- 4. final tolerances
     beyond = {}
     for j, d in enumerate(final.discrepancies, start=1):
-        for nm, row in zip(final.zones[j - 1], d):
+        for nm, row in zip(final.zones[j - 1], d, strict=True):
             if np.any(np.abs(row) > final_tol):
                 beyond[nm] = row.copy()
                 messages.append(f"photos {numbers[j - 1]}-{numbers[j + 1]}: {nm} beyond the final tolerance "

@@ -162,7 +162,7 @@ def report(result, sections=None):
         for r in p.readings:
             w(f"  photo {p.photo} point {r.name}: out of {len(r.readings)} readings "
               + ("the point is dropped:" if r.dropped else f"{int(r.rejected.sum())} rejected:"))
-            for xy, bad in zip(r.readings, r.rejected):
+            for xy, bad in zip(r.readings, r.rejected, strict=True):
                 w(f"      {xy[0]:10.3f} {xy[1]:10.3f}" + ("  <--" if bad or r.dropped else ""))
     w("")
     cur[0] = "orientation"
@@ -184,7 +184,7 @@ def report(result, sections=None):
         w(f"  photos {c.photos[0]}-{c.photos[2]}   scale m = {c.final.m:.6f}   pass points {len(c.pass_names)}"
           f"   RMS X, Y, Z (um): {' '.join(f'{1000 * v:.0f}' for v in c.final.rms)}")
         w("      point       dX       dY       dZ    (first connection, all pass points)")
-        for nm, d in zip(b.pass_names, b.discrepancies):
+        for nm, d in zip(b.pass_names, b.discrepancies, strict=True):
             mark = "  <-- error in transfer, excluded" if nm in c.rejected else ""
             w(f"      {nm:>6s} {_mm(d[0])} {_mm(d[1])} {_mm(d[2])}{mark}")
         for nm, d in c.rejected.items():

@@ -861,7 +861,7 @@ def distortion_y_parallaxes(b, d, c, names=("11", "13", "31", "33", "51", "53"),
     xy = np.array([[cols[str(n)[1]] * b, rows[str(n)[0]] * d] for n in names])
     left = add_radial_distortion(xy, **coefficients)
     right = add_radial_distortion(xy - [b, 0.0], **coefficients)
-    return {str(n): float(v) + 0.0 for n, v in zip(names, right[:, 1] - left[:, 1])}
+    return {str(n): float(v) + 0.0 for n, v in zip(names, right[:, 1] - left[:, 1], strict=True)}
 
 
 def hallert_to_molnar_name(name):

@@ -54,7 +54,7 @@ def plot_standard_errors(axes, n_max, b, d, h, mu=0.02, *, simulation=None, prin
     P = printed_weight_numbers(n, b, d, h)
     arcmin = 180 * 60 / math.pi
     lines = {}
-    for k, (ax, q) in enumerate(zip(axes, ACCUMULATED)):
+    for k, (ax, q) in enumerate(zip(axes, ACCUMULATED, strict=False)):
         f = arcmin if UNITS[q] == "rad" else 1.0
         unit = "arc min" if UNITS[q] == "rad" else "mm"
         (lines[q],) = ax.plot(n, mu * np.sqrt(Q[q]) * f, "-", label="propagation")

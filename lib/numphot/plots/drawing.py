@@ -233,7 +233,7 @@ def draw_points(ax, names, xy, *, outline=None, labels=True, highlight=None,
                         zorder=zorder + 1)
     texts = []
     if labels:
-        for name, (x, y) in zip(names, xy):
+        for name, (x, y) in zip(names, xy, strict=True):
             texts.append(ax.annotate(name, (x, y), xytext=label_offset,
                                      textcoords="offset points", fontsize=fontsize,
                                      zorder=zorder + 1))
@@ -472,7 +472,7 @@ class ParallaxField:
         else:
             self.artist.set_segments(self._segments(p))
             self.artist.set_array(p)
-        for t, val in zip(self.values, p):
+        for t, val in zip(self.values, p, strict=True):
             t.set_text(format_value(val))
         return [self.artist, *self.values]
 
@@ -574,7 +574,7 @@ def draw_parallax_field(ax, xy, p, *, scale=None, style="arrows", ref=None,
         field_.values = [ax.annotate(format_value(v), (x, y), xytext=(4, -11),
                                      textcoords="offset points", fontsize=fontsize,
                                      color="0.25", zorder=5)
-                         for (x, y), v in zip(xy, p)]
+                         for (x, y), v in zip(xy, p, strict=True)]
     if scalebar_xy is None:
         scalebar_xy = (xy[:, 0].max() + 0.15 * extent, xy[:, 1].min())
     sx, sy = scalebar_xy
@@ -650,7 +650,7 @@ def draw_element_patterns(axes, b, d, h, *, sizes=None, names="15", scale=None):
         scale = 0.25 * 2 * d / pmax
     ref = nice_length(pmax / 2)
     fields = []
-    for j, (ax, elem) in enumerate(zip(axes, _ELEMENTS)):
+    for j, (ax, elem) in enumerate(zip(axes, _ELEMENTS, strict=False)):
         zero = np.isclose(A[:, j], 0.0, atol=1e-12 * max(1.0, float(np.abs(A[:, j]).max())))
         draw_points(ax, names, xy, outline=(b, d), highlight=zero, fontsize=7, size=12)
         fields.append(draw_parallax_field(ax, xy, P[:, j], scale=scale, ref=ref, vmax=pmax))
@@ -718,7 +718,7 @@ def draw_dependent_pair(ax, b, d, h, *, names="15"):
     ax.plot(cx, cy, [0] * 5, color="0.5", ls="--", lw=0.8)
     art["points"] = ax.scatter(xy[:, 0], xy[:, 1], np.zeros(len(xy)), s=12, c="0.15")
     six = hallert_layout("6")
-    for n, (x, y) in zip(names, xy):
+    for n, (x, y) in zip(names, xy, strict=True):
         if n in six:
             ax.text(x, y, 0, f" {n}", fontsize=7)
     # projection centres, base, rays to the corners
@@ -748,7 +748,7 @@ def draw_dependent_pair(ax, b, d, h, *, names="15"):
         "phi": ((0, -1.3 * L, 0), (s_, 0 * t, c), "φ"),      # about y: z -> x
         "omega": ((1.0 * L, 0, 0), (0 * t, s_, c), "ω"),     # about x: z -> y (see above)
     }
-    for key, (off, (ux, uy, uz), lab) in arcs.items():
+    for off, (ux, uy, uz), lab in arcs.values():
         centre = O2 + np.array(off, dtype=float)
         line = ax.plot(centre[0] + ux, centre[1] + uy, centre[2] + uz,
                        color="tab:green", lw=1.5)[0]

@@ -41,14 +41,14 @@ def plot_strip_layout(ax, result):
             all_pts.setdefault(n, centres[i] + scale * np.append(xy, 0.0))
         for r in ph.readings:
             all_pts.setdefault(r.name, centres[i] + scale * np.append(r.readings.mean(axis=0), 0.0))
-    all_pts.update({n: v for c in result.final_formation.connections for n, v in zip(c.names, c.xyz)})
+    all_pts.update({n: v for c in result.final_formation.connections for n, v in zip(c.names, c.xyz, strict=True)})
     for stage, (mk, col, lab) in styles.items():
         nm = sorted({(k[1] if isinstance(k, tuple) else k) for k in f[stage]})
         nm = [n for n in nm if n in all_pts]
         if nm:
             P = np.array([all_pts[n] for n in nm])
             art[stage] = ax.plot(P[:, 0], P[:, 1], mk, ms=11, mfc="none", mec=col, mew=2, label=lab)[0]
-            for n, q in zip(nm, P):
+            for n, q in zip(nm, P, strict=True):
                 ax.annotate(n, q[:2], xytext=(5, 5), textcoords="offset points", fontsize=8, color=col)
     for k, ph in enumerate(result.photos):
         if ph.fiducials.error:
@@ -74,7 +74,7 @@ def plot_discrepancies_before_after(axes, result):
     x = np.arange(len(labels))
     scale = result.Bx / result.tolerances["p"]
     out = {}
-    for ax, comp, key in zip(axes, (1, 2), ("mu_xy", "mu_z")):
+    for ax, comp, key in zip(axes, (1, 2), ("mu_xy", "mu_z"), strict=False):
         out[f"before{comp}"] = ax.bar(x - 0.2, 1000 * before[:, comp], 0.4, label="after connection (1.23)")
         out[f"after{comp}"] = ax.bar(x + 0.2, 1000 * after[:, comp], 0.4, label="after homogenization")
         lim = 1000 * result.tolerances[key] * scale

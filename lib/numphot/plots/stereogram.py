@@ -32,7 +32,7 @@ def plot_convergence(ax, *results, labels=None):
     """
     lines = []
     labels = labels or [getattr(r, "system", "") for r in results]
-    for r, lab in zip(results, labels):
+    for r, lab in zip(results, labels, strict=False):
         it = [h.iteration for h in r.history]
         inc = [max(abs(h.domega), abs(h.dphi), abs(h.dkappa), 1e-17) for h in r.history]
         rms = [max(h.rms_v, 1e-17) for h in r.history]
@@ -80,7 +80,8 @@ def plot_geometry(ax, stereo_pair, point=None, *, photo_scale=0.3, half_format=1
     S20 = np.array([p.Bx, 0.0, 0.0])
     sq = half_format * np.array([[-1, -1], [1, -1], [1, 1], [-1, 1], [-1, -1]])
 
-    def photo(S, color, label, A=np.eye(3), ls="-"):
+    def photo(S, color, label, A=None, ls="-"):
+        A = np.eye(3) if A is None else A
         corners = photo_scale * np.column_stack([sq, np.full(5, -p.c)]) @ A.T + S
         ax.plot(corners[:, 0], corners[:, 1], corners[:, 2], color=color, lw=1.2, ls=ls, label=label)
 
