@@ -1,36 +1,46 @@
 """numphot: the helper library of the numerical photogrammetry course.
 
 Every computation of the course lives here, one module per idea of the two
-source papers; the chapters only call, show and explain.
+source papers; the chapters only call, show and explain.  The full module map
+(module -> chapter -> equations) and the list of renamed names are in
+``lib/numphot/README.md``.
 
 Foundations
-    :mod:`numphot.adjust`          least squares of indirect observations, Molnár (2.1)-(2.21):
+    :mod:`numphot.adjust`          least squares of indirect observations, Molnár (2.1)-(2.12), (2.21):
                                    ``x, v, Qxx, Qvv``, redundancy numbers, scaled and leave-one-out residuals
     :mod:`numphot.checks`          friendly answer checks for the exercises
     :mod:`numphot.examples`        small data sets for the refresher (spot heights)
+    :mod:`numphot.data`            the printed numbers of both papers, with their OCR decisions
 
 Hallert, numerical corrections from y-parallaxes
     :mod:`numphot.parallax`        the dependent pair, eqs. (1)-(10), closed forms, weight numbers
+    :mod:`numphot.parallax_symbolic`  the same in sympy: (1)-(10) derived
+    :mod:`numphot.appendix`        the appendix recomputed, rounding bounds, symmetry of residuals
     :mod:`numphot.corrections`     corrections of a single model, (11)-(14), and their accuracy
     :mod:`numphot.accumulation`    corrections along a strip, (15)-(36), weight numbers (28)-(33)
-    :mod:`numphot.data`            Hallert's appendix (three cameras, two operators)
 
 Molnár, normal stereogram and strip formation
     :mod:`numphot.rotation`        rotation matrix (1.1) and re-projection (1.2)
     :mod:`numphot.stereogram`      relative orientation by constructing a normal stereogram, (1.3)-(1.22), App. IV
     :mod:`numphot.bundle`          rigorous collinearity relative orientation, for comparison
+    :mod:`numphot.cvpose`          computer-vision poses converted to Molnár's elements
     :mod:`numphot.simulate`        seeded synthetic pairs and strips with their truth
     :mod:`numphot.strip`           model connection (1.23), strip formation, homogenization (1.24)-(1.27)
     :mod:`numphot.systematic`      film deformation, distortion, refraction (App. I)
 
-Geometric weights and blunders
+Geometric weights and blunders (Molnár 2.2)
     :mod:`numphot.layouts`         point layouts A-F, Hallert's 6/9/15 points, ``qvv_summary``
-    :mod:`numphot.blunders`        indicators, error and trial, Stefanovic, Baarda, Table 2.6
-    :mod:`numphot.pipeline`        a PHOTO/MODEL-like self-checking processing chain and its REPORT
-    :mod:`numphot.cvpose`          computer-vision poses converted to Molnár's elements
+    :mod:`numphot.blunders`        indicators (2.13)-(2.16), error and trial (2.12)
+    :mod:`numphot.significance`    Stefanovic (2.17), Baarda's w-test, minimal detectable blunder (2.14), F test
+    :mod:`numphot.tolerances`      PHOTO/MODEL tolerances: 3t, (2.18), (2.19)
+    :mod:`numphot.experiments`     Table 2.6 re-run, location experiments, Monte Carlo, Wilson intervals
+    :mod:`numphot.blunder_tables`  one blunder in one pair, laid out like tables 2.2-2.5, 2.7, 2.8
+    :mod:`numphot.pipeline`        a PHOTO/MODEL-like self-checking processing chain
+    :mod:`numphot.pipeline_report` its REPORT and the comparison with the truth
 
-Pictures and widgets
-    :mod:`numphot.plotting`, :mod:`numphot.residual_plots`, :mod:`numphot.widgets`
+Pictures and widgets (import the numerics; never imported by them)
+    :mod:`numphot.plots`           matplotlib figures and HTML tables, one module per topic
+    :mod:`numphot.widgets`         the interactive figures of chapters 00, 02, 11, 12
 
 Units are mm and radians unless a docstring says otherwise; residuals are
 *computed minus observed*, ``v = A x - l``, throughout.

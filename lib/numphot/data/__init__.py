@@ -348,7 +348,7 @@ def printed_table_2_6() -> dict:
     """Molnár's printed Table 2.6: mistakes of the three indicators in 1 round per point.
 
     Read from ``molnar/table_2_6.csv`` (counts as printed; the printed
-    percentages are these over n, truncated).
+    percentages are these over n, rounded -- see ``molnar/README.md``).
 
     Returns
     -------
