@@ -1,4 +1,4 @@
-"""Tests of numphot.plotting: positions, labels, arrow lengths, in-place updates, errors."""
+"""Tests of numphot.plots.drawing: positions, labels, arrow lengths, in-place updates, errors."""
 import matplotlib
 
 matplotlib.use("Agg")

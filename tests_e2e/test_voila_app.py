@@ -6,7 +6,7 @@ test_classroom_app
     the readout must equal :func:`numphot.layouts.qvv_summary` of layout E with
     1011 moved by the step shown.  In the blunder widget the distorted point is
     changed to 1011 in its dropdown; the table must equal
-    :func:`numphot.blunders.blunder_table` for that point (every number as
+    :func:`numphot.blunder_tables.blunder_table` for that point (every number as
     printed, the ``xxx`` mark on 1011) and the indicated points must follow.
     No code cell may be visible (Voilà strips the inputs), no cell may
     have failed, and the page may fetch nothing from outside the server

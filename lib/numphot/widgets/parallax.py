@@ -11,7 +11,7 @@ show that they give back the five slider values (six points, five unknowns:
 one redundancy).
 
 The figure is drawn once; moving a slider only changes the arrows
-(:meth:`numphot.plotting.ParallaxField.update`).  Changing ``b``, ``d`` or
+(:meth:`numphot.plots.drawing.ParallaxField.update`).  Changing ``b``, ``d`` or
 ``h`` moves the points, so then the axes are drawn again.
 """
 from __future__ import annotations
