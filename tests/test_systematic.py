@@ -197,14 +197,9 @@ def test_refraction_round_trip_and_errors():
 
 # ------------------------------------------------------------ pipeline, Hallert 4
 from numphot.simulate import FIDUCIALS, strip as sim_strip  # noqa: E402
-from numphot.systematic import (  # noqa: E402
-    correct_image_coordinates,
-    distortion_orientation_errors,
-    distortion_y_parallaxes,
-    hallert_to_molnar_name,
-    image_error_hook,
-    random_film_deformation,
-)
+from numphot.systematic import correct_image_coordinates, image_error_hook, random_film_deformation
+from numphot.distortion_effects import (distortion_orientation_errors, distortion_y_parallaxes,
+                                        hallert_to_molnar_name)
 
 
 def test_film_deformation_through_the_simulation_hook_is_recovered():

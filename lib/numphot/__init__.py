@@ -27,6 +27,7 @@ Molnár, normal stereogram and strip formation
     :mod:`numphot.simulate`        seeded synthetic pairs and strips with their truth
     :mod:`numphot.strip`           model connection (1.23), strip formation, homogenization (1.24)-(1.27)
     :mod:`numphot.systematic`      film deformation, distortion, refraction (App. I)
+    :mod:`numphot.distortion_effects`  what distortion does to a relative orientation (Hallert 4)
 
 Geometric weights and blunders (Molnár 2.2)
     :mod:`numphot.layouts`         point layouts A-F, Hallert's 6/9/15 points, ``qvv_summary``
