@@ -441,3 +441,32 @@ def test_probability_of_printed_and_common_noise():
     p = experiments.probability_of_printed(ex, printed_table_2_6()["B"])
     assert set(p) == set(B.INDICATORS) and all(0 <= x <= 1 for x in p.values())
     assert ex.per_trial["max_abs_v"].sum(axis=1) == pytest.approx(ex.mistakes["max_abs_v"])
+
+
+# --------------------------------------------------------------------------- printed values as data
+def test_printed_tables_are_self_consistent():
+    # v_bar = v / sqrt(q_ii) (2.4) holds for every printed row within the printed digits
+    for tid, t in printed_tables().items():
+        assert len(t["names"]) == len(t["v"]) == len(t["sqrt_q"]) == len(t["v_bar"]), tid
+        ds = 0.005 if all(round(x, 2) == x for x in t["sqrt_q"]) else 0.0005
+        for n, v, s, vb in zip(t["names"], t["v"], t["sqrt_q"], t["v_bar"], strict=True):
+            lo = (abs(v) - 0.0005) / (s + ds) - 0.0005
+            hi = (abs(v) + 0.0005) / (s - ds) + 0.0005
+            assert lo <= abs(vb) <= hi, (tid, n)
+            assert v * vb >= 0, (tid, n)
+
+
+def test_printed_data_files_are_documented_and_loaded():
+    from importlib import resources
+
+    folder = resources.files("numphot.data").joinpath("molnar")
+    readme = folder.joinpath("README.md").read_text(encoding="utf-8")
+    files = sorted(p.name for p in folder.iterdir() if p.name.endswith((".csv", ".json")))
+    assert files == ["printed_tables.json", "qvv_examples.json", "table_2_6.csv"]
+    assert all(f"`{f}`" in readme for f in files)
+    assert list(printed_tables()) == ["2.2", "2.3", "2.4", "2.5", "2.7", "2.8"]
+    assert sorted(printed_table_2_6()) == ["B", "C", "D", "E", "F1"]
+    # the loaders hand out copies: changing one does not change the next
+    t = printed_tables()
+    t["2.2"]["layout"] = "X"
+    assert printed_tables()["2.2"]["layout"] == "E"

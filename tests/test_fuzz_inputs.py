@@ -17,6 +17,7 @@ from hypothesis import strategies as st
 
 from numphot import blunder_tables, blunders, experiments, layouts, parallax, significance, tolerances
 from numphot.adjust import adjust
+from numphot.data import hallert_dataset
 
 NAMES_E, Q_E = experiments.layout_qvv("E")
 XY_E = experiments.layout_points("E")[1]
@@ -24,7 +25,7 @@ T8 = np.arange(8.0)
 A8 = np.column_stack([np.ones(8), T8])
 L8 = 0.5 * T8 + np.array([0.01, -0.01, 0.0, 0.01, 0.0, -0.01, 0.01, 0.0]) + 0.08 * np.eye(8)[3]
 ADJ = adjust(A8, L8)
-P6 = {"11": 0.340, "13": 0.816, "31": 0.0, "33": 0.802, "51": 0.384, "53": 1.490}
+P6 = {n: hallert_dataset("A", "Dowdy").parallaxes()[n] for n in parallax.POINTS6}
 
 
 def _bad_q(kind):

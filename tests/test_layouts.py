@@ -4,8 +4,21 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from numphot.data import hallert_dataset
 from numphot.adjust import adjust
-from numphot.layouts import (MOLNAR_LAYOUTS, compare_with_printed, grid_xy, hallert, molnar, normal_case_design_matrix, printed_qvv, printed_sqrt_qii, qvv_summary, simulate_parallaxes, simulate_residuals)
+from numphot.layouts import (
+    MOLNAR_LAYOUTS,
+    compare_with_printed,
+    grid_xy,
+    hallert,
+    molnar,
+    normal_case_design_matrix,
+    printed_qvv,
+    printed_sqrt_qii,
+    qvv_summary,
+    simulate_parallaxes,
+    simulate_residuals,
+)
 from numphot.plots.residuals import draw_geometric_weights
 from numphot.parallax import design_matrix, nine_point_vv, six_point_vv
 
@@ -174,7 +187,7 @@ def test_hallert_layouts_and_von_gruber_rank_one():
     Ah = design_matrix(names, 100, 100, 150)
     np.testing.assert_allclose(adjust(Ah, np.zeros(6)).Qvv, s.Qvv, atol=1e-12)
     # and Hallert (6) is p^T Q_vv p
-    p = np.array([.340, .816, 0.0, .802, .384, 1.490])
+    p = np.array([hallert_dataset("A", "Dowdy").parallaxes()[n] for n in names])  # appendix 2.1
     assert p @ s.Qvv @ p == pytest.approx(six_point_vv(dict(zip(names, p, strict=True))))
 
 

@@ -11,13 +11,39 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from numphot.adjust import NothingCheckedWarning, adjust
-from numphot.parallax import (ELEMENTS, POINTS6, POINTS9, POINTS15, design_matrix, fifteen_point_solution, fifteen_point_vv, nine_point_solution, nine_point_vv, nine_point_vv_as_printed, point_xy, relative_orientation, six_point_coefficients, six_point_solution, six_point_vv, solution_coefficients, weight_numbers)
+from numphot.data import hallert_dataset
+from numphot.parallax import (
+    ELEMENTS,
+    POINTS6,
+    POINTS9,
+    POINTS15,
+    design_matrix,
+    fifteen_point_solution,
+    fifteen_point_vv,
+    nine_point_solution,
+    nine_point_vv,
+    nine_point_vv_as_printed,
+    point_xy,
+    relative_orientation,
+    six_point_coefficients,
+    six_point_solution,
+    six_point_vv,
+    solution_coefficients,
+    weight_numbers,
+)
 from numphot.plots.parallax import plot_residuals
-from numphot.parallax_symbolic import (printed_formulas, symbolic_design_matrix, symbolic_normal_equations, symbolic_solution)
+from numphot.parallax_symbolic import (
+    printed_formulas,
+    symbolic_design_matrix,
+    symbolic_normal_equations,
+    symbolic_solution,
+)
 from numphot.appendix import rounding_bound, smallest_parallax_change
 
 # Camera A, operator Dowdy (appendix 2.1), the six orientation points
-DOWDY_A = {"11": 0.340, "13": 0.816, "31": 0.0, "33": 0.802, "51": 0.384, "53": 1.490}
+#: Camera A, operator Dowdy (appendix 2.1), the six von Gruber points, from numphot.data.
+DATA_A = hallert_dataset("A", "Dowdy")
+DOWDY_A = {n: DATA_A.parallaxes()[n] for n in POINTS6}
 
 lengths = st.floats(min_value=20.0, max_value=400.0, allow_nan=False)
 parallax = st.floats(min_value=-2.0, max_value=2.0, allow_nan=False)
@@ -90,18 +116,17 @@ def test_design_matrix_symbolic_equals_numeric():
 
 # ------------------------------------------------- camera A Dowdy, printed values
 def test_dowdy_camera_a_printed_results():
-    ro = relative_orientation(DOWDY_A, b=100, d=100, h=150)
-    assert round(ro.dkappa, 6) == -0.007947
-    assert round(ro.dphi, 6) == -0.004725
-    assert abs(ro.domega - 0.005348) <= 5e-7 + 1e-12  # 0.0053475 exactly, printed 0.005348
-    assert round(ro.dby, 3) == 0.004
-    assert round(ro.dbz, 3) == 0.506
-    assert round(ro.mu, 3) == 0.006  # mu6
+    ro = relative_orientation(DOWDY_A, b=DATA_A.b, d=DATA_A.d, h=DATA_A.h)
+    printed, dec = DATA_A.printed, DATA_A.decimals
+    assert (DATA_A.b, DATA_A.d, DATA_A.h) == (100.0, 100.0, 150.0)
+    for key in ("dkappa", "dphi", "dby", "dbz"):
+        assert round(getattr(ro, key), dec[key]) == printed[key], key
+    assert abs(ro.domega - printed["domega"]) <= 5e-7 + 1e-12  # 0.0053475 exactly, printed 0.005348
+    assert round(ro.mu, dec["mu6"]) == printed["mu6"]
     # printed residual column: v = A x - p
-    assert round(ro.residuals["11"], 3) == -0.002
-    assert round(ro.residuals["31"], 3) == 0.004
-    assert round(ro.residuals["33"], 3) == -0.004
-    assert round(ro.residuals["53"], 3) == 0.002
+    for n, v in DATA_A.residuals().items():
+        if n in POINTS6:
+            assert round(ro.residuals[n], 3) == v, n
 
 
 def test_six_point_residual_pattern():

@@ -4,7 +4,16 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from numphot.pipeline import (Camera, Measurements, planted_strip, PLANTED, measurements_from_strip, model, photo, StripResult)
+from numphot.pipeline import (
+    Camera,
+    Measurements,
+    planted_strip,
+    PLANTED,
+    measurements_from_strip,
+    model,
+    photo,
+    StripResult,
+)
 from numphot.pipeline_report import compare_with_truth, flagged, report
 from numphot.rotation import rotation_matrix
 from numphot.simulate import FIDUCIALS, strip

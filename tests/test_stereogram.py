@@ -11,7 +11,27 @@ from hypothesis import given, settings, strategies as st
 from numphot.bundle import bundle_relative_orientation
 from numphot.rotation import project, rotation_matrix
 from numphot.simulate import pair
-from numphot.stereogram import (X0_METHODS, ConvergenceError, coplanarity_determinant, default_Bx, format_history, model_coordinates, normal_image_of_ray, normal_stereogram, observation_equations, observation_equations_second_system, px0_second_system, relative_orientation, relative_orientation_batch, relative_orientation_second_system, symbolic_coplanarity, x0, x0_gain, x0_second_system, y0)
+from numphot.stereogram import (
+    X0_METHODS,
+    ConvergenceError,
+    coplanarity_determinant,
+    default_Bx,
+    format_history,
+    model_coordinates,
+    normal_image_of_ray,
+    normal_stereogram,
+    observation_equations,
+    observation_equations_second_system,
+    px0_second_system,
+    relative_orientation,
+    relative_orientation_batch,
+    relative_orientation_second_system,
+    symbolic_coplanarity,
+    x0,
+    x0_gain,
+    x0_second_system,
+    y0,
+)
 from numphot.plots.stereogram import plot_convergence, plot_geometry
 
 TRUTH = ("omega", "phi", "kappa", "tan_tau", "tan_nu")

@@ -52,7 +52,12 @@ import numpy as np
 
 from numphot._validate import finite, named_vector, positive_lengths
 
-from numphot.parallax import ELEMENTS, POINTS6, six_point_coefficients, weight_numbers as _model_weight_numbers
+from numphot.parallax import (
+    ELEMENTS,
+    POINTS6,
+    six_point_coefficients,
+    weight_numbers as _model_weight_numbers,
+)
 
 __all__ = [
     "ACCUMULATED",

@@ -84,14 +84,11 @@ TIE_RTOL = 1e-3
 #: one cannot be told from one in the other, whatever the blunder size.
 SINGULAR_RTOL = 1e-3
 
-
+#: How a tie of the true point with others counts in the mistake rates (see :func:`_mistakes`).
+TIES = ("share", "mistake", "first")
 
 
 # --------------------------------------------------------------------------- helpers
-
-
-#: How a tie of the true point with others counts in the mistake rates (see :func:`_mistakes`).
-TIES = ("share", "mistake", "first")
 
 
 def _probability(value, name):

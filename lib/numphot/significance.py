@@ -23,7 +23,15 @@ import numpy as np
 
 from numphot._validate import positive
 from numphot.adjust import Adjustment
-from numphot.blunders import Q_TOL, SINGULAR_RTOL, _check_adjustment, _check_qvv, _integer, _names, _probability
+from numphot.blunders import (
+    Q_TOL,
+    SINGULAR_RTOL,
+    _check_adjustment,
+    _check_qvv,
+    _integer,
+    _names,
+    _probability,
+)
 
 __all__ = [
     "StefanovicResult",
@@ -49,6 +57,7 @@ def _norm_ppf(p):
     return stats.norm.ppf(p)
 
 
+# --------------------------------------------------------------------------- Stefanovic (2.17)
 @dataclass
 class StefanovicResult:
     """Result of Stefanovic's group strategy (Molnár 2.2.2, (2.17)).

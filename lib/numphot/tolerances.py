@@ -16,7 +16,6 @@ from numphot._validate import positive
 __all__ = ["tolerance_relative_orientation", "mu_xy", "mu_z"]
 
 
-
 def tolerance_relative_orientation(t):
     """Tolerance ``delta = 3t`` for ``|v_bar|`` (2.13) in relative orientation, Molnár 2.2.3.2 c.
 
