@@ -495,7 +495,7 @@ def _grid(p, names):
     unknown = [k for k in keys if k not in POINTS15]
     if unknown:
         raise ValueError(
-            f"unknown point name {unknown[0]!r} in the y-parallaxes; Hallert's points are "
+            f"unknown point name {unknown[0]!r}; Hallert's points are "
             f"{', '.join(POINTS15)} (auxiliary points such as '11a' have no known position: leave them out)."
         )
     missing = [n for n in names if n not in keys]
