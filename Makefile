@@ -20,12 +20,13 @@ export OPENBLAS_NUM_THREADS ?= 1
 export OMP_NUM_THREADS ?= 1
 export MKL_NUM_THREADS ?= 1
 
-.PHONY: lab test exercises check-exercises clean-notebooks clean help app e2e bench versions book book-offline
+.PHONY: lab lint test exercises check-exercises clean-notebooks clean help app e2e bench versions book book-offline
 
 help:
 	@echo "Targets (each installs what it needs into .venv on first use):"
 	@echo "  make lab              open the course in JupyterLab"
-	@echo "  make test             check exercises/ is current, run the library tests, execute every notebook"
+	@echo "  make lint             ruff (pyflakes, bugbear, pyupgrade) on lib, tools, tests, benchmarks"
+	@echo "  make test             lint, check exercises/ is current, run the library tests, execute every notebook"
 	@echo "  make exercises        regenerate exercises/ from solutions/"
 	@echo "  make check-exercises  fail if a committed exercise is not what solutions/ generates"
 	@echo "  make clean-notebooks  strip outputs and widget state from all notebooks"
@@ -57,7 +58,10 @@ $(STAMP): pyproject.toml | $(BIN)/python
 lab: $(STAMP)
 	$(BIN)/jupyter lab $(LAB_ARGS) notebooks/00-introduction.ipynb
 
-test: $(STAMP)
+lint: $(STAMP)
+	$(BIN)/ruff check lib tools tests benchmarks
+
+test: lint
 	$(BIN)/python tools/make_exercises.py --check
 	$(BIN)/python -m pytest $(PYTEST_ARGS)
 

@@ -11,6 +11,7 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from numphot.adjust import NothingCheckedWarning, adjust
+from numphot.data import hallert_dataset
 from numphot.parallax import (
     ELEMENTS,
     POINTS6,
@@ -22,24 +23,27 @@ from numphot.parallax import (
     nine_point_solution,
     nine_point_vv,
     nine_point_vv_as_printed,
-    plot_residuals,
     point_xy,
-    printed_formulas,
     relative_orientation,
-    rounding_bound,
     six_point_coefficients,
     six_point_solution,
     six_point_vv,
-    smallest_parallax_change,
     solution_coefficients,
+    weight_numbers,
+)
+from numphot.plots.parallax import plot_residuals
+from numphot.parallax_symbolic import (
+    printed_formulas,
     symbolic_design_matrix,
     symbolic_normal_equations,
     symbolic_solution,
-    weight_numbers,
 )
+from numphot.appendix import rounding_bound, smallest_parallax_change
 
 # Camera A, operator Dowdy (appendix 2.1), the six orientation points
-DOWDY_A = {"11": 0.340, "13": 0.816, "31": 0.0, "33": 0.802, "51": 0.384, "53": 1.490}
+#: Camera A, operator Dowdy (appendix 2.1), the six von Gruber points, from numphot.data.
+DATA_A = hallert_dataset("A", "Dowdy")
+DOWDY_A = {n: DATA_A.parallaxes()[n] for n in POINTS6}
 
 lengths = st.floats(min_value=20.0, max_value=400.0, allow_nan=False)
 parallax = st.floats(min_value=-2.0, max_value=2.0, allow_nan=False)
@@ -112,18 +116,17 @@ def test_design_matrix_symbolic_equals_numeric():
 
 # ------------------------------------------------- camera A Dowdy, printed values
 def test_dowdy_camera_a_printed_results():
-    ro = relative_orientation(DOWDY_A, b=100, d=100, h=150)
-    assert round(ro.dkappa, 6) == -0.007947
-    assert round(ro.dphi, 6) == -0.004725
-    assert abs(ro.domega - 0.005348) <= 5e-7 + 1e-12  # 0.0053475 exactly, printed 0.005348
-    assert round(ro.dby, 3) == 0.004
-    assert round(ro.dbz, 3) == 0.506
-    assert round(ro.mu, 3) == 0.006  # mu6
+    ro = relative_orientation(DOWDY_A, b=DATA_A.b, d=DATA_A.d, h=DATA_A.h)
+    printed, dec = DATA_A.printed, DATA_A.decimals
+    assert (DATA_A.b, DATA_A.d, DATA_A.h) == (100.0, 100.0, 150.0)
+    for key in ("dkappa", "dphi", "dby", "dbz"):
+        assert round(getattr(ro, key), dec[key]) == printed[key], key
+    assert abs(ro.domega - printed["domega"]) <= 5e-7 + 1e-12  # 0.0053475 exactly, printed 0.005348
+    assert round(ro.mu, dec["mu6"]) == printed["mu6"]
     # printed residual column: v = A x - p
-    assert round(ro.residuals["11"], 3) == -0.002
-    assert round(ro.residuals["31"], 3) == 0.004
-    assert round(ro.residuals["33"], 3) == -0.004
-    assert round(ro.residuals["53"], 3) == 0.002
+    for n, v in DATA_A.residuals().items():
+        if n in POINTS6:
+            assert round(ro.residuals[n], 3) == v, n
 
 
 def test_six_point_residual_pattern():
@@ -135,7 +138,7 @@ def test_six_point_residual_pattern():
 
 
 def test_residuals_for_all_given_points_use_subset():
-    p = dict(zip(POINTS15, np.random.default_rng(3).normal(0, 0.01, 15)))
+    p = dict(zip(POINTS15, np.random.default_rng(3).normal(0, 0.01, 15), strict=True))
     ro = relative_orientation(p, 90, 90, 153, use=POINTS6)
     assert set(ro.residuals) == set(POINTS15)
     assert ro.used == POINTS6
@@ -147,7 +150,7 @@ def test_residuals_for_all_given_points_use_subset():
 
 
 def test_mu_uses_redundancy():
-    p = dict(zip(POINTS15, np.random.default_rng(5).normal(0, 0.01, 15)))
+    p = dict(zip(POINTS15, np.random.default_rng(5).normal(0, 0.01, 15), strict=True))
     ro = relative_orientation(p, 100, 100, 150)
     assert ro.adjustment.r == 10
     assert math.isclose(ro.mu, math.sqrt(ro.vv / 10))
@@ -156,7 +159,7 @@ def test_mu_uses_redundancy():
 
 def test_truth_recovered_from_exact_parallaxes():
     x_true = np.array([0.2, -0.3, 0.004, -0.006, 0.002])
-    p = dict(zip(POINTS9, design_matrix(POINTS9, 90, 90, 153) @ x_true))
+    p = dict(zip(POINTS9, design_matrix(POINTS9, 90, 90, 153) @ x_true, strict=True))
     ro = relative_orientation(p, 90, 90, 153)
     assert np.allclose(ro.x, x_true, atol=1e-12)
     assert ro.vv < 1e-24
@@ -164,7 +167,7 @@ def test_truth_recovered_from_exact_parallaxes():
 
 def test_result_is_frozen():
     ro = relative_orientation(DOWDY_A, 100, 100, 150)
-    with pytest.raises(Exception):
+    with pytest.raises(AttributeError):  # dataclasses.FrozenInstanceError
         ro.dby = 1.0
 
 
@@ -256,7 +259,7 @@ def test_exactly_five_points_warns():
 
 # ------------------------------------------------------------ closed forms (1)-(10)
 def _random_parallaxes(values, names):
-    return dict(zip(names, values))
+    return dict(zip(names, values, strict=True))
 
 
 @pytest.mark.parametrize(
@@ -282,7 +285,7 @@ def test_closed_form_equals_least_squares(names, solve, b, d, h, data):
 
 def test_literal_reading_of_8_is_wrong():
     rng = np.random.default_rng(8)
-    p = dict(zip(POINTS9, rng.normal(0, 0.01, 9)))
+    p = dict(zip(POINTS9, rng.normal(0, 0.01, 9), strict=True))
     ro = relative_orientation(p, 100, 100, 150)
     assert math.isclose(nine_point_vv(p), ro.vv, rel_tol=1e-12)
     assert not math.isclose(nine_point_vv_as_printed(p), ro.vv, rel_tol=1e-3)
@@ -291,7 +294,7 @@ def test_literal_reading_of_8_is_wrong():
 def test_closed_forms_vectorize():
     rng = np.random.default_rng(11)
     P = rng.normal(0, 0.05, (15, 7))
-    p = dict(zip(POINTS15, P))
+    p = dict(zip(POINTS15, P, strict=True))
     s = fifteen_point_solution(p, 90, 90, 153)
     assert np.shape(s.dby) == (7,)
     for k in range(7):
@@ -319,7 +322,7 @@ def test_symbolic_six_point_solution_is_printed_1_to_6():
 
     sol = symbolic_solution(POINTS6)
     f = printed_formulas()
-    for key, name in zip(["(1)", "(3)", "(2)", "(4)", "(5)"], ELEMENTS):
+    for key, name in zip(["(1)", "(3)", "(2)", "(4)", "(5)"], ELEMENTS, strict=True):
         assert sp.simplify(sol[name] - f[key]) == 0, key
     assert sp.expand(sol["vv"] - f["(6)"]) == 0
     assert sol["r"] == 1
@@ -352,10 +355,10 @@ def test_fifteen_point_vv_closed_form_matches_sympy():
     sol = symbolic_solution(POINTS15)
     rng = np.random.default_rng(15)
     vals = rng.normal(0, 0.02, 15)
-    subs = {sp.Symbol("p" + k): v for k, v in zip(POINTS15, vals)}
+    subs = {sp.Symbol("p" + k): v for k, v in zip(POINTS15, vals, strict=True)}
     b, d, h = sp.symbols("b d h", positive=True)
     subs.update({b: 90.0, d: 80.0, h: 153.0})
-    assert math.isclose(float(sol["vv"].xreplace(subs)), fifteen_point_vv(dict(zip(POINTS15, vals))), rel_tol=1e-10)
+    assert math.isclose(float(sol["vv"].xreplace(subs)), fifteen_point_vv(dict(zip(POINTS15, vals, strict=True))), rel_tol=1e-10)
     assert sol["vv"].free_symbols.isdisjoint({b, d, h})  # [vv]15 does not depend on b, d, h
 
 
@@ -400,7 +403,7 @@ def test_rounding_bound():
 def test_smallest_parallax_change_recovers_perturbation():
     rng = np.random.default_rng(21)
     x_true = np.array([0.3, -0.2, 0.003, -0.004, 0.005])
-    exact = dict(zip(POINTS15, design_matrix(POINTS15, 90, 90, 153) @ x_true + rng.normal(0, 0.005, 15)))
+    exact = dict(zip(POINTS15, design_matrix(POINTS15, 90, 90, 153) @ x_true + rng.normal(0, 0.005, 15), strict=True))
     rounded = {k: round(v, 3) for k, v in exact.items()}
     ro = relative_orientation(exact, 90, 90, 153, use=POINTS6)
     printed = {"dkappa": round(ro.dkappa, 6), "dphi": round(ro.dphi, 6), "dbz": round(ro.dbz, 3)}

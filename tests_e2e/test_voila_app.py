@@ -6,7 +6,7 @@ test_classroom_app
     the readout must equal :func:`numphot.layouts.qvv_summary` of layout E with
     1011 moved by the step shown.  In the blunder widget the distorted point is
     changed to 1011 in its dropdown; the table must equal
-    :func:`numphot.blunders.blunder_table` for that point (every number as
+    :func:`numphot.blunder_tables.blunder_table` for that point (every number as
     printed, the ``xxx`` mark on 1011) and the indicated points must follow.
     No code cell may be visible (Voilà strips the inputs), no cell may
     have failed, and the page may fetch nothing from outside the server
@@ -30,7 +30,7 @@ def _blunder_rows(out):
 
 
 def _expected_blunder_rows(layout, point, blunder, sigma, seed):
-    from numphot.blunders import blunder_table
+    from numphot.blunder_tables import blunder_table
 
     res = blunder_table(layout, point, blunder, sigma=sigma, seed=seed, unit="mm")
     return [["xxx" if r["distorted"] else "", r["N"], f"{r['v']:.3f}", f"{r['sqrt_q']:.3f}", f"{r['v_bar']:.3f}",

@@ -105,15 +105,14 @@ Examples
 """
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
-from importlib import resources
 
 import numpy as np
 
 from numphot._validate import positive_lengths
 
 from numphot.adjust import adjust
+from numphot.data import molnar_qvv_examples
 
 __all__ = [
     "MOLNAR_LAYOUTS",
@@ -129,7 +128,6 @@ __all__ = [
     "compare_with_printed",
     "simulate_parallaxes",
     "simulate_residuals",
-    "draw_geometric_weights",
 ]
 
 #: Unknowns of Molnár (1.21), in the order of the design-matrix columns.
@@ -172,6 +170,41 @@ HALLERT_NAMES = {
 
 #: q_ii below this: the observation is not checked at all (its residual is 0).
 UNCHECKABLE_Q = 1e-9
+
+
+def _sigma(sigma):
+    """A standard error in mm: finite and >= 0 (0 gives error-free data)."""
+    if isinstance(sigma, bool):
+        raise TypeError(f"sigma must be a standard error in mm, not a bool; got {sigma!r}.")
+    try:
+        value = float(sigma)
+    except (TypeError, ValueError):
+        raise TypeError(f"sigma must be a number (standard error in mm); got {sigma!r}.") from None
+    if not np.isfinite(value) or value < 0:
+        raise ValueError(f"sigma must be a finite standard error >= 0 (mm); got {sigma!r}.")
+    return value
+
+
+def _psd_qvv(Qvv, tol=1e-9):
+    """A cofactor matrix of the residuals: square, finite, symmetric and positive semi-definite."""
+    try:
+        Q = np.asarray(Qvv, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"Qvv must be a square matrix of numbers; got {type(Qvv).__name__}.") from None
+    if Q.ndim != 2 or Q.shape[0] != Q.shape[1] or Q.shape[0] == 0:
+        raise ValueError(f"Qvv must be a square (n, n) matrix; got shape {Q.shape}.")
+    if not np.all(np.isfinite(Q)):
+        raise ValueError("Qvv has a NaN or inf entry; recompute it with qvv_summary().")
+    scale = max(1.0, float(np.abs(Q).max()))
+    if not np.allclose(Q, Q.T, atol=tol * scale):
+        raise ValueError("Qvv must be symmetric (a cofactor matrix is); recompute it with qvv_summary().")
+    w_min = float(np.linalg.eigvalsh((Q + Q.T) / 2).min())
+    if w_min < -tol * scale * Q.shape[0]:
+        raise ValueError(
+            f"Qvv must be positive semi-definite (a cofactor matrix of residuals is); its smallest eigenvalue "
+            f"is {w_min:.3g}. Recompute it with qvv_summary()."
+        )
+    return Q
 
 
 def _as_xy(xy, names=None):
@@ -328,8 +361,7 @@ def molnar(name, b=90.0, d=90.0):
 
 
 def _examples():
-    text = resources.files("numphot").joinpath("data/molnar/qvv_examples.json").read_text(encoding="utf-8")
-    return json.loads(text)
+    return molnar_qvv_examples()
 
 
 def printed_qvv(name):
@@ -621,7 +653,7 @@ class PrintedComparison:
           1010   0.24   0.241  +0.001
         """
         lines = [" point  print  reconstr.  diff"]
-        for n, p, q, dq in zip(self.names, np.diag(self.printed), np.diag(self.reconstructed), self.diag_diff):
+        for n, p, q, dq in zip(self.names, np.diag(self.printed), np.diag(self.reconstructed), self.diag_diff, strict=True):
             ps = "   -- " if np.isnan(p) else f"{p:6.2f}"
             ds = "   -- " if np.isnan(dq) else f"{dq:+.3f}"
             lines.append(f"{n:>6} {ps}  {q:6.3f}  {ds}")
@@ -685,18 +717,43 @@ def simulate_parallaxes(xy, b=90.0, c=152.0, *, elements=(0.002, -0.003, 0.001, 
     x = np.asarray(elements, dtype=float)
     if x.shape != (5,):
         raise ValueError(f"elements must be the 5 values (domega, dphi, dkappa, tan_tau, tan_nu); got shape {x.shape}.")
+    if not np.all(np.isfinite(x)):
+        raise ValueError(f"elements must be finite; got {tuple(x)}.")
     rng = np.random.default_rng(seed)
-    e = rng.normal(0.0, float(sigma), A.shape[0])
+    e = rng.normal(0.0, _sigma(sigma), A.shape[0])
     if blunder is not None:
-        i, size = blunder
-        if not 0 <= int(i) < A.shape[0]:
-            raise ValueError(f"blunder index must be 0..{A.shape[0] - 1}; got {i}.")
-        e[int(i)] += float(size)
+        try:
+            i, size = blunder
+            i_int, size = int(i), float(size)
+        except (TypeError, ValueError):
+            raise ValueError(f"blunder must be (index, size in mm); got {blunder!r}.") from None
+        if i_int != i or not 0 <= i_int < A.shape[0]:
+            raise ValueError(f"blunder index must be an integer 0..{A.shape[0] - 1}; got {i!r}.")
+        if not np.isfinite(size):
+            raise ValueError(f"blunder size must be finite (mm); got {size!r}.")
+        e[i_int] += size
     return A, A @ x + e, e
 
 
 def simulate_residuals(Qvv, sigma=0.01, n_sim=2000, seed=0):
     """Residuals of ``n_sim`` simulated adjustments by Molnár (2.2), ``v = -Q_vv W e`` (W = I).
+
+    Parameters
+    ----------
+    Qvv : array_like (n, n)
+        Cofactor matrix of the residuals (symmetric, positive semi-definite).
+    sigma : float
+        Standard error of the observations (mm, >= 0).
+    n_sim : int
+        Number of simulated sets of errors (>= 1).
+    seed : int
+        Seed of ``np.random.default_rng``.
+
+    Raises
+    ------
+    ValueError
+        For a ``Qvv`` that is not square, finite, symmetric and PSD, a negative
+        or NaN ``sigma``, or ``n_sim`` < 1.
 
     Returns
     -------
@@ -710,58 +767,14 @@ def simulate_residuals(Qvv, sigma=0.01, n_sim=2000, seed=0):
     >>> V.shape
     (500, 15)
     """
-    Q = np.asarray(Qvv, dtype=float)
+    Q = _psd_qvv(Qvv)
+    sigma = _sigma(sigma)
+    try:
+        whole = not isinstance(n_sim, bool) and float(n_sim).is_integer() and int(n_sim) >= 1
+    except (TypeError, ValueError, OverflowError):
+        whole = False
+    if not whole:
+        raise ValueError(f"n_sim must be a positive whole number of simulations; got {n_sim!r}.")
     rng = np.random.default_rng(seed)
-    E = rng.normal(0.0, float(sigma), (int(n_sim), Q.shape[0]))
+    E = rng.normal(0.0, sigma, (int(n_sim), Q.shape[0]))
     return -E @ Q.T
-
-
-def draw_geometric_weights(ax, names, xy, summary=None, *, b=None, d=None, title=None, scale=40.0):
-    """Draw a layout with circles of diameter ``∝ sqrt(q_ii)``, the scheme of Molnár's figures.
-
-    Poorly checked points get red circles; nearly singular pairs are joined by
-    a dashed line.  Uses :func:`numphot.plotting.draw_points`.
-
-    Parameters
-    ----------
-    ax : matplotlib.axes.Axes
-    names, xy
-        The layout (mm).
-    summary : QvvSummary, optional
-        Default: ``qvv_summary(xy, names=names)``.
-    b, d : float, optional
-        Draw the model area ``0 <= x <= b``, ``-d <= y <= d``.
-    title : str, optional
-    scale : float
-        Circle diameter in points for ``sqrt(q_ii) = 1``.
-
-    Returns
-    -------
-    matplotlib.collections.PathCollection
-        The circles.
-
-    Examples
-    --------
-    >>> from matplotlib.figure import Figure
-    >>> ax = Figure().add_subplot()
-    >>> names, xy = molnar("A")
-    >>> circles = draw_geometric_weights(ax, names, xy, b=90, d=90)
-    >>> len(circles.get_sizes())
-    6
-    """
-    from numphot.plotting import draw_points
-
-    s = qvv_summary(xy, names=names) if summary is None else summary
-    xy = np.asarray(xy, dtype=float)
-    outline = (b, d) if b is not None and d is not None else None
-    for i, j, _ in s.dependent_pairs:
-        ax.plot(xy[[i, j], 0], xy[[i, j], 1], ls="--", color="#b35c00", lw=1.2, zorder=2)
-    draw_points(ax, names, xy, outline=outline, size=10, fontsize=7)
-    bad = set(s.weak) | set(s.uncheckable)
-    circles = ax.scatter(xy[:, 0], xy[:, 1], s=(scale * s.sqrt_qii) ** 2, facecolors="none",
-                         edgecolors=["#b00020" if i in bad else "tab:blue" for i in range(s.n)],
-                         linewidths=1.3, zorder=4)
-    ax.margins(0.18)
-    if title:
-        ax.set_title(title, fontsize=10)
-    return circles

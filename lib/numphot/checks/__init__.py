@@ -24,19 +24,39 @@ Examples
 >>> judge(-0.25, spec, "q_ii")
 'q_ii has the wrong sign. Check the sign convention (e.g. v = A x - l).'
 """
+import functools
+
+from numphot.checks import _core
 from numphot.checks._core import (
     AnswerMissing,
     Expect,
     Mistake,
-    check,
     check_array,
     check_number,
     check_true,
-    expected_values,
     judge,
     register,
-    task_ids,
 )
+
+
+def _with_tasks(function):
+    """``function`` of ``_core``, run after the task modules have registered themselves.
+
+    The tasks import ``_core`` (for ``register``, ``Expect``, ``Mistake``); loading
+    them here, on first use, keeps ``_core`` free of imports of its own users.
+    """
+    @functools.wraps(function)
+    def wrapper(*args, **kwargs):
+        from numphot.checks import tasks  # noqa: F401  (importing registers every task)
+
+        return function(*args, **kwargs)
+
+    return wrapper
+
+
+check = _with_tasks(_core.check)
+expected_values = _with_tasks(_core.expected_values)
+task_ids = _with_tasks(_core.task_ids)
 
 __all__ = [
     "check",

@@ -324,17 +324,11 @@ def register(task_id: str):
 
 def task_ids() -> list[str]:
     """All registered task ids, sorted (``"01.1"``, ``"01.2"``, ...)."""
-    _load()
     return sorted(_TASKS)
-
-
-def _load():
-    from numphot.checks import tasks  # noqa: F401  (registers the tasks)
 
 
 def expected_values(task_id: str) -> dict:
     """The ``{answer name: Expect}`` of a task (for tests and instructors; never shown by a check)."""
-    _load()
     if task_id not in _TASKS:
         known = ", ".join(sorted(_TASKS))
         raise ValueError(f"task_id={task_id!r} is not a task of the exercises; known tasks: {known}.")

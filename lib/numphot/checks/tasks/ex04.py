@@ -5,8 +5,8 @@ import numpy as np
 
 from numphot.checks._core import Expect, Mistake, register
 from numphot.data import hallert_dataset
-from numphot.parallax import (ELEMENTS, POINTS6, POINTS15, distortion_parallaxes,
-                              relative_orientation, smallest_parallax_change, symmetry_rms)
+from numphot.parallax import ELEMENTS, POINTS6, POINTS15, relative_orientation
+from numphot.appendix import distortion_parallaxes, smallest_parallax_change, symmetry_rms
 
 
 @cache

@@ -5,9 +5,8 @@ import numpy as np
 
 from numphot.checks._core import Expect, Mistake, register
 from numphot.simulate import FIDUCIALS
-from numphot.systematic import (distortion_orientation_errors, distortion_y_parallaxes,
-                                hyperbolic_fiducial_transformation, radial_distortion_correction,
-                                random_film_deformation)
+from numphot.systematic import hyperbolic_fiducial_transformation, radial_distortion_correction, random_film_deformation
+from numphot.distortion_effects import distortion_orientation_errors, distortion_y_parallaxes
 
 
 @cache

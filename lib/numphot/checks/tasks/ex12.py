@@ -2,12 +2,15 @@
 import numpy as np
 from scipy import stats
 
-from numphot import blunders as B
+from numphot.blunders import leave_one_out_residuals_batch
+from numphot.data import printed_tables
+from numphot.experiments import layout_qvv
+from numphot.significance import f_test_sigma0
 from numphot.checks._core import Expect, Mistake, register
 
 
 def _layout():
-    names, Q = B.layout_qvv("E")
+    names, Q = layout_qvv("E")
     return list(names), np.asarray(Q, float)
 
 
@@ -32,10 +35,10 @@ def _t1():
 
 @register("12.2")
 def _t2():
-    t = B.PRINTED_TABLES["2.2"]
+    t = printed_tables()["2.2"]
     v, sq = np.asarray(t["v"], float), np.asarray(t["sqrt_q"], float)
     vbar = v / sq
-    vm = B.leave_one_out_residuals_batch(t["v"], np.diag(np.square(t["sqrt_q"])))
+    vm = leave_one_out_residuals_batch(t["v"], np.diag(np.square(t["sqrt_q"])))
     names = list(t["names"])
     return {
         "v_bar": Expect(vbar, "array", rtol=1e-9, mistakes=(
@@ -53,7 +56,7 @@ def _t2():
 
 @register("12.3")
 def _t3():
-    ref = B.f_test_sigma0(0.023, 0.01, 3)
+    ref = f_test_sigma0(0.023, 0.01, 3)
     return {
         "ratio": Expect(ref.ratio, rtol=1e-9, mistakes=(
             Mistake(0.023 / 0.01, "the F test compares variances: square both standard errors."),

@@ -4,7 +4,9 @@ import math
 import numpy as np
 from scipy import stats
 
-from numphot import blunders as B
+from numphot.data import printed_table_2_6
+from numphot.experiments import asymptotic_mistake_rates, layout_qvv, table_2_6, table_2_6_intervals
+from numphot.significance import baarda_delta0, minimal_detectable_blunder
 from numphot.checks._core import Expect, Mistake, register
 
 z = stats.norm.ppf(0.975)
@@ -12,7 +14,7 @@ z = stats.norm.ppf(0.975)
 
 @register("13.1")
 def _t1():
-    printed = B.printed_table_2_6()
+    printed = printed_table_2_6()
     k, n = int(printed["E"]["max_abs_scaled"][2]), int(printed["E"]["n"])
     ref = stats.binomtest(k, n).proportion_ci(0.95, method="wilson")
     p = k / n
@@ -37,13 +39,13 @@ def _t2():
 
 @register("13.3")
 def _t3():
-    names, Q = B.layout_qvv("C")
+    names, Q = layout_qvv("C")
     names = list(names)
     top = np.argmax(np.abs(Q), axis=0)
     blamed = {names[j]: names[i] for j, i in enumerate(top) if i != j}
     top_signed = np.argmax(Q, axis=0)
     return {
-        "plateau_v": Expect(B.asymptotic_mistake_rates(Q)["max_abs_v"], rtol=1e-9, mistakes=(
+        "plateau_v": Expect(asymptotic_mistake_rates(Q)["max_abs_v"], rtol=1e-9, mistakes=(
             Mistake(float(np.mean(top_signed != np.arange(len(names)))), "take the absolute values of the column before looking for its largest entry."),
         )),
         "blamed": Expect(blamed, "mapping", mistakes=(
@@ -54,10 +56,10 @@ def _t3():
 
 @register("13.4")
 def _t4():
-    names, Q = B.layout_qvv("E")
+    names, Q = layout_qvv("E")
     names = list(names)
-    d0 = B.baarda_delta0(0.001, 0.80)[1]
-    mdb = B.minimal_detectable_blunder(Q, 0.01, alpha=0.001, beta=0.80)
+    d0 = baarda_delta0(0.001, 0.80)[1]
+    mdb = minimal_detectable_blunder(Q, 0.01, alpha=0.001, beta=0.80)
     q = np.diag(Q)
     return {
         "delta0": Expect(d0, rtol=1e-9, mistakes=(
@@ -77,8 +79,8 @@ def _t4():
 @register("13.5")
 def _t5():
     sizes = np.arange(3, 16)
-    tab = B.table_2_6(layouts=("C",), blunders=sizes, trials=50, seed=1)
-    hi = B.table_2_6_intervals(tab, trials=50)["C"]["max_abs_scaled"][1]
+    tab = table_2_6(layouts=("C",), blunders=sizes, trials=50, seed=1)
+    hi = table_2_6_intervals(tab, trials=50)["C"]["max_abs_scaled"][1]
     ok = hi < 0.05
     safe = int(next(s for i, s in enumerate(sizes) if ok[i:].all()))
     first = int(next(s for i, s in enumerate(sizes) if ok[i]))

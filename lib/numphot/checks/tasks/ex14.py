@@ -4,9 +4,10 @@ from functools import cache
 
 import numpy as np
 
-from numphot.blunders import mu_xy, mu_z, tolerance_relative_orientation
+from numphot.tolerances import mu_xy, mu_z, tolerance_relative_orientation
 from numphot.checks._core import Expect, Mistake, register
-from numphot.pipeline import PLANTED_FIDUCIALS, compare_with_truth, flagged, model, photo, planted_strip
+from numphot.pipeline import PLANTED_FIDUCIALS, model, photo, planted_strip
+from numphot.pipeline_report import compare_with_truth, flagged
 
 t = 0.010
 
