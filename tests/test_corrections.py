@@ -9,67 +9,73 @@ from hypothesis import strategies as st
 
 from numphot import corrections as C
 from numphot.adjust import adjust
-from numphot.parallax import POINTS6, POINTS15, design_matrix, point_xy, six_point_coefficients
+from numphot.conventions import hallert_xy
+from numphot.parallax import POINTS6, POINTS15, design_matrix, six_point_coefficients
 
 GEOMETRIES = [(100.0, 100.0, 150.0), (90.0, 90.0, 153.0), (92.0, 80.0, 150.0)]
 lengths = st.floats(60.0, 160.0)
 
 
-def _jacobian(b, h, xy, attr, eps=1e-7):
-    zero = getattr(C.exact_model(xy[:, 0], xy[:, 1], b, h, np.zeros(5)), attr)
+def _xy_of(convention, b, d):
+    return hallert_xy(list(POINTS15), b, d, convention)
+
+
+def _jacobian(b, h, xy, attr, eps=1e-7, convention="hallert"):
+    zero = getattr(C.exact_model(xy[:, 0], xy[:, 1], b, h, np.zeros(5), convention=convention), attr)
     return np.column_stack([
-        (getattr(C.exact_model(xy[:, 0], xy[:, 1], b, h, eps * np.eye(5)[j]), attr) - zero) / eps
+        (getattr(C.exact_model(xy[:, 0], xy[:, 1], b, h, eps * np.eye(5)[j], convention=convention), attr)
+         - zero) / eps
         for j in range(5)])
 
 
+@pytest.mark.parametrize("convention", ["hallert", "mirrored"])
 @pytest.mark.parametrize("b,d,h", GEOMETRIES)
-def test_exact_model_linearises_to_the_design_matrix(b, d, h):
-    # the ray intersection produces, to first order, exactly the parallaxes of numphot.parallax
-    xy = point_xy(list(POINTS15), b, d)
-    J = _jacobian(b, h, xy, "p")
+def test_exact_model_linearises_to_the_design_matrix(b, d, h, convention):
+    # in either frame the ray intersection gives, to first order, the parallaxes of the named points
+    # of numphot.parallax -- whose least-squares solution is (1)-(5) as printed
+    xy = _xy_of(convention, b, d)
+    J = _jacobian(b, h, xy, "p", convention=convention)
     assert np.allclose(J, design_matrix(list(POINTS15), b, d, h), atol=1e-4)
 
 
+@pytest.mark.parametrize("convention", ["hallert", "mirrored"])
 @pytest.mark.parametrize("b,d,h", GEOMETRIES)
-def test_corrections_are_minus_the_exact_deformation(b, d, h):
-    xy = point_xy(list(POINTS15), b, d)
-    coeff = C.element_coefficients(xy[:, 0], xy[:, 1], b, h)
+def test_corrections_are_minus_the_exact_deformation(b, d, h, convention):
+    xy = _xy_of(convention, b, d)
+    coeff = C.element_coefficients(xy[:, 0], xy[:, 1], b, h, convention=convention)
     for key, attr in (("x", "x"), ("y", "y"), ("h", "z")):
-        assert np.allclose(coeff[key], -_jacobian(b, h, xy, attr), atol=2e-4), key
+        assert np.allclose(coeff[key], -_jacobian(b, h, xy, attr, convention=convention), atol=2e-4), key
 
 
 @pytest.mark.parametrize("b,d,h", GEOMETRIES)
-def test_printed_signs_differ_exactly_in_dphi_and_dbz(b, d, h):
-    xy = point_xy(list(POINTS15), b, d)
-    good = C.element_coefficients(xy[:, 0], xy[:, 1], b, h)
-    bad = C.element_coefficients(xy[:, 0], xy[:, 1], b, h, printed=True)
+def test_the_two_frames_differ_exactly_in_dphi_and_dbz(b, d, h):
+    xy = _xy_of("hallert", b, d)
+    course = C.element_coefficients(xy[:, 0], xy[:, 1], b, h)
+    other = C.element_coefficients(xy[:, 0], xy[:, 1], b, h, convention="mirrored")
     flip = np.array([1, -1, 1, -1, 1])  # dby, dbz, dkappa, dphi, domega
     for key in "xyh":
-        assert np.allclose(bad[key], good[key] * flip)
-    # and the printed columns dphi/dbz are not merely zero: they really disagree
-    assert np.abs(bad["h"][:, 3] - good["h"][:, 3]).max() > 100
+        assert np.allclose(other[key], course[key] * flip)
+    # and the dphi columns are not merely zero: they really disagree
+    assert np.abs(other["h"][:, 3] - course["h"][:, 3]).max() > 100
 
 
-def test_printed_set_is_consistent_with_rows_numbered_the_other_way():
-    # renumbering the rows (row 1 at y = -d) changes the sign of dbz and dphi from (3), (4)
+def test_course_frame_is_the_mirror_image_of_the_other():
+    # same named parallaxes -> same elements; the named point moves to -y and its correction changes sign
     b, d, h = 100.0, 100.0, 150.0
     p = np.random.default_rng(3).normal(0, 0.1, 6)
-    G = six_point_coefficients(b, d, h)
-    swap = [POINTS6.index(n) for n in ("51", "53", "31", "33", "11", "13")]
-    e, e_swapped = G @ p, G @ p[swap]
-    assert np.allclose(e_swapped, e * [1, -1, 1, -1, 1])
-    x, y = np.meshgrid(np.linspace(0, b, 5), np.linspace(-d, d, 5))
-    ours = C.dh(x, y, b, h, e[2], e[3], e[4], e[1])
-    # same physical points and axes, only the point names swapped: the printed (11) is then right
-    printed = C.dh(x, y, b, h, e_swapped[2], e_swapped[3], e_swapped[4], e_swapped[1], printed=True)
-    assert np.allclose(ours, printed)
+    e = six_point_coefficients(b, d, h) @ p
+    xy_h, xy_m = _xy_of("hallert", b, d), _xy_of("mirrored", b, d)
+    assert np.allclose(xy_h * [1, -1], xy_m)
+    ours = C.dh(xy_h[:, 0], xy_h[:, 1], b, h, e[2], e[3], e[4], e[1])
+    other = C.dh(xy_m[:, 0], xy_m[:, 1], b, h, e[2], e[3], e[4], e[1], convention="mirrored")
+    assert np.allclose(ours, -other)
 
 
 def test_sympy_derivation_of_11_13_14():
     # linearised two-ray intersection; right projector moved as in exact_model
     x, y, b, h, t = sp.symbols("x y b h t", real=True)
     by, bz, k, ph, om = sp.symbols("dby dbz dkappa dphi domega", real=True)
-    phys = [-by, -bz, -k, -ph, om]  # the real displacement (module docstring)
+    phys = [-by, bz, -k, ph, om]  # the real displacement in the course frame (module docstring)
     P = sp.Matrix([x, y, 0])
     O1, O2 = sp.Matrix([0, 0, h]), sp.Matrix([b, 0, h])
     r1 = P - O1
@@ -82,11 +88,16 @@ def test_sympy_derivation_of_11_13_14():
     e = sp.Symbol("e")
     lin = lambda f: sp.simplify(sp.diff(f.subs({v: e * v for v in (by, bz, k, ph, om)}), e).subs(e, 0))
     dz = lin(Q1[2])
-    # the correction is minus the deformation
-    dh11 = y * h / b * k + (h**2 + (x - b) ** 2) / b * ph - (x - b) / b * bz + (x - b) * y / b * om
+    # the y-parallax y'' - y' of the linearised pair is the course frame's design row ...
+    row = -by + y / h * bz + (b - x) * k + (b - x) * y / h * ph + h * (1 + y**2 / h**2) * om
+    assert sp.simplify(sp.series(lin(Q2[1] - Q1[1]), y, 0, 3).removeO() - row) == 0
+    # ... and the correction is minus the deformation: (11), (13), (14) exactly as printed
+    dh11 = y * h / b * k - (h**2 + (x - b) ** 2) / b * ph + (x - b) / b * bz + (x - b) * y / b * om
     assert sp.simplify(-dz - dh11) == 0
-    assert sp.simplify(-lin(Q1[0]) - (-x / h * dh11)) == 0
-    dy14 = ((x - b) / 2 * k - (x - b) * y / (2 * h) * ph - (1 + y**2 / h**2) * h / 2 * om + y / (2 * h) * bz
+    dx13 = (-x * y / b * k + x * (h**2 + (x - b) ** 2) / (b * h) * ph - (x - b) * x * y / (b * h) * om
+            - (x - b) * x / (b * h) * bz)
+    assert sp.simplify(-lin(Q1[0]) - dx13) == 0
+    dy14 = ((x - b) / 2 * k + (x - b) * y / (2 * h) * ph - (1 + y**2 / h**2) * h / 2 * om - y / (2 * h) * bz
             + by / 2 - y / h * dh11)
     assert sp.simplify(-lin((Q1[1] + Q2[1]) / 2) - dy14) == 0
     # the numbers of the library are these formulas
@@ -103,7 +114,7 @@ def test_simulated_model_is_corrected():
     assert np.allclose(r.estimate, r.truth, rtol=0.02, atol=1e-5)
     noisy = C.simulate_model(100, 100, 150, [0.5, 0.3, 4e-3, -3e-3, 2e-3], mu=0.005, seed=2)
     assert noisy.max_abs("residual").max() < 0.05 * noisy.max_abs("deformation").max()
-    wrong = C.simulate_model(100, 100, 150, [0.5, 0.3, 4e-3, -3e-3, 2e-3], mu=0.0, printed=True)
+    wrong = C.simulate_model(100, 100, 150, [0.5, 0.3, 4e-3, -3e-3, 2e-3], mu=0.0, correct_with="mirrored")
     assert wrong.max_abs("residual").max() > 0.5 * wrong.max_abs("deformation").max()
 
 
@@ -113,15 +124,16 @@ def test_12_is_11_minus_the_plane_through_the_control_points(b, d, h):
     x, y = x.ravel(), y.ravel()
     F = C.absolute_correction_matrix(x, y, b, d, h)
     P = {n: np.eye(6)[i] for i, n in enumerate(POINTS6)}
-    closed = (-(x**2 - b * x)[:, None] * h / (2 * b**2 * d) * (P["11"] + P["53"] - P["51"] - P["13"])
-              + (x * y)[:, None] * h / (4 * b * d**2)
-              * (-2 * P["31"] - 2 * P["33"] + P["11"] + P["13"] + P["51"] + P["53"]))
-    assert np.allclose(F, closed)
-    printed = C.absolute_correction_matrix(x, y, b, d, h, printed=True)
-    first = closed - (x * y)[:, None] * h / (4 * b * d**2) * (-2 * P["31"] - 2 * P["33"] + P["11"]
-                                                                + P["13"] + P["51"] + P["53"])
-    assert np.allclose(printed, closed - 2 * first)  # only the sign of the first term differs
-    xc, yc = point_xy(list(C.CONTROL_POINTS), b, d).T
+    # (12) as printed, with the factor h of the first term that the transcript lost
+    printed = ((x**2 - b * x)[:, None] * h / (2 * b**2 * d) * (P["11"] + P["53"] - P["51"] - P["13"])
+               + (x * y)[:, None] * h / (4 * b * d**2)
+               * (-2 * P["31"] - 2 * P["33"] + P["11"] + P["13"] + P["51"] + P["53"]))
+    assert np.allclose(F, printed)
+    mirrored = C.absolute_correction_matrix(x, y, b, d, h, convention="mirrored")
+    first = printed - (x * y)[:, None] * h / (4 * b * d**2) * (-2 * P["31"] - 2 * P["33"] + P["11"]
+                                                                 + P["13"] + P["51"] + P["53"])
+    assert np.allclose(mirrored, printed - 2 * first)  # only the sign of the first term differs
+    xc, yc = hallert_xy(list(C.CONTROL_POINTS), b, d).T
     assert np.allclose(C.absolute_correction_matrix(xc, yc, b, d, h), 0, atol=1e-12)
 
 
@@ -131,9 +143,9 @@ def test_12_removes_what_the_absolute_orientation_leaves():
     x, y = np.meshgrid(np.linspace(0, b, 5), np.linspace(-d, d, 5))
     x, y = x.ravel(), y.ravel()
     m = C.exact_model(x, y, b, h, t)
-    xy6 = point_xy(list(POINTS6), b, d)
+    xy6 = hallert_xy(list(POINTS6), b, d)
     p = C.exact_model(xy6[:, 0], xy6[:, 1], b, h, t).p
-    xc, yc = point_xy(list(C.CONTROL_POINTS), b, d).T
+    xc, yc = hallert_xy(list(C.CONTROL_POINTS), b, d).T
     zc = C.exact_model(xc, yc, b, h, t).z
     levelled = m.z - C.plane_weights(x, y, b, d) @ zc
     residual = levelled + C.dh_absolute(x, y, b, d, h, p)
@@ -155,7 +167,7 @@ def test_M_h_by_general_least_squares():
     adj = adjust(design_matrix(list(POINTS6), b, d, h), np.zeros(6))
     x, y = np.array([10.0, 46.0, 80.0]), np.array([-50.0, 30.0, 90.0])
     Ch = C.element_coefficients(x, y, b, h)["h"]
-    xc, yc = point_xy(list(C.CONTROL_POINTS), b, d).T
+    xc, yc = hallert_xy(list(C.CONTROL_POINTS), b, d).T
     D = Ch - C.plane_weights(x, y, b, d) @ C.element_coefficients(xc, yc, b, h)["h"]
     var_y = np.einsum("ij,jk,ik->i", D, adj.Qxx, D)
     W = C.plane_weights(x, y, b, d)
@@ -187,17 +199,17 @@ def test_tilt_slopes_from_exact_geometry():
     # the levelling slopes used in tilt_error_matrices are those of the exact model
     b, d, h = 100.0, 100.0, 150.0
     t = np.array([0.0, 0.02, 2e-4, 3e-4, -1e-4])  # small: the slopes are first-order quantities
-    xc, yc = point_xy(list(C.CONTROL_POINTS), b, d).T
+    xc, yc = hallert_xy(list(C.CONTROL_POINTS), b, d).T
     z = C.exact_model(xc, yc, b, h, t).z          # 11, 51, 33
     s_x = (z[2] - (z[0] + z[1]) / 2) / b
-    s_y = (z[0] - z[1]) / (2 * d)
-    # deformation slopes = dphi + dbz/b and domega - h/b dkappa in Hallert's elements
-    assert math.isclose(s_x, t[3] + t[1] / b, rel_tol=5e-3)
+    s_y = (z[1] - z[0]) / (2 * d)                  # 11 at y = -d, 51 at y = +d
+    # deformation slopes = -(dphi + dbz/b) and domega - h/b dkappa in Hallert's elements
+    assert math.isclose(s_x, -(t[3] + t[1] / b), rel_tol=5e-3)
     assert math.isclose(s_y, t[4] - h / b * t[2], rel_tol=5e-3)
     Fy, _ = C.tilt_error_matrices(b, d, h)
     G = six_point_coefficients(b, d, h)
-    # phi1 is the levelling about y: the same combination of parallaxes as dphi + dbz/b
-    assert np.allclose(Fy["phi1"], G[3] + G[1] / b)
+    # phi1 is the levelling about y: the same combination of parallaxes as -(dphi + dbz/b)
+    assert np.allclose(Fy["phi1"], -(G[3] + G[1] / b))
     assert np.allclose(Fy["omega1"], -(G[4] - h / b * G[2]))
 
 
@@ -248,7 +260,7 @@ def test_M_h_by_simulation():
     trials = 20000
     x = np.array([46.0, 92.0, 20.0])
     y = np.array([0.0, 92.0, -60.0])
-    xc, yc = point_xy(list(C.CONTROL_POINTS), b, d).T
+    xc, yc = hallert_xy(list(C.CONTROL_POINTS), b, d).T
     est = rng.normal(0, mu, (trials, 6)) @ six_point_coefficients(b, d, h).T
     Cp = C.element_coefficients(x, y, b, h)["h"]
     Cc = C.element_coefficients(xc, yc, b, h)["h"]

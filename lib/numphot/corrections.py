@@ -11,32 +11,31 @@ error propagation, ``Q = F Qll F^T``.
 
 Frame and signs
 ---------------
-Points, coordinates and elements are those of :mod:`numphot.parallax`: row 1 at
-``y = +d``, column 1 at ``x = 0``; the left projection centre at ``(0, 0, h)``,
-the right one at ``(b, 0, h)``; ground ``z = 0``; lengths in mm at model scale,
-angles in radians; ``p = A x`` with :func:`numphot.parallax.design_matrix`.
+The course uses one convention for Hallert's chapters (:mod:`numphot.conventions`):
+row 1 at ``y = -d`` (rows 1 … 5 at ``y = -d … +d``), column 1 at ``x = 0``; the
+left projection centre at ``(0, 0, h)``, the right one at ``(b, 0, h)``; ground
+``z = 0``; lengths in mm at model scale, angles in radians.  In this frame
+every printed formula holds as printed: the elements from (1)–(5), the
+corrections (11), (13), (14), the levelled elevations (12) (with the factor
+``h`` that our transcript lost) and the strip formulas (34)–(36) of
+:mod:`numphot.accumulation`.
 
-To fix the signs of (11)–(14) we do not trust the print but the geometry:
-:func:`exact_model` intersects the two rays of a pair whose right projector is
-really displaced and turned.  Its y-parallaxes are ``p = y'' - y'`` (right ray
-minus left ray) and reproduce the design matrix to first order when the
-projector is moved by ``-dby, -dbz`` along y, z and turned by ``-dkappa, -dphi``
-about z, y and by ``+domega`` about x (right-hand rule): the elements of
-(1)–(5) are then the *corrections* that would have to be applied, with
-Hallert's omega counted the other way round.  Differentiating the intersection
-gives corrections that agree with the printed (11), (13), (14) except for the
-sign of the ``dphi`` and ``dbz`` terms:
+The signs are not taken on trust: :func:`exact_model` intersects the two rays
+of a pair whose right projector is really displaced and turned, and the tests
+differentiate that intersection.  In the course frame the projector is moved
+by ``-dby, +dbz`` along y, z and turned by ``-dkappa`` about z, ``+dphi`` about
+y and ``+domega`` about x (right-hand rule); its y-parallaxes ``p = y'' - y'``
+are then, to first order, :func:`numphot.conventions.design_row` and the
+corrections are the printed ones:
 
-* consistent (this module): ``dh = yh/b dkappa + (h² + (x-b)²)/b dphi - (x-b)/b dbz + (x-b)y/b domega``
-* printed (11):               ``dh = yh/b dkappa - (h² + (x-b)²)/b dphi + (x-b)/b dbz + (x-b)y/b domega``
+``dh = yh/b dkappa - (h² + (x-b)²)/b dphi + (x-b)/b dbz + (x-b)y/b domega``   (11)
 
-The printed set (11)–(14) is self-consistent and agrees with (1)–(5) if the
-row-1 points lie at ``y = -d`` (the elements ``dphi``, ``dbz`` of (3), (4) change
-sign when the rows are numbered the other way).  ``printed=True`` gives the
-formulas as printed.  Everything that is a variance (``M_h``, ``M_phi``, ``M_omega``)
-is the same in both readings except where a ``dphi`` and a ``dbz`` term are added
-in one function -- the tilt ``phi`` of the left picture -- and there only the
-consistent reading gives the printed ``M_phi1 = M_phi2``.
+``convention="mirrored"`` puts row 1 at ``y = +d`` instead.  The elements of
+named points are the same numbers, but in ``x, y`` every ``dphi`` and ``dbz``
+term changes sign; mixing the two (mirrored coordinates with the printed
+formulas, or the reverse) makes a model worse instead of better, which
+:func:`simulate_model` can show (``correct_with``).  Variances (``M_h``,
+``M_phi``, ``M_omega``) are the same in both frames.
 
 Contents
 --------
@@ -64,7 +63,8 @@ import numpy as np
 
 from numphot._validate import finite, named_vector, positive_lengths
 
-from numphot.parallax import ELEMENTS, POINTS6, point_xy, six_point_coefficients, six_point_solution
+from numphot.conventions import CONVENTION, check_convention, hallert_xy, row_sign
+from numphot.parallax import ELEMENTS, POINTS6, six_point_coefficients, six_point_solution
 
 __all__ = [
     "CONTROL_POINTS",
@@ -98,8 +98,10 @@ __all__ = [
 CONTROL_POINTS = ("11", "51", "33")
 
 #: Multiplying Hallert's elements by this gives the right projector's real
-#: (right-handed) displacement in the order of ELEMENTS (module docstring).
-_PHYSICAL = np.array([-1.0, -1.0, -1.0, -1.0, 1.0])
+#: (right-handed) displacement in the order of ELEMENTS (module docstring),
+#: in the course frame and in the mirrored one.
+_PHYSICAL = {"hallert": np.array([-1.0, 1.0, -1.0, 1.0, 1.0]),
+             "mirrored": np.array([-1.0, -1.0, -1.0, -1.0, 1.0])}
 
 
 # ------------------------------------------------------------------------ checks
@@ -155,14 +157,14 @@ class ExactModel:
     p: np.ndarray
 
 
-def exact_model(x, y, b, h, elements, z=0.0):
+def exact_model(x, y, b, h, elements, z=0.0, *, convention=CONVENTION):
     """Intersect the rays of a dependent pair whose right projector is mis-oriented.
 
     The left projector is exact at ``(0, 0, h)``.  The right one, nominally at
     ``(b, 0, h)``, is displaced and turned so that, to first order, its
-    y-parallaxes are ``design_matrix @ elements`` (module docstring: moved by
-    ``-dby, -dbz``, turned by ``-dkappa, -dphi`` about z, y and ``+domega``
-    about x).  Each ground point ``(x, y, z)`` is imaged exactly by both
+    y-parallaxes are ``design_row @ elements`` (module docstring: in the course
+    frame moved by ``-dby, +dbz``, turned by ``-dkappa`` about z, ``+dphi``
+    about y and ``+domega`` about x).  Each ground point ``(x, y, z)`` is imaged exactly by both
     photographs; the two rays are then intersected in the x-z plane as in a
     plotter whose x-parallax is set.  No linearisation: this is the truth
     against which Hallert (11)–(14) are checked.
@@ -177,6 +179,8 @@ def exact_model(x, y, b, h, elements, z=0.0):
         ``(dby, dbz, dkappa, dphi, domega)`` in Hallert's sign (mm, radians).
     z : float or array_like
         Ground elevation (mm), default 0 (Hallert's flat ground).
+    convention : {"hallert", "mirrored"}
+        Row 1 at ``y = -d`` (default, the printed formulas hold) or at ``y = +d``.
 
     Returns
     -------
@@ -190,12 +194,16 @@ def exact_model(x, y, b, h, elements, z=0.0):
     >>> round(float(m.z[0]), 3)                # too low by y h / b dkappa: (11) gives +0.15
     -0.15
     """
+    if check_convention(convention) == "hallert":
+        # the mirror image y -> -y of the mirrored frame: p and y change sign, the elements too
+        m = exact_model(x, -np.asarray(y, dtype=float), b, h, -_elements(elements), z, convention="mirrored")
+        return ExactModel(x=m.x, y=-m.y, z=m.z, p=-m.p)
     from numphot.rotation import rotation_matrix
 
     b, h = positive_lengths(b=b, h=h)
     x, y = _xy(x, y)
     z = np.broadcast_to(finite("z", z), x.shape)
-    e = _elements(elements) * _PHYSICAL
+    e = _elements(elements) * _PHYSICAL["mirrored"]
     if e.ndim != 1:
         raise ValueError("exact_model takes one set of five elements; loop over models outside.")
     if np.any(np.abs(e[2:]) > 0.2):
@@ -227,14 +235,14 @@ def _unpack(elements):
     return [e[..., j] for j in range(5)]
 
 
-def dh(x, y, b, h, dkappa, dphi, domega, dbz, *, printed=False):
-    """Correction of the elevation of a model point, Hallert (11).
+def dh(x, y, b, h, dkappa, dphi, domega, dbz, *, convention=CONVENTION):
+    """Correction of the elevation of a model point, Hallert (11) as printed.
 
-    ``dh = y h/b dkappa + (h² + (x-b)²)/b dphi - (x-b)/b dbz + (x-b) y/b domega``
-    (consistent with :mod:`numphot.parallax`), to be *added* to the elevation of
-    the point in the model oriented with these element errors.  ``printed=True``
-    gives the formula as printed (opposite sign of the dphi and dbz terms, see
-    the module docstring).
+    ``dh = y h/b dkappa - (h² + (x-b)²)/b dphi + (x-b)/b dbz + (x-b) y/b domega``
+    in the course frame (row 1 at ``y = -d``), to be *added* to the elevation of
+    the point in the model oriented with these element errors.
+    ``convention="mirrored"`` (row 1 at ``y = +d``) reverses the dphi and dbz
+    terms (module docstring).
 
     Parameters
     ----------
@@ -246,8 +254,8 @@ def dh(x, y, b, h, dkappa, dphi, domega, dbz, *, printed=False):
         Elements (radians), e.g. from :func:`numphot.parallax.six_point_solution`.
     dbz : float or array_like
         Element (mm).
-    printed : bool
-        Use the printed signs.
+    convention : {"hallert", "mirrored"}
+        Frame of ``x, y`` (default: the course frame, the formula as printed).
 
     Returns
     -------
@@ -258,48 +266,48 @@ def dh(x, y, b, h, dkappa, dphi, domega, dbz, *, printed=False):
     --------
     >>> round(float(dh(0.0, 100.0, 100, 150, dkappa=1e-3, dphi=0, domega=0, dbz=0)), 4)
     0.15
-    >>> round(float(dh(100.0, 0.0, 100, 150, 0, 1e-3, 0, 0)), 4)         # h²/b dphi under O''
-    0.225
-    >>> round(float(dh(100.0, 0.0, 100, 150, 0, 1e-3, 0, 0, printed=True)), 4)
+    >>> round(float(dh(100.0, 0.0, 100, 150, 0, 1e-3, 0, 0)), 4)         # -h²/b dphi under O''
     -0.225
+    >>> round(float(dh(100.0, 0.0, 100, 150, 0, 1e-3, 0, 0, convention="mirrored")), 4)
+    0.225
     """
     b, h = positive_lengths(b=b, h=h)
     x, y = _xy(x, y)
     dk, dp, dw, dz = (finite(n, v) for n, v in
                       (("dkappa", dkappa), ("dphi", dphi), ("domega", domega), ("dbz", dbz)))
-    s = -1.0 if printed else 1.0
-    return (y * h / b * dk + s * (h**2 + (x - b) ** 2) / b * dp - s * (x - b) / b * dz
+    s = 1.0 if check_convention(convention) == "hallert" else -1.0
+    return (y * h / b * dk - s * (h**2 + (x - b) ** 2) / b * dp + s * (x - b) / b * dz
             + (x - b) * y / b * dw)
 
 
-def dx(x, y, b, h, dkappa, dphi, domega, dbz, *, printed=False):
+def dx(x, y, b, h, dkappa, dphi, domega, dbz, *, convention=CONVENTION):
     """Correction of the x-coordinate of a model point, Hallert (13).
 
     ``dx = -(x/h) dh`` with ``dh`` of (11): the point slides along the ray of
-    the fixed left picture.  Written out (consistent signs)
-    ``dx = -xy/b dkappa - x(h² + (x-b)²)/(b h) dphi + (x-b) x/(b h) dbz - (x-b) x y/(b h) domega``;
-    ``printed=True`` gives the printed signs (dphi, dbz reversed).  mm, radians.
+    the fixed left picture.  Written out (course frame, as printed)
+    ``dx = -xy/b dkappa + x(h² + (x-b)²)/(b h) dphi - (x-b) x/(b h) dbz - (x-b) x y/(b h) domega``;
+    ``convention="mirrored"`` reverses the dphi and dbz terms.  mm, radians.
 
     Examples
     --------
     >>> round(float(dx(100.0, 100.0, 100, 150, 1e-3, 0, 0, 0)), 4)       # -x y / b dkappa
     -0.1
-    >>> round(float(dx(50.0, 0.0, 100, 150, 0, 0, 0, 0.3, printed=True)), 4)
+    >>> round(float(dx(50.0, 0.0, 100, 150, 0, 0, 0, 0.3)), 4)          # -(x-b) x/(b h) dbz
     0.05
     """
     b, h = positive_lengths(b=b, h=h)
     x, y = _xy(x, y)
-    return -x / h * dh(x, y, b, h, dkappa, dphi, domega, dbz, printed=printed)
+    return -x / h * dh(x, y, b, h, dkappa, dphi, domega, dbz, convention=convention)
 
 
-def dy(x, y, b, h, dby, dkappa, dphi, domega, dbz, *, printed=False):
-    """Correction of the y-coordinate of a model point, Hallert (14).
+def dy(x, y, b, h, dby, dkappa, dphi, domega, dbz, *, convention=CONVENTION):
+    """Correction of the y-coordinate of a model point, Hallert (14) as printed.
 
-    ``dy = (x-b)/2 dkappa - (x-b)y/(2h) dphi - (1 + y²/h²) h/2 domega + y/(2h) dbz + dby/2 - (y/h) dh``
-    (consistent signs; ``dh`` from (11)).  The first five terms are minus half
+    ``dy = (x-b)/2 dkappa + (x-b)y/(2h) dphi - (1 + y²/h²) h/2 domega - y/(2h) dbz + dby/2 - (y/h) dh``
+    (course frame; ``dh`` from (11)).  The first five terms are minus half
     the y-parallax that the elements cause, because the model point lies
     halfway between the two rays; the last moves it along the left ray.
-    ``printed=True``: the printed signs (dphi, dbz reversed, in ``dh`` too).
+    ``convention="mirrored"``: dphi, dbz reversed (in ``dh`` too).
 
     Examples
     --------
@@ -311,13 +319,13 @@ def dy(x, y, b, h, dby, dkappa, dphi, domega, dbz, *, printed=False):
     b, h = positive_lengths(b=b, h=h)
     x, y = _xy(x, y)
     dby = finite("dby", dby)
-    s = -1.0 if printed else 1.0
-    return ((x - b) / 2 * dkappa - s * (x - b) * y / (2 * h) * dphi
-            - (1 + y**2 / h**2) * h / 2 * domega + s * y / (2 * h) * dbz + dby / 2
-            - y / h * dh(x, y, b, h, dkappa, dphi, domega, dbz, printed=printed))
+    s = 1.0 if check_convention(convention) == "hallert" else -1.0
+    return ((x - b) / 2 * dkappa + s * (x - b) * y / (2 * h) * dphi
+            - (1 + y**2 / h**2) * h / 2 * domega - s * y / (2 * h) * dbz + dby / 2
+            - y / h * dh(x, y, b, h, dkappa, dphi, domega, dbz, convention=convention))
 
 
-def element_coefficients(x, y, b, h, *, printed=False):
+def element_coefficients(x, y, b, h, *, convention=CONVENTION):
     """Coefficients of the five elements in the corrections (11), (13), (14).
 
     Parameters
@@ -326,8 +334,8 @@ def element_coefficients(x, y, b, h, *, printed=False):
         Model coordinates (mm) of ``m`` points (flattened).
     b, h : float
         mm.
-    printed : bool
-        Printed signs instead of the consistent ones.
+    convention : {"hallert", "mirrored"}
+        Frame of ``x, y`` (default: the course frame, row 1 at ``y = -d``).
 
     Returns
     -------
@@ -339,15 +347,15 @@ def element_coefficients(x, y, b, h, *, printed=False):
     --------
     >>> C = element_coefficients([100.0], [0.0], 100, 150)
     >>> C["h"].round(3)
-    array([[  0.,  -0.,   0., 225.,   0.]])
+    array([[   0.,    0.,    0., -225.,    0.]])
     """
     x, y = _xy(x, y)
     x, y = x.ravel(), y.ravel()
     eye = np.eye(5)
     out = {}
     for key, f in (("x", dx), ("h", dh)):
-        out[key] = np.column_stack([f(x, y, b, h, *_reorder(eye[j]), printed=printed) for j in range(5)])
-    out["y"] = np.column_stack([dy(x, y, b, h, eye[j][0], *_reorder(eye[j]), printed=printed)
+        out[key] = np.column_stack([f(x, y, b, h, *_reorder(eye[j]), convention=convention) for j in range(5)])
+    out["y"] = np.column_stack([dy(x, y, b, h, eye[j][0], *_reorder(eye[j]), convention=convention)
                                 for j in range(5)])
     return out
 
@@ -357,7 +365,7 @@ def _reorder(e):
     return e[2], e[3], e[4], e[1]
 
 
-def correction_matrix(x, y, b, d, h, *, printed=False):
+def correction_matrix(x, y, b, d, h, *, convention=CONVENTION):
     """Corrections of model points as linear functions of the six y-parallaxes.
 
     Substituting Hallert (1)–(5) into (11), (13), (14): ``dh = F["h"] @ p`` with
@@ -372,22 +380,24 @@ def correction_matrix(x, y, b, d, h, *, printed=False):
 
     Examples
     --------
-    >>> F = correction_matrix([0.0], [100.0], 100, 100, 150)
+    >>> F = correction_matrix([0.0], [-100.0], 100, 100, 150)
     >>> F["h"].round(4)          # the correction of point 11 from p11 ... p53
-    array([[-2.3125,  0.8125,  1.25  ,  0.25  ,  2.5625, -2.5625]])
+    array([[ 2.3125, -0.8125, -1.25  , -0.25  , -2.5625,  2.5625]])
     """
     b, d, h = positive_lengths(b=b, d=d, h=h)
     G = six_point_coefficients(b, d, h)
-    return {k: C @ G for k, C in element_coefficients(x, y, b, h, printed=printed).items()}
+    return {k: C @ G for k, C in element_coefficients(x, y, b, h, convention=convention).items()}
 
 
 # ------------------------------------------------------------------------ (12)
-def plane_weights(x, y, b, d):
+def plane_weights(x, y, b, d, *, convention=CONVENTION):
     """Weights of the control points 11, 51, 33 in the plane through them.
 
-    A quantity known at the three control points ``(0, d), (0, -d), (b, 0)`` is
-    interpolated linearly to ``(x, y)`` as ``w11 q11 + w51 q51 + w33 q33`` with
-    ``w33 = x/b``, ``w11 = (1 - x/b)/2 + y/(2d)``, ``w51 = (1 - x/b)/2 - y/(2d)``.
+    A quantity known at the three control points 11, 51, 33 at ``(0, -d), (0, d), (b, 0)``
+    (course frame) is interpolated linearly to ``(x, y)`` as
+    ``w11 q11 + w51 q51 + w33 q33`` with ``w33 = x/b``,
+    ``w11 = (1 - x/b)/2 - y/(2d)``, ``w51 = (1 - x/b)/2 + y/(2d)``
+    (``convention="mirrored"``: 11 at ``(0, d)``, the signs of ``y`` reversed).
 
     Returns
     -------
@@ -396,28 +406,29 @@ def plane_weights(x, y, b, d):
 
     Examples
     --------
-    >>> plane_weights([0.0, 50.0], [100.0, 0.0], 100, 100)
+    >>> plane_weights([0.0, 50.0], [-100.0, 0.0], 100, 100)
     array([[1.  , 0.  , 0.  ],
            [0.25, 0.25, 0.5 ]])
     """
     b, d = positive_lengths(b=b, d=d)
     x, y = _xy(x, y)
     x, y = x.ravel(), y.ravel()
-    return np.column_stack([(1 - x / b) / 2 + y / (2 * d), (1 - x / b) / 2 - y / (2 * d), x / b])
+    s = row_sign(convention)
+    return np.column_stack([(1 - x / b) / 2 + s * y / (2 * d), (1 - x / b) / 2 - s * y / (2 * d), x / b])
 
 
-def absolute_correction_matrix(x, y, b, d, h, *, printed=False):
+def absolute_correction_matrix(x, y, b, d, h, *, convention=CONVENTION):
     """Hallert (12) as a matrix: elevation corrections after absolute orientation on 11, 51, 33.
 
     The elevation corrections (11) minus the plane through their values at the
     control points 11, 51, 33 (the absolute orientation absorbs that plane),
     as linear functions of the six y-parallaxes:
 
-    ``dh = -(x² - bx) h/(2b²d) (p11 + p53 - p51 - p13) + x y h/(4 b d²) (-2p31 - 2p33 + p11 + p13 + p51 + p53)``.
+    ``dh = (x² - bx) h/(2b²d) (p11 + p53 - p51 - p13) + x y h/(4 b d²) (-2p31 - 2p33 + p11 + p13 + p51 + p53)``
 
-    The printed (12) has ``+`` in front of the first term (the dphi term of (11)
-    as printed) and lacks the factor ``h`` there (an OCR loss: without it the
-    term is not a length); ``printed=True`` gives the printed sign with ``h``.
+    in the course frame: the printed (12) with the factor ``h`` of the first
+    term, which our transcript lost (without it the term is not a length).
+    ``convention="mirrored"`` reverses the sign of the first term.
 
     Returns
     -------
@@ -427,18 +438,18 @@ def absolute_correction_matrix(x, y, b, d, h, *, printed=False):
     Examples
     --------
     >>> absolute_correction_matrix([50.0], [50.0], 100, 100, 150).round(4)
-    array([[ 0.2812, -0.0938, -0.1875, -0.1875, -0.0938,  0.2812]])
+    array([[-0.0938,  0.2812, -0.1875, -0.1875,  0.2812, -0.0938]])
     """
     b, d, h = positive_lengths(b=b, d=d, h=h)
     x, y = _xy(x, y)
     x, y = x.ravel(), y.ravel()
-    F = correction_matrix(x, y, b, d, h, printed=printed)["h"]
-    xc, yc = point_xy(list(CONTROL_POINTS), b, d).T
-    Fc = correction_matrix(xc, yc, b, d, h, printed=printed)["h"]
-    return F - plane_weights(x, y, b, d) @ Fc
+    F = correction_matrix(x, y, b, d, h, convention=convention)["h"]
+    xc, yc = hallert_xy(list(CONTROL_POINTS), b, d, convention).T
+    Fc = correction_matrix(xc, yc, b, d, h, convention=convention)["h"]
+    return F - plane_weights(x, y, b, d, convention=convention) @ Fc
 
 
-def dh_absolute(x, y, b, d, h, p, *, printed=False):
+def dh_absolute(x, y, b, d, h, p, *, convention=CONVENTION):
     """Elevation corrections directly from the y-parallaxes, Hallert (12).
 
     Parameters
@@ -449,8 +460,8 @@ def dh_absolute(x, y, b, d, h, p, *, printed=False):
         mm.
     p : dict or array_like (..., 6)
         y-parallaxes (mm) of 11, 13, 31, 33, 51, 53.
-    printed : bool
-        Printed sign of the first term (module docstring).
+    convention : {"hallert", "mirrored"}
+        Frame of ``x, y`` (module docstring).
 
     Returns
     -------
@@ -460,16 +471,16 @@ def dh_absolute(x, y, b, d, h, p, *, printed=False):
     Examples
     --------
     >>> p = {"11": .340, "13": .816, "31": 0.0, "33": .802, "51": .384, "53": 1.490}
-    >>> dh_absolute([0.0, 100.0, 0.0], [100.0, 0.0, -100.0], 100, 100, 150, p).round(12) + 0.0
+    >>> dh_absolute([0.0, 100.0, 0.0], [-100.0, 0.0, 100.0], 100, 100, 150, p).round(12) + 0.0
     array([0., 0., 0.])
-    >>> round(float(dh_absolute([100.0], [100.0], 100, 100, 150, p)[0]), 3)   # at 13
-    0.535
+    >>> round(float(dh_absolute([100.0], [-100.0], 100, 100, 150, p)[0]), 3)   # at 13
+    -0.535
     """
-    return _parallaxes6(p) @ absolute_correction_matrix(x, y, b, d, h, printed=printed).T
+    return _parallaxes6(p) @ absolute_correction_matrix(x, y, b, d, h, convention=convention).T
 
 
 # --------------------------------------------------------------- accuracy of h
-def elevation_error_matrices(x, y, b, d, h):
+def elevation_error_matrices(x, y, b, d, h, *, convention=CONVENTION):
     """Errors of the final elevations as linear functions of the measurements.
 
     The elevation of a model point after the numerical correction (12) and the
@@ -487,15 +498,15 @@ def elevation_error_matrices(x, y, b, d, h):
 
     Examples
     --------
-    >>> Fy, Fx = elevation_error_matrices([0.0], [100.0], 100, 100, 150)
+    >>> Fy, Fx = elevation_error_matrices([0.0], [-100.0], 100, 100, 150)
     >>> round(float(np.abs(Fy).max()), 12)    # point 11 is a control point: no y-parallax effect
     0.0
     >>> Fx.round(3) + 0.0                     # ... and its own x-parallax error cancels
     array([[ 1.5, -1.5,  0. ,  0. ]])
     """
     b, d, h = positive_lengths(b=b, d=d, h=h)
-    Fy = absolute_correction_matrix(x, y, b, d, h)
-    W = plane_weights(x, y, b, d)
+    Fy = absolute_correction_matrix(x, y, b, d, h, convention=convention)
+    W = plane_weights(x, y, b, d, convention=convention)
     Fx = h / b * np.column_stack([np.ones(len(W)), -W])
     return Fy, Fx
 
@@ -600,7 +611,7 @@ def mean_square_h_printed(b, d, h, mu):
 
 
 # ---------------------------------------------------------- accuracy of phi, omega
-def tilt_error_matrices(b, d, h):
+def tilt_error_matrices(b, d, h, *, convention=CONVENTION):
     """Errors of the final tilts phi, omega of both pictures as linear functions.
 
     After the numerical relative orientation the right picture still has the
@@ -611,7 +622,8 @@ def tilt_error_matrices(b, d, h):
     (``s_x`` along the base, ``s_y`` across); the right picture keeps its own
     element error on top.  This gives (element errors ``dphi, dbz, dkappa, domega``)
 
-    * ``phi1 = dphi + dbz/b`` and ``phi2 = dbz/b`` (plus the x-parallax slope),
+    * ``phi1 = -(dphi + dbz/b)`` and ``phi2 = -dbz/b`` (course frame; plus the
+      x-parallax slope),
     * ``omega1 = h/b dkappa - domega`` and ``omega2 = h/b dkappa`` (plus ...).
 
     Returns
@@ -625,21 +637,21 @@ def tilt_error_matrices(b, d, h):
     Examples
     --------
     >>> Fy, Fx = tilt_error_matrices(100, 100, 150)
-    >>> (Fy["phi2"] * 2 * 100 * 100 / 150).round(12) + 0.0      # dbz/b = h (p53 - p13) / 2bd
-    array([ 0., -1.,  0.,  0.,  0.,  1.])
+    >>> (Fy["phi2"] * 2 * 100 * 100 / 150).round(12) + 0.0      # -dbz/b = -h (p53 - p13) / 2bd
+    array([ 0.,  1.,  0.,  0.,  0., -1.])
     """
     b, d, h = positive_lengths(b=b, d=d, h=h)
     G = six_point_coefficients(b, d, h)
-    xc, yc = point_xy(list(CONTROL_POINTS), b, d).T
-    Ch = element_coefficients(xc, yc, b, h)["h"]  # rows 11, 51, 33
-    # slopes of the plane through three values q11, q51, q33
+    xc, yc = hallert_xy(list(CONTROL_POINTS), b, d, convention).T
+    Ch = element_coefficients(xc, yc, b, h, convention=convention)["h"]  # rows 11, 51, 33
+    # slopes of the plane through three values q11, q51, q33 (11 at y = -d in the course frame)
     sx = np.array([-0.5, -0.5, 1.0]) / b
-    sy = np.array([1.0, -1.0, 0.0]) / (2 * d)
+    sy = row_sign(convention) * np.array([1.0, -1.0, 0.0]) / (2 * d)
     # the real (right-handed) error of the right projector is _PHYSICAL * (G @ ey);
     # its elevation effect is -Ch @ (G @ ey) (Ch are corrections)
     slope_x = -(sx @ Ch) @ G
     slope_y = -(sy @ Ch) @ G
-    own = _PHYSICAL[:, None] * G
+    own = _PHYSICAL[convention][:, None] * G
     Fy = {
         "phi1": slope_x,                 # levelling turns about y by +s_x
         "phi2": slope_x + own[3],
@@ -800,7 +812,7 @@ class ModelCorrection:
         return np.abs(getattr(self, which)).max(axis=0)
 
 
-def simulate_model(b, d, h, elements, *, mu=0.0, seed=0, n=9, printed=False):
+def simulate_model(b, d, h, elements, *, mu=0.0, seed=0, n=9, convention=CONVENTION, correct_with=None):
     """A model with a known deformation, oriented from noisy parallaxes and corrected.
 
     1. The exact model (:func:`exact_model`) of an ``n × n`` grid over the neat
@@ -821,8 +833,11 @@ def simulate_model(b, d, h, elements, *, mu=0.0, seed=0, n=9, printed=False):
         Seed of ``np.random.default_rng``.
     n : int
         Grid points per side (>= 2).
-    printed : bool
-        Correct with the printed signs of (11)–(14) instead (to see them fail).
+    convention : {"hallert", "mirrored"}
+        Frame of the model (default: the course frame, row 1 at ``y = -d``).
+    correct_with : {"hallert", "mirrored"}, optional
+        Frame of the correction formulas, default ``convention``; the other one
+        shows what happens when the two conventions are mixed.
 
     Returns
     -------
@@ -841,14 +856,15 @@ def simulate_model(b, d, h, elements, *, mu=0.0, seed=0, n=9, printed=False):
     mu, _ = _mu(mu, None)
     X, Y = np.meshgrid(np.linspace(0, b, int(n)), np.linspace(-d, d, int(n)))
     ground = np.column_stack([X.ravel(), Y.ravel(), np.zeros(X.size)])
-    m = exact_model(ground[:, 0], ground[:, 1], b, h, t)
+    m = exact_model(ground[:, 0], ground[:, 1], b, h, t, convention=convention)
     model = np.column_stack([m.x, m.y, m.z])
-    xy6 = point_xy(list(POINTS6), b, d)
-    p6 = exact_model(xy6[:, 0], xy6[:, 1], b, h, t).p
+    xy6 = hallert_xy(list(POINTS6), b, d, convention)
+    p6 = exact_model(xy6[:, 0], xy6[:, 1], b, h, t, convention=convention).p
     p6 = p6 + np.random.default_rng(seed).normal(0.0, mu, 6) if mu > 0 else p6
     parallaxes = dict(zip(POINTS6, p6.tolist()))
     est = six_point_solution(parallaxes, b, d, h).x
-    C = element_coefficients(m.x, m.y, b, h, printed=printed)
+    correct_with = convention if correct_with is None else check_convention(correct_with)
+    C = element_coefficients(m.x, m.y, b, h, convention=correct_with)
     corr = np.column_stack([C["x"] @ est, C["y"] @ est, C["h"] @ est])
     return ModelCorrection(b=b, d=d, h=h, truth=t, estimate=est, parallaxes=parallaxes,
                            ground=ground, model=model, corrected=model + corr)
@@ -935,7 +951,7 @@ def plot_standard_error_h(ax, b, d, h, mu=1.0, mu_x=None, *, n=41, levels=12):
     M = standard_error_h(X.ravel(), Y.ravel(), b, d, h, mu, mu_x).reshape(X.shape)
     cs = ax.contourf(X, Y, M, levels=levels, cmap="viridis")
     ax.figure.colorbar(cs, ax=ax, label="M_h" + (" / mu" if mu == 1.0 else " (mm)"))
-    xc, yc = point_xy(list(CONTROL_POINTS), b, d).T
+    xc, yc = hallert_xy(list(CONTROL_POINTS), b, d).T
     ax.plot(xc, yc, "w^", ms=9, mec="k", clip_on=False, zorder=5, label="control points 11, 51, 33")
     ax.set_aspect("equal")
     ax.set_xlabel("x (mm)")
