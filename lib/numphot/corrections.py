@@ -870,19 +870,24 @@ def simulate_model(b, d, h, elements, *, mu=0.0, seed=0, n=9, convention=CONVENT
                            ground=ground, model=model, corrected=model + corr)
 
 
-def plot_model_correction(axes, result, *, scale=None):
+def plot_model_correction(axes, result, *, scale=None, shared=False):
     """Draw the deformation and the residual after correction of a :class:`ModelCorrection`.
 
     Two panels: the elevation error as colour and the plane error as arrows,
-    before (``axes[0]``) and after (``axes[1]``) the correction, with the same
-    colour scale, so the nearly empty second panel shows what the correction did.
+    before (``axes[0]``) and after (``axes[1]``) the correction.  Each panel has
+    its own colour bar and its own arrow key (the residual is some hundred times
+    smaller than the deformation and would be blank on a shared scale); the
+    titles give the largest errors so the two can be compared by number.
 
     Parameters
     ----------
     axes : sequence of 2 Axes
     result : ModelCorrection
     scale : float, optional
-        Arrow length per mm of plane error (default: largest = a fifth of ``b``).
+        Arrow length per mm of plane error in the first panel (default: largest = a
+        fifth of ``b``); the second panel scales its own largest arrow the same way.
+    shared : bool
+        One colour and arrow scale for both panels instead (the second then looks empty).
 
     Returns
     -------
@@ -900,21 +905,33 @@ def plot_model_correction(axes, result, *, scale=None):
     if len(axes) != 2:
         raise ValueError(f"need 2 axes (before, after); got {len(axes)}.")
     D, R = result.deformation, result.residual
-    vmax = float(np.abs(D[:, 2]).max()) or 1.0
-    plane = float(np.hypot(D[:, 0], D[:, 1]).max()) or 1.0
-    scale = 0.2 * result.b / plane if scale is None else float(scale)
     g = result.ground
     out = []
+    ref = None
     for ax, E, title in ((axes[0], D, "model before correction"), (axes[1], R, "after (11), (13), (14)")):
+        if ref is None or not shared:
+            vmax = float(np.abs(E[:, 2]).max()) or 1.0
+            plane = float(np.hypot(E[:, 0], E[:, 1]).max()) or 1.0
+            sc_arrow = 0.2 * result.b / plane if (scale is None or ref is not None) else float(scale)
+            ref = (vmax, plane, sc_arrow)
+        vmax, plane, sc_arrow = ref
         sc = ax.scatter(g[:, 0], g[:, 1], c=E[:, 2], cmap="RdBu_r", vmin=-vmax, vmax=vmax, s=40)
-        ax.quiver(g[:, 0], g[:, 1], E[:, 0] * scale, E[:, 1] * scale, angles="xy",
-                  scale_units="xy", scale=1, width=0.004)
-        ax.set_title(f"{title}\nmax |dz| = {np.abs(E[:, 2]).max():.3g} mm", fontsize=10)
+        q = ax.quiver(g[:, 0], g[:, 1], E[:, 0] * sc_arrow, E[:, 1] * sc_arrow, angles="xy",
+                      scale_units="xy", scale=1, width=0.004)
+        key = float(f"{plane:.1g}")
+        label = f"{key:g} mm" if key >= 0.1 else f"{key * 1000:g} µm"
+        ax.quiverkey(q, 0.8, 1.02, key * sc_arrow, f"plane error {label}", labelpos="W",
+                     coordinates="axes", fontproperties={"size": 8})
+        ax.set_title(f"{title}\nmax |dx|, |dy|, |dz| = "
+                     + ", ".join(f"{v * 1000:.0f}" for v in np.abs(E).max(axis=0)) + " µm", fontsize=9, pad=18)
         ax.set_aspect("equal")
         ax.set_xlabel("x (mm)")
         out.append(sc)
+        if not shared:
+            ax.figure.colorbar(sc, ax=ax, label="elevation error (mm)", shrink=0.8)
     axes[0].set_ylabel("y (mm)")
-    axes[1].figure.colorbar(out[0], ax=axes, label="elevation error (mm)", shrink=0.8)
+    if shared:
+        axes[1].figure.colorbar(out[0], ax=axes, label="elevation error (mm)", shrink=0.8)
     return out
 
 
