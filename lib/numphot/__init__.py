@@ -10,6 +10,7 @@ Foundations
     :mod:`numphot.examples`        small data sets for the refresher (spot heights)
 
 Hallert, numerical corrections from y-parallaxes
+    :mod:`numphot.conventions`     the one frame of chapters 02-06: row 1 at y = -d, every formula as printed
     :mod:`numphot.parallax`        the dependent pair, eqs. (1)-(10), closed forms, weight numbers
     :mod:`numphot.corrections`     corrections of a single model, (11)-(14), and their accuracy
     :mod:`numphot.accumulation`    corrections along a strip, (15)-(36), weight numbers (28)-(33)

@@ -24,11 +24,12 @@ Conventions
   scale transfer point of model ``i``; its standard error is (27)
   ``m_H = h mu / (b sqrt 2)``.
 * Lengths in mm at model scale (``h`` near the principal distance), angles in radians.
-* (15)–(20) are applied to the elements as given.  Hallert's correction formulas
-  (11)–(14), (34)–(36) belong to the numbering of the rows opposite to
-  :mod:`numphot.parallax` (see :mod:`numphot.corrections`); in that numbering
-  ``dphi`` and ``dbz`` from (3), (4) change sign, and with them ``Δφ``, ``Δbz`` and
-  the ``dφ``/``dbz`` part of ``ΔX``.  The weight numbers do not depend on this.
+* (15)–(20) are applied to the elements as given.  Model points are in the frame
+  of the course (:mod:`numphot.conventions`: row 1 at ``y = -d``), in which
+  Hallert's (11)–(14) and (34)–(36) hold as printed; :mod:`numphot.corrections`
+  uses the same frame by default, so (36) with the left picture fixed is its
+  :func:`numphot.corrections.dh` (``tests/test_conventions.py``).  The weight
+  numbers do not depend on the frame.
 
 Contents
 --------
@@ -456,9 +457,10 @@ def model_point_corrections(x, y, b, h, left, right, *, reading="geometric"):
     ``left`` and ``right`` are the accumulated corrections of pictures ``i-1``
     and ``i`` in the order of ``ACCUMULATED`` (e.g. rows of :func:`accumulate`):
     the three rotations and the corrections ``Δby, Δbz, ΔX`` of the positions of
-    the projection centres.  The signs are those of the printed (11)–(14) (see
-    :mod:`numphot.corrections`): with ``left = 0`` and ``ΔX = 0`` the three
-    formulas are the printed (13), (14), (11).
+    the projection centres.  ``x, y`` are in the course frame (row 1 at
+    ``y = -d``, :mod:`numphot.conventions`): with ``left = 0`` and ``ΔX = 0`` the
+    three formulas are the printed (13), (14), (11), i.e. :func:`numphot.corrections.dx`,
+    :func:`~numphot.corrections.dy`, :func:`~numphot.corrections.dh`.
 
     A two-ray intersection in which both projection centres are moved and both
     pictures turned (tests, sympy) reproduces (35) and (36) exactly as printed.
