@@ -861,7 +861,7 @@ def simulate_model(b, d, h, elements, *, mu=0.0, seed=0, n=9, convention=CONVENT
     xy6 = hallert_xy(list(POINTS6), b, d, convention)
     p6 = exact_model(xy6[:, 0], xy6[:, 1], b, h, t, convention=convention).p
     p6 = p6 + np.random.default_rng(seed).normal(0.0, mu, 6) if mu > 0 else p6
-    parallaxes = dict(zip(POINTS6, p6.tolist()))
+    parallaxes = dict(zip(POINTS6, p6.tolist(), strict=True))
     est = six_point_solution(parallaxes, b, d, h).x
     correct_with = convention if correct_with is None else check_convention(correct_with)
     C = element_coefficients(m.x, m.y, b, h, convention=correct_with)
