@@ -13,6 +13,7 @@ Foundations
     :mod:`numphot.data`            the printed numbers of both papers, with their OCR decisions
 
 Hallert, numerical corrections from y-parallaxes
+    :mod:`numphot.conventions`     the one frame of chapters 02-06: row 1 at y = -d, every formula as printed
     :mod:`numphot.parallax`        the dependent pair, eqs. (1)-(10), closed forms, weight numbers
     :mod:`numphot.parallax_symbolic`  the same in sympy: (1)-(10) derived
     :mod:`numphot.appendix`        the appendix recomputed, rounding bounds, symmetry of residuals

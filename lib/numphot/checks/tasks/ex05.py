@@ -1,11 +1,11 @@
 """Exercise 05 · model corrections and their accuracy (Dowdy, camera A, Hallert 11-14)."""
 from functools import cache
 
-
 from numphot import corrections as C
 from numphot.checks._core import Expect, Mistake, register
 from numphot.data import hallert_dataset
-from numphot.parallax import POINTS6, point_xy, six_point_solution
+from numphot.conventions import hallert_xy
+from numphot.parallax import POINTS6, six_point_solution
 
 
 @cache
@@ -13,7 +13,7 @@ def data():
     ds = hallert_dataset("A", "Dowdy")
     p = {k: ds.parallaxes()[k] for k in POINTS6}
     ro = six_point_solution(p, ds.b, ds.d, ds.h)
-    x13, y13 = point_xy(["13"], ds.b, ds.d)[0]
+    x13, y13 = hallert_xy(["13"], ds.b, ds.d)[0]
     return ds, p, ro, float(x13), float(y13)
 
 
@@ -24,7 +24,10 @@ def _t1():
     right = C.dh(x, y, b, h, ro.dkappa, ro.dphi, ro.domega, ro.dbz)
     return {"dh13": Expect(right, rtol=1e-9, mistakes=(
         Mistake(C.dh(x, -y, b, h, ro.dkappa, ro.dphi, ro.domega, ro.dbz),
-                "that is the correction of point 53: row 1 (point 13) lies at y = +d."),
+                "that is the correction of point 53: in the course frame row 1 (point 13) lies at y = -d."),
+        Mistake(C.dh(x, y, b, h, ro.dkappa, ro.dphi, ro.domega, ro.dbz, convention="mirrored"),
+                "the dphi and dbz terms have the signs of the mirrored frame (row 1 at y = +d); "
+                "use (11) as printed, in the frame of the course."),
         Mistake(C.dh(0.0, y, b, h, ro.dkappa, ro.dphi, ro.domega, ro.dbz),
                 "that is the correction of point 11: column 3 (point 13) lies at x = b."),
     ))}
