@@ -150,9 +150,12 @@ def test_history_and_result_fields():
     h = r.history[-1]
     assert (h.omega, h.phi, h.kappa) == (r.omega, r.phi, r.kappa)
     assert (h.tan_tau, h.tan_nu) == (r.tan_tau, r.tan_nu)
-    # angles are the sums of the increments (1.2.2.3)
-    assert sum(s.domega for s in r.history) == pytest.approx(r.omega, abs=1e-15)
-    assert sum(s.dkappa for s in r.history) == pytest.approx(r.kappa, abs=1e-15)
+    assert r.method == "lsq" and r.stationary and r.gradient <= 1e-8
+    # Molnár's iteration: the angles are the sums of the increments (1.2.2.3)
+    rm = relative_orientation(p.left, p.right, p.c, method="molnar")
+    assert rm.method == "molnar"
+    assert sum(s.domega for s in rm.history) == pytest.approx(rm.omega, abs=1e-15)
+    assert sum(s.dkappa for s in rm.history) == pytest.approx(rm.kappa, abs=1e-15)
     # v = A x - l of numphot.adjust, v = y''_0 - y' (1.8)
     np.testing.assert_allclose(r.v, r.adjustment.v)
     y0v = y0(p.left, r.right_t, p.c, r.tan_tau, r.tan_nu)
@@ -415,8 +418,9 @@ def test_plot_helpers_smoke():
 
 def test_compose_update_reaches_same_solution():
     p = pair(seed=6, max_angle=0.1, max_base=0.001, sigma_y=0.01)
-    r_sum = relative_orientation(p.left, p.right, p.c)
+    r_sum = relative_orientation(p.left, p.right, p.c, update="sum")
     r_comp = relative_orientation(p.left, p.right, p.c, update="compose")
+    assert r_sum.method == r_comp.method == "molnar"
     np.testing.assert_allclose(r_comp.elements, r_sum.elements, atol=1e-11)
     assert r_comp.iterations < r_sum.iterations          # large tilts, short base components
     with pytest.raises(ValueError, match="update"):

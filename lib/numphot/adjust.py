@@ -50,11 +50,17 @@ import numpy as np
 from numphot._validate import positive
 import scipy.linalg as sla
 
-__all__ = ["adjust", "Adjustment", "NothingCheckedWarning"]
+__all__ = ["adjust", "Adjustment", "NothingCheckedWarning", "IllConditionedWarning"]
 
 #: Relative size of the smallest singular value of the equilibrated design
-#: matrix below which the unknowns are taken as not separable.
+#: matrix below which the unknowns are taken as not separable in the description of
+#: a null space (:func:`_inseparable`).
 RANK_RTOL = 1e-10
+#: Default hard limit of the condition number of the column-equilibrated (whitened)
+#: design matrix: above it :func:`adjust` refuses the problem as ill-conditioned.
+COND_LIMIT = 1e14
+#: Default start of the warning band: above it (and below the limit) a warning is given.
+COND_WARN = 1e10
 #: Geometric weight coefficients ``q_ii`` below this (relative to the
 #: cofactor of the observation) mean the observation cannot be checked.
 CHECKABLE_TOL = 1e-10
@@ -62,6 +68,10 @@ CHECKABLE_TOL = 1e-10
 
 class NothingCheckedWarning(UserWarning):
     """Warned when the redundancy is zero: the residuals check nothing."""
+
+
+class IllConditionedWarning(UserWarning):
+    """Warned when the condition number lies in the warning band ``cond_warn < cond <= cond_limit``."""
 
 
 def _as_float_array(value, name, ndim):
@@ -117,15 +127,17 @@ def _weights(P, n):
     raise ValueError(f"P must be None, a vector of weights or a matrix; got an array of shape {P.shape}.")
 
 
-def _inseparable(Aw, names):
-    """Describe which unknowns cannot be separated (from the null space)."""
+def _inseparable(Aw, names, rtol=RANK_RTOL):
+    """Describe which unknowns cannot be separated (from the (near) null space)."""
     col = np.linalg.norm(Aw, axis=0)
     col[col == 0] = 1.0
     _, s, Vt = np.linalg.svd(Aw / col, full_matrices=True)
     u = Aw.shape[1]
     s_full = np.zeros(u)
     s_full[: s.size] = s
-    null = Vt[s_full <= RANK_RTOL * max(s_full.max(), 1e-300)]
+    null = Vt[s_full <= max(rtol, RANK_RTOL) * max(s_full.max(), 1e-300)]
+    if null.size == 0:
+        null = Vt[-1:]
     parts = []
     for vec in null:
         vec = vec / np.abs(vec).max()
@@ -168,6 +180,7 @@ class Adjustment:
     names: tuple
     _Q1: np.ndarray = field(repr=False)  # orthonormal basis of the whitened column space
     _Rw: np.ndarray | None = field(repr=False)  # upper Cholesky factor of P (full P only)
+    cond: float = float("nan")  # condition number estimate of the equilibrated design matrix
 
     # ----------------------------------------------------------- sizes
     @property
@@ -369,7 +382,8 @@ class Adjustment:
         return out
 
 
-def adjust(A, l, P=None, *, names: Sequence[str] | None = None) -> Adjustment:
+def adjust(A, l, P=None, *, names: Sequence[str] | None = None, cond_limit: float = COND_LIMIT,
+           cond_warn: float = COND_WARN) -> Adjustment:
     """Adjust indirect observations ``A x = l + v`` by least squares, Molnár (2.1).
 
     Parameters
@@ -385,6 +399,16 @@ def adjust(A, l, P=None, *, names: Sequence[str] | None = None) -> Adjustment:
         ``W = Q_ll^-1``.
     names : sequence of str, optional
         Names of the unknowns, used in error messages (default ``x0, x1, ...``).
+    cond_limit : float
+        Largest accepted condition number of the column-equilibrated, whitened design
+        matrix (1-norm estimate from the triangular factor of its QR decomposition,
+        within a factor ``u`` of the 2-norm one). Above it the problem is refused as
+        *ill-conditioned*; a design matrix with an exact null space (a triangular
+        diagonal entry at round-off level) is refused as *rank deficient*. Default 1e14:
+        problems of condition 1e12 still give about four correct digits and are solved.
+    cond_warn : float
+        Start of the warning band: for ``cond_warn < cond <= cond_limit`` an
+        :class:`IllConditionedWarning` is issued (default 1e10).
 
     Returns
     -------
@@ -396,13 +420,16 @@ def adjust(A, l, P=None, *, names: Sequence[str] | None = None) -> Adjustment:
     ------
     ValueError
         For mismatched shapes, non-finite values, fewer observations than
-        unknowns, bad weights, or a design matrix whose columns are linearly
-        dependent (the message names the unknowns that cannot be separated).
+        unknowns, bad weights, a rank-deficient design matrix (the message names the
+        unknowns that cannot be separated) or an ill-conditioned one (the message gives
+        the condition number).
 
     Warns
     -----
     NothingCheckedWarning
         When ``n == u``: the solution fits exactly and the residuals check nothing.
+    IllConditionedWarning
+        When the condition number lies between ``cond_warn`` and ``cond_limit``.
 
     Examples
     --------
@@ -461,16 +488,31 @@ def adjust(A, l, P=None, *, names: Sequence[str] | None = None) -> Adjustment:
         )
     Q1, R = np.linalg.qr(Aw / col, mode="reduced")
     dr = np.abs(np.diag(R))
-    if dr.min() <= RANK_RTOL * dr.max() or np.linalg.cond(R) > 1 / RANK_RTOL:
+    if dr.min() <= max(n, u) * np.finfo(float).eps * 16 * dr.max():
         detail = _inseparable(Aw, names)
         raise ValueError(
             "the design matrix is rank deficient (a singular or critical configuration): the unknowns "
             f"{detail} cannot be separated by these observations. Add or move observations so that they do."
         )
     # x = D^-1 R^-1 Q1^T lw  with D = diag(col)
-    y = sla.solve_triangular(R, Q1.T @ lw, lower=False)
-    x = y / col
-    Rinv = sla.solve_triangular(R, np.eye(u), lower=False)
+    Rinv = sla.solve_triangular(R, np.eye(u), lower=False, check_finite=False)
+    cond = float(np.abs(R).sum(axis=0).max() * np.abs(Rinv).sum(axis=0).max())
+    if not cond <= cond_limit:
+        detail = _inseparable(Aw, names, rtol=1.0 / cond_limit)
+        raise ValueError(
+            f"the design matrix is ill-conditioned: condition number {cond:.3g} (of the column-"
+            f"equilibrated, whitened matrix) exceeds cond_limit={cond_limit:g}"
+            + (f"; the nearly dependent unknowns are {detail}" if detail else "")
+            + ". Add or move observations, or raise cond_limit if this many lost digits are acceptable."
+        )
+    if cond > cond_warn:
+        warnings.warn(
+            f"the design matrix is ill-conditioned: condition number {cond:.3g} > cond_warn={cond_warn:g}; "
+            f"about {int(np.log10(cond))} of 16 digits of the unknowns are lost.",
+            IllConditionedWarning,
+            stacklevel=2,
+        )
+    x = (Rinv @ (Q1.T @ lw)) / col
     Qxx = (Rinv @ Rinv.T) / np.outer(col, col)
     Qxx = 0.5 * (Qxx + Qxx.T)
     v = A @ x - l
@@ -484,5 +526,5 @@ def adjust(A, l, P=None, *, names: Sequence[str] | None = None) -> Adjustment:
         )
     Pstore = Pm if kind != "full" else Pm.copy()
     return Adjustment(
-        A=A.copy(), l=l.copy(), P=Pstore, x=x, v=v, Qxx=Qxx, r=r, names=names, _Q1=Q1, _Rw=Rw
+        A=A.copy(), l=l.copy(), P=Pstore, x=x, v=v, Qxx=Qxx, r=r, names=names, _Q1=Q1, _Rw=Rw, cond=cond
     )

@@ -26,22 +26,28 @@ Sign fixes found by deriving the formulas (see :func:`symbolic_coplanarity`):
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass, field
-from typing import Sequence
+import math
+from dataclasses import dataclass
 
 import numpy as np
 
-from ._validate import principal_distance
+from ._validate import positive, principal_distance
 from .adjust import Adjustment, adjust
-from .rotation import project, rotation_matrix
+from .rotation import angles_from_matrix, project, rotation_matrix
 
 __all__ = [
     "ConvergenceError",
+    "WeakGeometryError",
     "IterationStep",
     "RelativeOrientation",
     "BatchRelativeOrientation",
     "symbolic_coplanarity",
     "observation_equations",
+    "residuals_1_9",
+    "jacobian_1_9",
+    "molnar_rate",
+    "molnar_iteration_jacobian",
+    "METHODS",
     "observation_equations_second_system",
     "coplanarity_determinant",
     "y0",
@@ -76,22 +82,52 @@ COLLINEAR_RTOL = 1e-6
 
 
 class ConvergenceError(ValueError):
-    """The iteration of Molnár 1.2.2.3 did not converge.
+    """Relative orientation found no stationary point (or Molnár's iteration did not converge).
 
     Attributes
     ----------
     history : list of IterationStep
         What happened in each iteration (increments, tan_tau, tan_nu, rms v).
+    cause : str
+        "divergence", "stall" (no step lowers the sum of squares), "iterations"
+        (``max_iter`` reached) or "" when not known.
     """
 
-    def __init__(self, message, history=()):
+    def __init__(self, message, history=(), *, cause=""):
         super().__init__(message)
         self.history = list(history)
+        self.cause = cause
+
+
+class WeakGeometryError(ValueError):
+    """The points cannot separate two of the five elements (weak or critical geometry).
+
+    Attributes
+    ----------
+    cond : float
+        Condition number of the column-scaled Jacobian (inf when singular).
+    pair : tuple of str
+        The two unknowns that cannot be separated (largest components of the weakest direction).
+    history : list of IterationStep
+    """
+
+    def __init__(self, message, history=(), *, cond=float("nan"), pair=()):
+        super().__init__(message)
+        self.history = list(history)
+        self.cond = cond
+        self.pair = tuple(pair)
 
 
 @dataclass(frozen=True)
 class IterationStep:
-    """One iteration of Molnár 1.2.2.3 (angles in radians, rms_v in mm)."""
+    """One iteration (angles in radians, rms_v in mm).
+
+    For Molnár's iteration the increments are those added to the angles; for the
+    least-squares solver they are the rotation of the transformed photograph about the
+    model axes (zero for a rejected step), ``damping`` the Levenberg-Marquardt factor
+    after the step, ``gradient`` the scaled gradient before it and ``accepted`` whether
+    the step lowered the sum of squares.
+    """
 
     iteration: int
     domega: float
@@ -103,6 +139,9 @@ class IterationStep:
     tan_tau: float
     tan_nu: float
     rms_v: float
+    damping: float = float("nan")
+    gradient: float = float("nan")
+    accepted: bool = True
 
 
 @dataclass(frozen=True)
@@ -130,7 +169,20 @@ class RelativeOrientation:
         Right photograph transformed by the final angles, (1.2).
     names : tuple of str or None
     system : str
-        "first" (1.21) or "second" (IV.21).
+        "first" (1.9) or "second" (IV.18).
+    method : str
+        "lsq" (least squares, the default) or "molnar" (Molnár's iteration 1.2.2.3).
+    start : str
+        Which start gave the result: "zero", "initial", "linear" or "given".
+    stationary : bool or None
+        True when the result is a least-squares stationary point (always for "lsq";
+        for "molnar" it tells whether the fixed point happens to be one).
+    gradient : float
+        Scaled gradient at the result (cosine between v and the Jacobian's columns).
+    cond : float
+        Condition number of the column-scaled Jacobian at the result ("lsq").
+    attempts : tuple
+        ``(start, success, sum of squares, iterations)`` of every start tried.
     """
 
     omega: float
@@ -146,6 +198,12 @@ class RelativeOrientation:
     right_t: np.ndarray
     names: tuple | None = None
     system: str = "first"
+    method: str = "molnar"
+    start: str = "zero"
+    stationary: bool | None = None
+    gradient: float = float("nan")
+    cond: float = float("nan")
+    attempts: tuple = ()
 
     @property
     def tau(self):
@@ -188,6 +246,12 @@ class BatchRelativeOrientation:
         Cofactor matrices of ``(domega, dphi, dkappa, tan_tau, tan_nu)``.
     iterations : ndarray (m,) of int
     converged : ndarray (m,) of bool
+    cause : ndarray (m,) of str or None
+        Why a pair has no solution ("divergence", "stall", "iterations", "weak geometry").
+    start : ndarray (m,) of str or None
+        Which start gave each result.
+    cond : ndarray (m,) or None
+        Condition number of the column-scaled Jacobian at each solution.
     """
 
     omega: np.ndarray
@@ -200,6 +264,9 @@ class BatchRelativeOrientation:
     Qxx: np.ndarray
     iterations: np.ndarray
     converged: np.ndarray
+    cause: np.ndarray | None = None
+    start: np.ndarray | None = None
+    cond: np.ndarray | None = None
 
     @property
     def sigma0(self):
@@ -375,18 +442,87 @@ def _validate(left, right, c, names=None, *, min_points=5):
                          f"orientation needs at least {min_points} different places (a point measured "
                          "twice adds a check, not geometry). Measure further points.")
     for arr, side in ((left, "left"), (right, "right")):
-        s = np.linalg.svd(arr - arr.mean(0), compute_uv=False)
-        if s[-1] <= COLLINEAR_RTOL * s[0]:
+        lo, hi = _spread(arr - arr.mean(0))
+        if lo <= COLLINEAR_RTOL ** 2 * hi:
             raise ValueError(f"the points are collinear in the {side} photograph; relative orientation "
                              "needs points spread over the model area (e.g. Molnár's 1010 ... 2050 "
                              "in three columns and five rows).")
     return left, right, c, names
 
 
+def _spread(dxy):
+    """Smallest and largest eigenvalue of ``dxy^T dxy`` (squared singular values), closed form.
+
+    ``dxy`` (..., n, 2) holds centred points; works on stacks.
+    """
+    sxx = np.einsum("...n,...n->...", dxy[..., 0], dxy[..., 0])
+    syy = np.einsum("...n,...n->...", dxy[..., 1], dxy[..., 1])
+    sxy = np.einsum("...n,...n->...", dxy[..., 0], dxy[..., 1])
+    half = 0.5 * (sxx + syy)
+    rad = np.sqrt(0.25 * (sxx - syy) ** 2 + sxy ** 2)
+    return half - rad, half + rad
+
+
 # ----------------------------------------------------------------------------- formulas
 def _split(xy):
     xy = np.asarray(xy, dtype=float)
     return xy[..., 0], xy[..., 1]
+
+
+def _points_arg(value, name):
+    """An image-coordinate argument as a float array (..., n, 2), checked (formula helpers)."""
+    if isinstance(value, str):
+        raise TypeError(f"{name} must be image coordinates (n, 2) in mm; got the string {value!r}.")
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be numbers, image coordinates of shape (n, 2) in mm.") from None
+    if arr.ndim < 2 or arr.shape[-1] != 2:
+        raise ValueError(f"{name} must have shape (n, 2) (one row x, y in mm per point; for one point "
+                         f"write [[x, y]]); got shape {arr.shape}.")
+    if not np.all(np.isfinite(arr)):
+        i = np.argwhere(~np.isfinite(arr))[0]
+        raise ValueError(f"{name} contains NaN or inf (at index {tuple(int(k) for k in i)}); remove "
+                         "that point or measure it again.")
+    return arr
+
+
+def _check_formula_input(*, c, **points):
+    """Check the image-coordinate arguments (same shape) and the principal distance."""
+    arrs = [_points_arg(v, k) for k, v in points.items()]
+    names = list(points)
+    for k, a in zip(names[1:], arrs[1:], strict=True):
+        if a.shape != arrs[0].shape:
+            raise ValueError(f"{names[0]} and {k} must have the same shape (one row per point); got "
+                             f"{arrs[0].shape} and {a.shape}.")
+    return (*arrs, principal_distance(c))
+
+
+def _number_arg(value, name, what="number"):
+    if isinstance(value, (str, bytes)) or value is None:
+        raise TypeError(f"{name} must be a finite {what}; got {value!r}.")
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be a finite {what}; got {value!r}.") from None
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be a finite {what}; got {value!r}.")
+    return arr if arr.ndim else float(arr)
+
+
+def _check_tans(tan_tau, tan_nu):
+    return (_number_arg(tan_tau, "tan_tau", "number (Bz / Bx, (1.3))"),
+            _number_arg(tan_nu, "tan_nu", "number (By / Bx, (1.4))"))
+
+
+def _finite_result(out, what, hint):
+    """Raise a ValueError naming the first point where a formula is undefined (0/0, x/0)."""
+    out = np.asarray(out)
+    if not np.all(np.isfinite(out)):
+        i = np.argwhere(~np.isfinite(out))[0]
+        raise ValueError(f"{what} is undefined for point index {tuple(int(k) for k in i)} (its "
+                         f"denominator vanishes); {hint}")
+    return out
 
 
 def coplanarity_determinant(left, right_t, c, tan_tau, tan_nu):
@@ -400,8 +536,8 @@ def coplanarity_determinant(left, right_t, c, tan_tau, tan_nu):
     >>> coplanarity_determinant([[0.0, 10.0]], [[-90.0, 10.0]], 152.0, 0.0, 0.0)
     array([0.])
     """
-    l = np.asarray(left, float)
-    r = np.asarray(right_t, float)
+    l, r, c = _check_formula_input(left=left, right_t=right_t, c=c)
+    tan_tau, tan_nu = _check_tans(tan_tau, tan_nu)
     n = l.shape[:-1]
     one = np.ones(n)
     B = np.stack(np.broadcast_arrays(one, np.asarray(tan_nu, float)[..., None] * one,
@@ -437,6 +573,8 @@ def y0(left, right_t, c, tan_tau, tan_nu):
     >>> float(y0([[0.0, 10.0]], [[-90.0, 9.0]], 152.0, 0.0, 1 / 90)[0])
     10.0
     """
+    left, right_t, c = _check_formula_input(left=left, right_t=right_t, c=c)
+    tan_tau, tan_nu = _check_tans(tan_tau, tan_nu)
     x1, y1 = _split(left)
     xt, yt = _split(right_t)
     tt = np.asarray(tan_tau, float)[..., None]
@@ -485,21 +623,38 @@ def x0(left, right_t, c, tan_tau, tan_nu=None, *, method="1.14", y0_values=None)
     """
     if method not in X0_METHODS:
         raise ValueError(f"unknown method {method!r} for x''_0; use one of {X0_METHODS}.")
+    left, right_t, c = _check_formula_input(left=left, right_t=right_t, c=c)
+    tan_tau = _number_arg(tan_tau, "tan_tau", "number (Bz / Bx, (1.3))")
+    if tan_nu is not None:
+        tan_nu = _number_arg(tan_nu, "tan_nu", "number (By / Bx, (1.4))")
     x1, y1 = _split(left)
     xt, yt = _split(right_t)
     tt = np.asarray(tan_tau, float)[..., None]
+    hint = "use method '1.14', which has no such denominator."
+    what = f"x''_0 by method {method!r}"
     if method == "1.14":
-        return xt * (c + x1 * tt) / (c + xt * tt)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return _finite_result(xt * (c + x1 * tt) / (c + xt * tt), what,
+                                  "the point lies where c + x''_t tan_tau = 0, far outside any photograph.")
     if tan_nu is None and not (method == "1.13" and y0_values is not None):
         raise ValueError(f"x''_0 by method {method!r} needs tan_nu.")
+    if y0_values is not None:
+        y0_values = _number_arg(y0_values, "y0_values", "array of y''_0 (mm)")
+        if np.shape(y0_values) != x1.shape:
+            raise ValueError(f"y0_values must have one y''_0 per point, shape {x1.shape}; got "
+                             f"{np.shape(y0_values)}.")
     if y0_values is None and method in ("1.13", "dangerous"):
         y0_values = y0(left, right_t, c, tan_tau, tan_nu)
-    if method == "1.13":
-        return xt * (np.asarray(y0_values, float) / y1) * (c + x1 * tt) / (c + xt * tt)
-    tn = np.asarray(tan_nu, float)[..., None]
-    if method == "unsatisfactory":
-        return xt * (y1 - x1 * tn) / (yt - xt * tn)
-    return xt * (c * tn + np.asarray(y0_values, float) * tt) / (c * tn + yt * tt)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        if method == "1.13":
+            out = xt * (np.asarray(y0_values, float) / y1) * (c + x1 * tt) / (c + xt * tt)
+        else:
+            tn = np.asarray(tan_nu, float)[..., None]
+            if method == "unsatisfactory":
+                out = xt * (y1 - x1 * tn) / (yt - xt * tn)
+            else:
+                out = xt * (c * tn + np.asarray(y0_values, float) * tt) / (c * tn + yt * tt)
+    return _finite_result(out, what, hint)
 
 
 X0_GAIN_COORDINATES = ("y'", "y''_t", "y''_0")
@@ -539,8 +694,9 @@ def x0_gain(left, right_t, c, tan_tau, tan_nu, *, method="1.14", coordinate="y'"
     """
     if coordinate not in X0_GAIN_COORDINATES:
         raise ValueError(f"coordinate must be one of {X0_GAIN_COORDINATES}; got {coordinate!r}.")
-    left = np.array(left, dtype=float)
-    right_t = np.array(right_t, dtype=float)
+    left, right_t, c = _check_formula_input(left=left, right_t=right_t, c=c)
+    left, right_t = left.copy(), right_t.copy()
+    dy = positive(dy, "dy", "number of mm")
     y0v = y0(left, right_t, c, tan_tau, tan_nu)
     ref = x0(left, right_t, c, tan_tau, tan_nu, method=method, y0_values=y0v)
     if coordinate == "y'":
@@ -580,8 +736,18 @@ def normal_image_of_ray(right_t, c, Bx, By, Bz, Z):
     array([[-40.,  20.],
            [-40.,  20.]])
     """
-    xt, yt = np.asarray(right_t, float)
-    Z = np.asarray(Z, float)
+    c = principal_distance(c)
+    rt = _number_arg(right_t, "right_t", "point (x''_t, y''_t) in mm")
+    if np.shape(rt) != (2,):
+        raise ValueError(f"right_t must be one point (x''_t, y''_t) of shape (2,); got shape {np.shape(rt)}.")
+    xt, yt = rt
+    Bx = positive(Bx, "Bx", "length in mm")
+    By = float(_number_arg(By, "By", "length in mm"))
+    Bz = float(_number_arg(Bz, "Bz", "length in mm"))
+    Z = np.atleast_1d(_number_arg(Z, "Z", "array of model depths (mm, negative)"))
+    if Z.ndim != 1 or np.any(Z >= 0):
+        raise ValueError("Z must be a 1-D array of negative model depths (mm, below the centres); "
+                         f"got {Z!r}.")
     lam = (Z - Bz) / -c                         # M = S'' + lam (x_t, y_t, -c)
     Mx = Bx + lam * xt
     My = By + lam * yt
@@ -599,10 +765,14 @@ def px0_second_system(left, right_t, c, tan_tau):
     >>> float(px0_second_system([[0.0, 0.0]], [[-90.0, 0.0]], 152.0, 0.0)[0])
     90.0
     """
+    left, right_t, c = _check_formula_input(left=left, right_t=right_t, c=c)
+    tan_tau = _number_arg(tan_tau, "tan_tau", "number (Bz / Bx, (1.3))")
     x1, _ = _split(left)
     xt, _ = _split(right_t)
     tt = np.asarray(tan_tau, float)[..., None]
-    return (x1 - xt) / (1 + xt * tt / c)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return _finite_result((x1 - xt) / (1 + xt * tt / c), "p_x0 (IV.20)",
+                              "the point lies where 1 + x''_t tan_tau / c = 0, outside any photograph.")
 
 
 def x0_second_system(left, right_t, c, tan_tau):
@@ -613,9 +783,10 @@ def x0_second_system(left, right_t, c, tan_tau):
     >>> float(x0_second_system([[0.0, 0.0]], [[-90.0, 0.0]], 152.0, 0.0)[0])
     -90.0
     """
-    xt, _ = _split(right_t)
+    px0 = px0_second_system(left, right_t, c, tan_tau)
+    xt, _ = _split(np.asarray(right_t, float))
     tt = np.asarray(tan_tau, float)[..., None]
-    return xt * (1 + px0_second_system(left, right_t, c, tan_tau) * tt / c)
+    return xt * (1 + px0 * tt / c)
 
 
 def observation_equations(left, right_t, c):
@@ -638,6 +809,7 @@ def observation_equations(left, right_t, c):
     >>> A, l
     (array([[152.,  -0.,  -90.,   0.,  90.]]), array([0.]))
     """
+    left, right_t, c = _check_formula_input(left=left, right_t=right_t, c=c)
     x1, y1 = _split(left)
     xt, yt = _split(right_t)
     A = np.stack([c + yt * yt / c, -xt * yt / c, xt, (x1 * yt - xt * y1) / c, x1 - xt], -1)
@@ -657,10 +829,14 @@ def observation_equations_second_system(left, right_t, c, tan_tau, py0):
     >>> A[0, 4], l[0]
     (np.float64(90.0), np.float64(0.0))
     """
+    left, right_t, c = _check_formula_input(left=left, right_t=right_t, c=c)
     x1, y1 = _split(left)
     xt, yt = _split(right_t)
     px0 = px0_second_system(left, right_t, c, tan_tau)
-    py0 = np.asarray(py0, float)
+    py0 = _number_arg(py0, "py0", "array of remainder y-parallaxes (mm)")
+    if np.shape(py0) != x1.shape:
+        raise ValueError(f"py0 must have one remainder y-parallax per point, shape {x1.shape}; got "
+                         f"{np.shape(py0)}.")
     A = np.stack([c + yt * yt / c, -xt * yt / c, xt, (yt * px0 - xt * py0) / c, px0], -1)
     return A, y1 - yt
 
@@ -677,9 +853,19 @@ def default_Bx(px0):
     >>> default_Bx([88.0, 92.0]), default_Bx([60.0, 62.0])
     (100.0, 61.0)
     """
-    px0 = np.asarray(px0, float)
+    if isinstance(px0, (str, bytes)):
+        raise TypeError(f"px0 must be horizontal parallaxes p_x0 (mm); got the string {px0!r}.")
+    try:
+        px0 = np.asarray(px0, float)
+    except (TypeError, ValueError):
+        raise TypeError("px0 must be numbers, the horizontal parallaxes p_x0 (mm).") from None
     if px0.size == 0 or not np.all(np.isfinite(px0)):
-        raise ValueError("default_Bx needs finite horizontal parallaxes p_x0 (mm).")
+        raise ValueError("default_Bx needs finite horizontal parallaxes px0 (mm).")
+    if np.any(px0 <= 0):
+        i = int(np.argmax(px0.ravel() <= 0))
+        raise ValueError(f"default_Bx needs positive horizontal parallaxes px0 (mm); px0[{i}] = "
+                         f"{px0.ravel()[i]:g}. A point with p_x0 <= 0 is not in front of the base "
+                         "(left and right swapped?).")
     mean = float(np.mean(px0))
     return 100.0 if 80.0 <= mean <= 100.0 else mean
 
@@ -755,29 +941,474 @@ def model_coordinates(result, left, right, c=None, *, Bx=None):
 
 
 # ----------------------------------------------------------------------------- solvers
+#: Methods of :func:`relative_orientation`.
+METHODS = ("lsq", "molnar")
+#: Condition number of the column-scaled Jacobian above which the geometry is refused as weak.
+COND_LIMIT = 1e6
+#: Largest rotation step (radians) of one damped iteration; larger steps are damped further.
+MAX_STEP = 0.5
+#: Scaled gradient (cosine between v and each column of the Jacobian) of a stationary point.
+GTOL = 1e-6
+#: Initial Levenberg-Marquardt damping, relative to the diagonal of the normal equations.
+LAMBDA0 = 1e-6
+_LAMBDA_MAX = 1e10
+
+
+def _check_tol_iter(tol, max_iter):
+    """Validate ``tol`` and ``max_iter`` once (clear messages for strings, NaN, negatives)."""
+    if isinstance(tol, bool) or not isinstance(tol, (int, float, np.integer, np.floating)):
+        raise TypeError(f"tol must be a positive number (radians); got {tol!r} of type {type(tol).__name__}.")
+    tol = float(tol)
+    if not np.isfinite(tol) or tol <= 0:
+        raise ValueError(f"tol must be a positive finite number (radians); got {tol!r}.")
+    if isinstance(max_iter, bool) or not isinstance(max_iter, (int, np.integer)):
+        raise TypeError(f"max_iter must be a positive integer; got {max_iter!r} of type {type(max_iter).__name__}.")
+    if max_iter < 1:
+        raise ValueError(f"max_iter must be at least 1; got {max_iter}.")
+    return tol, int(max_iter)
+
+
 def _initial_angles(initial):
     if initial is None:
         return np.zeros(3)
+    if isinstance(initial, str):
+        raise TypeError(f"initial must be (omega, phi, kappa) in radians, a dict or a result; got the "
+                        f"string {initial!r}. Use starts=... to choose named starts.")
     if isinstance(initial, dict):
         try:
-            return np.array([initial["omega"], initial["phi"], initial["kappa"]], float)
+            arr = np.array([initial["omega"], initial["phi"], initial["kappa"]], float)
         except KeyError as exc:
             raise ValueError(f"initial needs keys 'omega', 'phi', 'kappa'; {exc} is missing.") from None
-    if hasattr(initial, "omega") and hasattr(initial, "kappa"):
-        return np.array([initial.omega, initial.phi, initial.kappa], float)
-    arr = np.asarray(initial, float).ravel()
-    if arr.size not in (3, 5) or not np.all(np.isfinite(arr)):
-        raise ValueError("initial must be (omega, phi, kappa) in radians (optionally followed by "
-                         f"tan_tau, tan_nu, which are not needed), a dict or a result; got {initial!r}.")
+        except (TypeError, ValueError):
+            raise TypeError(f"initial must hold numbers (radians); got {initial!r}.") from None
+    elif hasattr(initial, "omega") and hasattr(initial, "kappa"):
+        arr = np.array([initial.omega, initial.phi, initial.kappa], float)
+    else:
+        try:
+            arr = np.asarray(initial, float).ravel()
+        except (TypeError, ValueError):
+            raise TypeError(f"initial must be (omega, phi, kappa) in radians; got {initial!r}.") from None
+        if arr.size not in (3, 5):
+            raise ValueError("initial must be (omega, phi, kappa) in radians (optionally followed by "
+                             f"tan_tau, tan_nu, which are not needed), a dict or a result; got {initial!r}.")
+    if not np.all(np.isfinite(arr[:3])):
+        raise ValueError(f"initial must hold finite angles (radians); got {initial!r}.")
     return arr[:3].copy()
 
 
-def _solve(left, right, c, *, initial, tol, max_iter, P, names, system, update="sum"):
+def _rot(a, b, k):
+    """``rotation_matrix(a, b, k)`` of (1.1) for floats, without input checks (inner loops)."""
+    sa, ca = math.sin(a), math.cos(a)
+    sb, cb = math.sin(b), math.cos(b)
+    sk, ck = math.sin(k), math.cos(k)
+    return np.array([[cb * ck, -cb * sk, sb],
+                     [ca * sk + sa * sb * ck, ca * ck - sa * sb * sk, -sa * cb],
+                     [sa * sk - ca * sb * ck, sa * ck + ca * sb * sk, ca * cb]])
+
+
+def residuals_1_9(left, right_t, c, tan_tau, tan_nu):
+    """Residuals of Molnár's observation equation (1.9), ``v = y''_0 - y'`` (mm).
+
+    ``v = y''_t + (x' y''_t - x''_t y') tan_tau / c + (x' - x''_t) tan_nu - y'``: the
+    negative remainder y-parallax (1.8) of each point for the transformed right
+    photograph ``right_t`` (1.2). The least-squares solution of relative orientation
+    minimizes ``sum(v**2)`` (weighted: ``v^T P v``) over the rotation and ``tan_tau, tan_nu``.
+
+    Parameters
+    ----------
+    left, right_t : array_like (..., n, 2)
+        ``(x', y')`` and ``(x''_t, y''_t)`` in mm.
+    c : float
+        Principal distance (mm, > 0).
+    tan_tau, tan_nu : float or array_like (...)
+
+    Returns
+    -------
+    ndarray (..., n)
+
+    Examples
+    --------
+    >>> residuals_1_9([[0.0, 10.0]], [[-90.0, 9.0]], 152.0, 0.0, 1 / 90).round(12) + 0.0
+    array([0.])
+    """
+    left, right_t, c = _check_formula_input(left=left, right_t=right_t, c=c)
+    tan_tau, tan_nu = _check_tans(tan_tau, tan_nu)
+    return y0(left, right_t, c, tan_tau, tan_nu) - left[..., 1]
+
+
+def jacobian_1_9(left, right_t, c, tan_tau, tan_nu):
+    """Full Jacobian of the residuals (1.9) for a rotation of the transformed photograph.
+
+    The unknowns are small rotations ``(domega, dphi, dkappa)`` of the transformed right
+    photograph about the model axes x, y, z (radians; the new rotation is
+    ``A <- R(domega, dphi, dkappa) A``) and ``tan_tau, tan_nu``. Unlike the coefficients
+    of (1.21) (:func:`observation_equations`), the rotation columns include the change
+    of the ``tan_tau`` and ``tan_nu`` terms of (1.9) through ``x''_t`` and ``y''_t``:
+
+    ``dv/dq = (1 + x' tan_tau / c) dy''_t/dq - (y' tan_tau / c + tan_nu) dx''_t/dq``
+
+    with ``dy''_t = (c + y_t^2/c, -x_t y_t/c, x_t)`` and ``dx''_t = (x_t y_t/c, -(c + x_t^2/c),
+    -y_t)`` for ``q = domega, dphi, dkappa`` (first-order expansion of (1.1), (1.2)).
+    For ``tan_tau = tan_nu = 0`` the rotation columns are those of (1.21). mm per radian.
+
+    Parameters
+    ----------
+    left, right_t : array_like (n, 2)
+        ``(x', y')`` and ``(x''_t, y''_t)`` in mm.
+    c : float
+        Principal distance (mm, > 0).
+    tan_tau, tan_nu : float
+
+    Returns
+    -------
+    J : ndarray (n, 5)
+    v : ndarray (n,)
+        The residuals (1.9).
+
+    Examples
+    --------
+    >>> J, v = jacobian_1_9([[0.0, 0.0]], [[-90.0, 0.0]], 152.0, 0.0, 0.0)
+    >>> J.round(6) + 0.0, v
+    (array([[152.,   0., -90.,   0.,  90.]]), array([0.]))
+    """
+    left, right_t, c = _check_formula_input(left=left, right_t=right_t, c=c)
+    if left.ndim != 2:
+        raise ValueError(f"jacobian_1_9 needs left and right_t of shape (n, 2); got {left.shape}.")
+    tan_tau, tan_nu = (float(t) for t in _check_tans(tan_tau, tan_nu))
+    return _jac(left[:, 0], left[:, 1], right_t[:, 0], right_t[:, 1], c, tan_tau, tan_nu)
+
+
+def _jac(x1, y1, xt, yt, c, tt, tn):
+    k1 = 1.0 + x1 * (tt / c)
+    k2 = y1 * (tt / c) + tn
+    xy = xt * yt / c
+    J = np.empty((x1.shape[0], 5))
+    J[:, 0] = k1 * (c + yt * yt / c) - k2 * xy
+    J[:, 1] = k2 * (c + xt * xt / c) - k1 * xy
+    J[:, 2] = k1 * xt + k2 * yt
+    J[:, 3] = (x1 * yt - xt * y1) / c
+    J[:, 4] = x1 - xt
+    v = yt * k1 - xt * k2 + x1 * tn - y1
+    return J, v
+
+
+def _jac_second(x1, y1, xt, yt, c, tt, tn):
+    """Residuals of (IV.18), ``v / (1 - a^2)`` with ``a = x''_t tan_tau / c``, and their Jacobian."""
+    J, v = _jac(x1, y1, xt, yt, c, tt, tn)
+    a = xt * (tt / c)
+    w = 1.0 / (1.0 - a * a)
+    dw = 2.0 * a * w * w * v                        # d(w) / d(a) times v
+    # da/dq for the rotations: tan_tau/c dx_t/dq; for tan_tau: x_t / c
+    xy = xt * yt / c
+    J2 = J * w[:, None]
+    J2[:, 0] += dw * (tt / c) * xy
+    J2[:, 1] -= dw * (tt / c) * (c + xt * xt / c)
+    J2[:, 2] -= dw * (tt / c) * yt
+    J2[:, 3] += dw * xt / c
+    return J2, v * w
+
+
+_RESIDUALS = {"first": _jac, "second": _jac_second}
+
+
+def _transform(A, x2, y2, c):
+    """(1.1), (1.2) without checks: transformed coordinates, or None when a ray points up."""
+    X = A[0, 0] * x2 + A[0, 1] * y2 - c * A[0, 2]
+    Y = A[1, 0] * x2 + A[1, 1] * y2 - c * A[1, 2]
+    Z = A[2, 0] * x2 + A[2, 1] * y2 - c * A[2, 2]
+    if not (Z.max() < 0):
+        return None
+    s = -c / Z
+    return X * s, Y * s
+
+
+def _pair_of_unknowns(vec, names=UNKNOWNS):
+    """The two unknowns with the largest components of a (near) null vector."""
+    order = np.argsort(-np.abs(vec))
+    return names[int(order[0])], names[int(order[1])]
+
+
+def _scaled_condition(J):
+    """Condition number of the column-scaled Jacobian and the weakest direction (eigvalsh of 5x5)."""
+    col = np.sqrt(np.einsum("ij,ij->j", J, J))
+    col[col == 0] = 1.0
+    Js = J / col
+    ev, V = np.linalg.eigh(Js.T @ Js)
+    cond = float(np.sqrt(ev[-1] / ev[0])) if ev[0] > 0 else float("inf")
+    return cond, V[:, 0]
+
+
+def _weak_geometry_error(cond, vec, cond_limit, history=()):
+    a, b = _pair_of_unknowns(vec)
+    what = "singular" if not np.isfinite(cond) or cond > 1e15 else f"{cond:.3g}"
+    return WeakGeometryError(
+        "these points cannot determine the five elements of relative orientation reliably (weak "
+        f"geometry): the condition number of the scaled normal equations' square root is {what} "
+        f"(limit cond_limit={cond_limit:g}); {a} and {b} cannot be separated by these points "
+        "(critical configuration). Add points in all three columns and in the top, middle and "
+        "bottom rows, or over ground with relief.", history, cond=cond, pair=(a, b))
+
+
+@dataclass
+class _Run:
+    """Outcome of one damped least-squares run (internal)."""
+
+    start: str
+    ok: bool
+    A: np.ndarray
+    tan_tau: float
+    tan_nu: float
+    S: float
+    J: np.ndarray | None
+    v: np.ndarray | None
+    xt: np.ndarray | None
+    yt: np.ndarray | None
+    iterations: int
+    history: list
+    gradient: float
+    reason: str = ""
+    cause: str = ""
+    first_step_damped: bool = False
+    gn_first: np.ndarray | None = None
+
+
+def _lm_run(x1, y1, x2, y2, c, w, A, start, *, tol, max_iter, system, gtol, vfloor):
+    """Levenberg-Marquardt on (1.9) from the rotation ``A``; ``w`` whitens (vector or matrix)."""
+    f = _RESIDUALS[system]
+    full = w is not None and w.ndim == 2
+
+    def evaluate(A, tt, tn):
+        t = _transform(A, x2, y2, c)
+        if t is None:
+            return None
+        xt, yt = t
+        J, v = f(x1, y1, xt, yt, c, tt, tn)
+        if w is None:
+            Jw, vw = J, v
+        elif full:
+            Jw, vw = w @ J, w @ v
+        else:
+            Jw, vw = J * w[:, None], v * w
+        return J, v, xt, yt, Jw, vw, float(vw @ vw)
+
+    tt = tn = 0.0
+    ev = evaluate(A, tt, tn)
+    if ev is None:
+        return _Run(start, False, A, tt, tn, np.inf, None, None, None, None, 0, [], np.nan,
+                    "a ray of the right photograph points upwards at this start", "divergence")
+    J, v, xt, yt, Jw, vw, S = ev
+    lam = LAMBDA0
+    history = []
+    first_damped = False
+    gn_first = None
+    gnorm = np.nan
+    n = len(x1)
+    for it in range(1, max_iter + 1):
+        N = Jw.T @ Jw
+        g = Jw.T @ vw
+        d = np.diag(N).copy()
+        d[d <= 0] = 1e-300
+        gnorm = float(np.max(np.abs(g) / np.sqrt(d)) / max(math.sqrt(S), vfloor * math.sqrt(n)))
+        M = N.copy()
+        M[np.diag_indices(5)] += lam * d
+        try:
+            step = np.linalg.solve(M, -g)
+        except np.linalg.LinAlgError:
+            step = np.full(5, np.inf)
+        if it == 1:
+            try:
+                gn_first = np.linalg.solve(N, -g)
+            except np.linalg.LinAlgError:
+                gn_first = None
+        big = float(np.max(np.abs(step[:3])))
+        pred = -float(2.0 * g @ step + step @ N @ step)
+        stationary = gnorm <= gtol
+        biggest = max(big, abs(step[3]), abs(step[4]))
+        if (stationary and (biggest <= tol or pred <= 1e-12 * max(S, 1e-300))
+                or S <= n * vfloor ** 2 and biggest <= max(tol, 1e-10)):
+            history.append(_step(it, np.zeros(3), A, tt, tn, S, n, lam, gnorm, True))
+            return _Run(start, True, A, tt, tn, S, J, v, xt, yt, it, history, gnorm,
+                        first_step_damped=first_damped, gn_first=gn_first)
+        accepted = False
+        if np.isfinite(big) and big <= MAX_STEP:
+            An = _rot(*step[:3]) @ A
+            ttn, tnn = tt + float(step[3]), tn + float(step[4])
+            evn = evaluate(An, ttn, tnn)
+            if evn is not None and evn[-1] <= S and pred > 0:
+                rho = (S - evn[-1]) / pred
+                if rho > 1e-4 or S - evn[-1] >= 0 and pred <= 1e-12 * S:
+                    accepted = True
+        if accepted:
+            A, tt, tn = An, ttn, tnn
+            J, v, xt, yt, Jw, vw, S = evn
+            lam = lam * max(1.0 / 3.0, 1.0 - (2.0 * rho - 1.0) ** 3) if rho < 0.75 else lam / 10.0
+            lam = max(lam, 1e-14)
+            history.append(_step(it, step[:3], A, tt, tn, S, n, lam, gnorm, True))
+        else:
+            if it == 1:
+                first_damped = True
+            lam = max(lam * 10.0, 1e-8)
+            history.append(_step(it, np.zeros(3), A, tt, tn, S, n, lam, gnorm, False))
+            if lam > _LAMBDA_MAX:
+                return _Run(start, False, A, tt, tn, S, J, v, xt, yt, it, history, gnorm,
+                            "every step, however short, raised the sum of squares (the damping "
+                            f"reached {lam:.0e}), so no better point could be found from here",
+                            "stall", first_damped, gn_first)
+    return _Run(start, False, A, tt, tn, S, J, v, xt, yt, max_iter, history, gnorm,
+                f"no stationary point within max_iter={max_iter} iterations", "iterations",
+                first_damped, gn_first)
+
+
+def _angles(A):
+    """``angles_from_matrix`` for a rotation known to be valid (inner loops, no checks)."""
+    return (math.atan2(-A[1, 2], A[2, 2]), math.asin(max(-1.0, min(1.0, A[0, 2]))),
+            math.atan2(-A[0, 1], A[0, 0]))
+
+
+def _step(it, inc, A, tt, tn, S, n, lam, gnorm, accepted):
+    om, ph, ka = _angles(A)
+    return IterationStep(it, float(inc[0]), float(inc[1]), float(inc[2]), float(om), float(ph),
+                         float(ka), float(tt), float(tn), math.sqrt(S / n), float(lam), float(gnorm),
+                         bool(accepted))
+
+
+def _whitening(P, n):
+    """``None`` (unit weights), sqrt of a weight vector, or the upper Cholesky factor of P."""
+    if P is None:
+        return None
+    Pa = np.asarray(P, float)
+    if Pa.ndim == 1:
+        if Pa.shape != (n,) or not np.all(np.isfinite(Pa)) or np.any(Pa <= 0):
+            adjust(np.eye(n, 1) + 1.0, np.zeros(n), Pa)      # raises the adjust message for P
+        return np.sqrt(Pa)
+    if Pa.ndim == 2 and Pa.shape == (n, n) and np.all(np.isfinite(Pa)):
+        try:
+            return np.linalg.cholesky(0.5 * (Pa + Pa.T)).T
+        except np.linalg.LinAlgError:
+            pass
+    adjust(np.eye(n, 1) + 1.0, np.zeros(n), Pa)              # raises the adjust message for P
+    raise ValueError("P must be a vector of positive weights or a positive definite matrix (n, n).")
+
+
+def _linear_start(run, A0):
+    """Second start: the undamped Gauss-Newton (linearized) solution from the first start."""
+    if run.gn_first is None or not np.all(np.isfinite(run.gn_first)):
+        return None
+    dq = np.clip(run.gn_first[:3], -MAX_STEP, MAX_STEP)
+    return _rot(*dq) @ A0
+
+
+def _solve_lsq(left, right, c, *, initial, tol, max_iter, P, names, system, starts, cond_limit, gtol):
+    left, right, c, names = _validate(left, right, c, names)
+    tol, max_iter = _check_tol_iter(tol, max_iter)
+    cond_limit = positive(cond_limit, "cond_limit")
+    n = len(left)
+    w = _whitening(P, n)
+    x1, y1 = left[:, 0].copy(), left[:, 1].copy()
+    x2, y2 = right[:, 0].copy(), right[:, 1].copy()
+    vfloor = 1e-13 * max(c, float(np.abs(left).max()), float(np.abs(right).max()))
+    ang0 = _initial_angles(initial)
+    first = "initial" if initial is not None else "zero"
+    plan = _plan_starts(starts, first)
+    A0 = _rot(*ang0)
+    runs = []
+    for name, ang in plan:
+        if name == "linear":
+            if not runs:
+                continue
+            if starts == "auto" and runs[0].ok and not runs[0].first_step_damped:
+                continue              # the first start's first step *was* the linearized solution
+            A_s = _linear_start(runs[0], A0)
+            if A_s is None:
+                continue
+        elif ang is None:
+            A_s = A0
+        else:
+            A_s = _rot(*ang)
+        runs.append(_lm_run(x1, y1, x2, y2, c, w, A_s, name, tol=tol, max_iter=max_iter,
+                            system=system, gtol=gtol, vfloor=vfloor))
+    good = [r for r in runs if r.ok]
+    if not good:
+        raise _failure(runs, tol, max_iter)
+    best = min(good, key=lambda r: r.S)
+    Jw = best.J if w is None else (w @ best.J if w.ndim == 2 else best.J * w[:, None])
+    cond, vec = _scaled_condition(Jw)
+    if not (cond <= cond_limit):
+        raise _weak_geometry_error(cond, vec, cond_limit, best.history)
+    right_t = np.column_stack([best.xt, best.yt])
+    # v = A x - l at x = (0, 0, 0, tan_tau, tan_nu): l = y' - y''_t for (1.9)
+    l = best.J[:, 3] * best.tan_tau + best.J[:, 4] * best.tan_nu - best.v
+    adj = adjust(best.J, l, P, names=UNKNOWNS, cond_limit=1e14)
+    om, ph, ka = _angles(best.A)
+    attempts = tuple((r.start, bool(r.ok), float(r.S), int(r.iterations)) for r in runs)
+    return RelativeOrientation(om, ph, ka, best.tan_tau, best.tan_nu, best.v.copy(), best.iterations,
+                               best.history, adj, c, right_t, names, system, method="lsq",
+                               start=best.start, stationary=True, gradient=best.gradient, cond=cond,
+                               attempts=attempts)
+
+
+def _plan_starts(starts, first):
+    if starts == "auto":
+        return [(first, None), ("linear", None)]
+    if isinstance(starts, str):
+        starts = (starts,)
+    try:
+        items = list(starts)
+    except TypeError:
+        raise TypeError(f"starts must be 'auto' or a sequence of 'zero', 'initial', 'linear' or "
+                        f"(omega, phi, kappa); got {starts!r}.") from None
+    plan = []
+    for s in items:
+        if isinstance(s, str):
+            if s not in ("zero", "initial", "linear"):
+                raise ValueError(f"unknown start {s!r}; use 'zero', 'initial', 'linear' or "
+                                 "(omega, phi, kappa) in radians.")
+            plan.append((s, np.zeros(3) if s == "zero" else None))
+        else:
+            plan.append(("given", _initial_angles(s)))
+    if not plan:
+        raise ValueError("starts must name at least one start.")
+    return plan
+
+
+def _failure(runs, tol, max_iter):
+    """The error for a solve in which no start reached a stationary point."""
+    last = max(runs, key=lambda r: len(r.history))
+    h = last.history
+    if len(h) >= 2:
+        dtt = abs(h[-1].tan_tau - h[-2].tan_tau)
+        dtn = abs(h[-1].tan_nu - h[-2].tan_nu)
+    else:
+        dtt = dtn = float("nan")
+    inc = (f"last increments {h[-1].domega:.2e}, {h[-1].dphi:.2e}, {h[-1].dkappa:.2e} rad, "
+           f"change of tan_tau {dtt:.2e}, of tan_nu {dtn:.2e}" if h else "no iteration")
+    tried = "; ".join(f"start {r.start!r}: {r.reason or 'converged'}" for r in runs)
+    if any(r.cause == "divergence" for r in runs) and all(r.cause in ("divergence", "stall") for r in runs):
+        advice = ("Give initial values near the solution (initial=(omega, phi, kappa) in radians) "
+                  "or check the point numbers and blunders.")
+        kind = "diverged"
+    elif last.cause == "stall":
+        advice = "Look for blunders (error_and_trial_relative_orientation) or add points."
+        kind = "stalled"
+    else:
+        S = [s.rms_v for s in h[-5:]]
+        slow = len(S) >= 2 and S[0] > 0 and (S[0] - S[-1]) / S[0] < 1e-3
+        advice = ("The sum of squares hardly changes any more while the gradient is not zero: the "
+                  "geometry is weak along one direction; add points or relief rather than "
+                  "iterations." if slow else
+                  "It was still improving: a larger max_iter may help, or better initial values.")
+        kind = "did not converge"
+    return ConvergenceError(
+        f"relative orientation {kind} ({tried}); {inc}, scaled gradient {last.gradient:.2e} "
+        f"(tolerance tol={tol:g}); see the attribute .history. {advice}", h, cause=last.cause)
+
+
+def _solve_molnar(left, right, c, *, initial, tol, max_iter, P, names, system, update="sum"):
+    """Molnár's iteration of 1.2.2.3 exactly as printed (the taught method)."""
     left, right, c, names = _validate(left, right, c, names)
     if update not in ("sum", "compose"):
         raise ValueError(f"update must be 'sum' (Molnár 1.2.2.3) or 'compose'; got {update!r}.")
-    if not (max_iter >= 1):
-        raise ValueError(f"max_iter must be at least 1; got {max_iter}.")
+    tol, max_iter = _check_tol_iter(tol, max_iter)
     ang = _initial_angles(initial)
     history = []
     prev_base = None
@@ -789,7 +1420,7 @@ def _solve(left, right, c, *, initial, tol, max_iter, P, names, system, update="
         except ValueError as exc:
             raise ConvergenceError(
                 f"relative orientation diverged in iteration {it}: {exc} Give better initial values "
-                "(initial=(omega, phi, kappa)) or check for blunders.", history) from None
+                "(initial=(omega, phi, kappa)) or check for blunders.", history, cause="divergence") from None
         if system == "first":
             D, l = observation_equations(left, rt, c)
         else:
@@ -804,42 +1435,78 @@ def _solve(left, right, c, *, initial, tol, max_iter, P, names, system, update="
         if update == "sum":
             ang = ang + (dw, dp, dk)
         else:                              # turn the transformed photograph by the increments
-            from .rotation import angles_from_matrix
             ang = np.array(angles_from_matrix(rotation_matrix(dw, dp, dk) @ rotation_matrix(*ang)))
         rms = float(np.sqrt(np.mean(adj.v ** 2)))
         history.append(IterationStep(it, dw, dp, dk, *(float(a) for a in ang), tan_tau, tan_nu, rms))
         change = max(abs(dw), abs(dp), abs(dk))
         if prev_base is None:              # first iteration: tan_tau, tan_nu not yet compared
             change = max(change, 2 * tol)
+            dtt = dtn = float("nan")
         else:
-            change = max(change, abs(tan_tau - prev_base[0]), abs(tan_nu - prev_base[1]))
+            dtt, dtn = abs(tan_tau - prev_base[0]), abs(tan_nu - prev_base[1])
+            change = max(change, dtt, dtn)
         if not np.all(np.isfinite(ang)) or max(abs(a) for a in ang) > 1.5:
             raise ConvergenceError(
                 f"relative orientation diverged: angles {ang.round(4).tolist()} rad after iteration "
-                f"{it}. Give initial values or look for blunders.", history)
+                f"{it}. Molnár's iteration is a fixed-point iteration that diverges when its rate "
+                "(molnar_rate) exceeds 1; use method='lsq' or give initial values.", history,
+                cause="divergence")
         prev_base = (tan_tau, tan_nu)
         py0 = -adj.v
         if change <= tol:
+            rt = project(rotation_matrix(*ang), right, c)
+            f = _RESIDUALS[system]
+            J, _ = f(left[:, 0], left[:, 1], rt[:, 0], rt[:, 1], c, tan_tau, tan_nu)
+            g = J.T @ (adj.v if P is None else adj._Pv)
+            col = np.sqrt(np.einsum("ij,ij->j", J, J))
+            S = math.sqrt(max(adj.vTPv, 0.0))
+            vfloor = 1e-13 * max(c, float(np.abs(left).max()), float(np.abs(right).max()))
+            gnorm = float(np.max(np.abs(g) / col) / max(S, vfloor * math.sqrt(len(left))))
             return RelativeOrientation(float(ang[0]), float(ang[1]), float(ang[2]), tan_tau, tan_nu,
-                                       adj.v.copy(), it, history, adj, c,
-                                       project(rotation_matrix(*ang), right, c), names, system)
+                                       adj.v.copy(), it, history, adj, c, rt, names, system,
+                                       method="molnar", start="initial" if initial is not None else "zero",
+                                       stationary=bool(gnorm <= 1e-6), gradient=gnorm)
     last = history[-1]
+    h2 = history[-2] if len(history) > 1 else last
     raise ConvergenceError(
-        f"relative orientation did not converge in {max_iter} iterations (last increments "
-        f"{last.domega:.2e}, {last.dphi:.2e}, {last.dkappa:.2e} rad, tolerance {tol:g}); see the "
-        "attribute .history. Raise max_iter, loosen tol, or look for blunders.", history)
+        f"Molnár's iteration did not converge in {max_iter} iterations (last increments "
+        f"{last.domega:.2e}, {last.dphi:.2e}, {last.dkappa:.2e} rad, change of tan_tau "
+        f"{abs(last.tan_tau - h2.tan_tau):.2e}, of tan_nu {abs(last.tan_nu - h2.tan_nu):.2e}, "
+        f"tolerance {tol:g}); see the attribute .history. A fixed-point iteration converges only "
+        "when its rate (molnar_rate) is below 1, and then slowly when the rate is close to 1: "
+        "use the least-squares solver (method='lsq') rather than more iterations.", history,
+        cause="iterations")
+
+
+def _method_of(method, update):
+    if method is None:
+        return "molnar" if update is not None else "lsq"
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {METHODS}; got {method!r}.")
+    return method
 
 
 def relative_orientation(left, right, c, *, initial=None, tol=1e-12, max_iter=50, P=None, names=None,
-                         update="sum"):
+                         update=None, method=None, starts="auto", cond_limit=COND_LIMIT, gtol=GTOL):
     """Relative orientation by constructing a normal stereogram, Molnár 1.2.2 (1.1)-(1.21).
 
-    Iteration of 1.2.2.3: transform the right photograph by the accumulated angles
-    ``omega = sum(domega)`` ... with (1.2); set up (1.21) for every point with these
-    transformed coordinates; solve it by least squares (numphot.adjust) for the angle
-    increments and for the *whole* ``tan_tau, tan_nu`` (not increments: their
-    coefficients change with the transformed coordinates). Stop when the increments and
-    the change of ``tan_tau, tan_nu`` are below ``tol``.
+    Two solvers of the same model, the observation equation (1.9) for every point:
+
+    * ``method="lsq"`` (default): the least-squares solution, ``sum(v**2)`` (``v^T P v``)
+      minimal. Damped Gauss-Newton (Levenberg-Marquardt) with the full Jacobian
+      (:func:`jacobian_1_9`); the rotation is updated by turning the transformed
+      photograph, ``A <- R(domega, dphi, dkappa) A``, and the angles are read from ``A``.
+      Success is declared only at a stationary point: the scaled gradient (the cosine
+      between ``v`` and each column of the Jacobian) is below ``gtol`` and the step or the
+      drop of the sum of squares has vanished. Several starts are tried (``starts``) and
+      the stationary point with the lowest sum of squares is returned.
+    * ``method="molnar"``: Molnár's iteration of 1.2.2.3 as printed: transform the right
+      photograph by the accumulated angles, solve the linearized (1.21) for the angle
+      increments and the *whole* ``tan_tau, tan_nu``, repeat. (1.21) omits the change of
+      the ``tan_tau, tan_nu`` terms with the rotation, so this is a fixed-point
+      iteration: with the rate :func:`molnar_rate` near 1 it is slow, above 1 it
+      diverges, and when the data have errors its fixed point is close to, but not, the
+      least-squares solution (``result.stationary`` says whether it is one).
 
     Parameters
     ----------
@@ -853,29 +1520,45 @@ def relative_orientation(left, right, c, *, initial=None, tol=1e-12, max_iter=50
         Convergence limit for the increments (radians) and the change of ``tan_tau``,
         ``tan_nu``.
     max_iter : int
+        Iterations per start.
     P : None or array_like, optional
         Weights of the y-parallax observations (numphot.adjust); default unit weights.
     names : sequence of str, optional
         Point numbers, used in error messages.
-    update : {"sum", "compose"}
-        "sum" (Molnár): ``omega = sum(domega)`` etc. "compose": the increments are a
-        rotation of the transformed photograph, ``A <- R(domega, dphi, dkappa) A``, and
-        the angles are read from ``A`` (same solution; fewer iterations for large tilts
-        with a short By, Bz).
+    update : {"sum", "compose"}, optional
+        Molnár's iteration only: "sum" (as printed, ``omega = sum(domega)``) or "compose"
+        (the increments turn the transformed photograph). Giving ``update`` without
+        ``method`` selects ``method="molnar"``.
+    method : {"lsq", "molnar"}, optional
+        Default "lsq" (see above).
+    starts : "auto" or sequence
+        "auto": the given ``initial`` (or zero angles), then the linearized (Gauss-Newton)
+        solution from it whenever the first damped step differed from it. A sequence
+        may hold "zero", "initial", "linear" and ``(omega, phi, kappa)`` tuples.
+    cond_limit : float
+        Largest accepted condition number of the column-scaled Jacobian at the solution;
+        above it the geometry is refused as weak (:class:`WeakGeometryError`).
+    gtol : float
+        Scaled-gradient limit of a stationary point.
 
     Returns
     -------
     RelativeOrientation
-        ``omega, phi, kappa, tan_tau, tan_nu, v, iterations, history, adjustment``.
+        ``omega, phi, kappa, tan_tau, tan_nu, v, iterations, history, adjustment``, and
+        ``method``, ``start`` (which start gave the result), ``stationary``, ``gradient``,
+        ``cond``, ``attempts`` (start, success, sum of squares, iterations of each start).
 
     Raises
     ------
     ValueError
         Mismatched shapes, fewer than five points, NaN/inf, coincident or collinear
-        points, ``c <= 0``, a critical point configuration (rank).
+        points, ``c <= 0``, bad ``tol``/``max_iter``/``initial`` (TypeError for strings).
+    WeakGeometryError
+        (a ValueError) the points cannot separate two unknowns (named in the message,
+        with the condition number).
     ConvergenceError
-        (a ValueError) no convergence in ``max_iter`` iterations or divergence; its
-        ``history`` attribute holds the iterations.
+        (a ValueError) no start reached a stationary point: divergence, a stall, or no
+        convergence in ``max_iter``; ``history`` holds the iterations.
 
     Examples
     --------
@@ -884,24 +1567,32 @@ def relative_orientation(left, right, c, *, initial=None, tol=1e-12, max_iter=50
     >>> res = relative_orientation(p.left, p.right, p.c)
     >>> [round(float(e), 10) for e in res.elements]
     [0.02, -0.03, 0.05, -0.0222222222, 0.0333333333]
-    >>> res.iterations < 15, float(abs(res.v).max()) < 1e-9
-    (True, True)
+    >>> res.method, res.start, res.stationary, res.iterations < 15, float(abs(res.v).max()) < 1e-9
+    ('lsq', 'zero', True, True, True)
     """
-    return _solve(left, right, c, initial=initial, tol=tol, max_iter=max_iter, P=P, names=names,
-                  system="first", update=update)
+    m = _method_of(method, update)
+    if m == "molnar":
+        return _solve_molnar(left, right, c, initial=initial, tol=tol, max_iter=max_iter, P=P,
+                             names=names, system="first", update="sum" if update is None else update)
+    if update is not None and update not in ("sum", "compose"):
+        raise ValueError(f"update must be 'sum' (Molnár 1.2.2.3) or 'compose'; got {update!r}.")
+    return _solve_lsq(left, right, c, initial=initial, tol=tol, max_iter=max_iter, P=P, names=names,
+                      system="first", starts=starts, cond_limit=cond_limit, gtol=gtol)
 
 
 def relative_orientation_second_system(left, right, c, *, initial=None, tol=1e-12, max_iter=50,
-                                       P=None, names=None):
+                                       P=None, names=None, method="lsq", starts="auto",
+                                       cond_limit=COND_LIMIT, gtol=GTOL):
     """Relative orientation with the second system of formulas, Molnár App. IV (IV.16)-(IV.21).
 
-    As :func:`relative_orientation`, but the observation equation is (IV.21), written
-    with the coordinates of the normal stereogram: ``p_x0`` by (IV.20) from the previous
-    ``tan_tau`` and ``p_y0 = -v`` of the previous iteration (zero at the start). For
-    error-free points both systems give the same elements; with random errors the
-    two differ by far less than their standard deviations (the residuals of (IV.18)
-    are those of (1.9) divided by ``1 - (x''_t tan_tau / c)^2``, a slightly different
-    weighting).
+    The residuals of the second system (IV.18) are those of (1.9) divided by
+    ``1 - (x''_t tan_tau / c)^2`` (a slightly different weighting). ``method="lsq"``
+    (default) minimizes their sum of squares as :func:`relative_orientation` does;
+    ``method="molnar"`` iterates (IV.21) as printed, with ``p_x0`` by (IV.20) from the
+    previous ``tan_tau`` and ``p_y0 = -v`` of the previous iteration (zero at the
+    start): both make (IV.21) recursive. For error-free points both systems give the
+    same elements; with random errors they differ by far less than their standard
+    deviations.
 
     Returns
     -------
@@ -917,17 +1608,338 @@ def relative_orientation_second_system(left, right, c, *, initial=None, tol=1e-1
     >>> bool(np.allclose(r1.elements, r2.elements, atol=1e-11))
     True
     """
-    return _solve(left, right, c, initial=initial, tol=tol, max_iter=max_iter, P=P, names=names,
-                  system="second")
+    m = _method_of(method, None)
+    if m == "molnar":
+        return _solve_molnar(left, right, c, initial=initial, tol=tol, max_iter=max_iter, P=P,
+                             names=names, system="second")
+    return _solve_lsq(left, right, c, initial=initial, tol=tol, max_iter=max_iter, P=P, names=names,
+                      system="second", starts=starts, cond_limit=cond_limit, gtol=gtol)
+
+
+def molnar_iteration_jacobian(left, right, c, at, *, h=1e-7):
+    """Jacobian (3 x 3) of one step of Molnár's iteration (1.2.2.3) with respect to the angles.
+
+    Molnár's iteration maps the angles ``q = (omega, phi, kappa)`` to ``q + dq(q)``, ``dq``
+    the angle part of the least-squares solution of (1.21) with the photograph
+    transformed by ``q``. This returns ``d(q + dq(q)) / dq`` at ``at`` by central
+    differences (step ``h`` radians). Unit weights.
+
+    Parameters
+    ----------
+    left, right : array_like (n, 2)
+        Image coordinates (mm).
+    c : float
+        Principal distance (mm).
+    at : RelativeOrientation or (omega, phi, kappa)
+        Where to evaluate; normally the solution.
+    h : float
+        Difference step (radians).
+
+    Returns
+    -------
+    ndarray (3, 3)
+    """
+    left, right, c, _ = _validate(left, right, c)
+    h = positive(h, "h")
+    q0 = _initial_angles(at)
+
+    def step_map(q):
+        rt = _transform(_rot(*q), right[:, 0], right[:, 1], c)
+        if rt is None:
+            raise ValueError("molnar_iteration_jacobian: a ray points upwards at these angles; "
+                             "evaluate nearer the solution.")
+        D, l = observation_equations(left, np.column_stack(rt), c)
+        x = np.linalg.lstsq(D, l, rcond=None)[0]
+        return q + x[:3]
+
+    G = np.empty((3, 3))
+    for j in range(3):
+        e = np.zeros(3)
+        e[j] = h
+        G[:, j] = (step_map(q0 + e) - step_map(q0 - e)) / (2 * h)
+    return G
+
+
+def molnar_rate(left, right, c, at=None):
+    """Rate ``rho`` of Molnár's iteration: spectral radius of its step map at the solution.
+
+    Near its fixed point the error of Molnár's iteration is multiplied by the Jacobian
+    of the step map (:func:`molnar_iteration_jacobian`) in each iteration, so it shrinks
+    like ``rho**k``: ``rho`` near 0 converges in a few iterations (as Gauss-Newton),
+    ``rho`` near 1 slowly, ``rho > 1`` not at all. ``rho`` is small when ``tan_tau``
+    and ``tan_nu`` are small (then (1.21) is nearly the full Jacobian) and the geometry
+    is strong; it grows with the base components and with weak geometry (few points,
+    ``omega`` hard to tell from ``tan_nu``).
+
+    Parameters
+    ----------
+    left, right : array_like (n, 2)
+        Image coordinates (mm).
+    c : float
+        Principal distance (mm).
+    at : RelativeOrientation or (omega, phi, kappa), optional
+        Where to evaluate; default the least-squares solution (:func:`relative_orientation`).
+
+    Returns
+    -------
+    float
+        ``max |eigenvalue|`` of the 3 x 3 step-map Jacobian (dimensionless).
+
+    Examples
+    --------
+    >>> from numphot.simulate import pair
+    >>> p = pair(seed=1, By=1.0, Bz=1.0)
+    >>> molnar_rate(p.left, p.right, p.c) < 0.1
+    True
+    """
+    if at is None:
+        at = relative_orientation(left, right, c)
+    G = molnar_iteration_jacobian(left, right, c, at)
+    return float(np.max(np.abs(np.linalg.eigvals(G))))
+
+
+# ----------------------------------------------------------------------------- batch
+def _chol(M):
+    """Cholesky factors of a stack (k, u, u) of symmetric matrices, entry by entry (u small).
+
+    Returns the lower factor as a list of lists of (k,) arrays and a mask of the
+    matrices that are positive definite (the others get NaN).
+    """
+    u = M.shape[-1]
+    L = [[None] * u for _ in range(u)]
+    ok = np.ones(M.shape[0], bool)
+    for j in range(u):
+        s = M[:, j, j] - sum(L[j][p] * L[j][p] for p in range(j)) if j else M[:, j, j].copy()
+        good = s > 0
+        ok &= good
+        d = np.sqrt(np.where(good, s, np.nan))
+        L[j][j] = d
+        for i in range(j + 1, u):
+            t = M[:, i, j] - sum(L[i][p] * L[j][p] for p in range(j)) if j else M[:, i, j]
+            L[i][j] = t / d
+    return L, ok
+
+
+def _chol_solve(L, b):
+    """Solve ``L L^T x = b`` for stacks: L from :func:`_chol`, b (k, u)."""
+    u = len(L)
+    y = [None] * u
+    for i in range(u):
+        t = b[:, i] - sum(L[i][p] * y[p] for p in range(i)) if i else b[:, i]
+        y[i] = t / L[i][i]
+    x = [None] * u
+    for i in reversed(range(u)):
+        t = y[i] - sum(L[p][i] * x[p] for p in range(i + 1, u)) if i < u - 1 else y[i]
+        x[i] = t / L[i][i]
+    return np.stack(x, -1)
+
+
+def _chol_inv_lower(L):
+    """``L^-1`` (k, u, u) of the lower factors of :func:`_chol`."""
+    u = len(L)
+    k = L[0][0].shape[0]
+    X = np.zeros((k, u, u))
+    for j in range(u):
+        X[:, j, j] = 1.0 / L[j][j]
+        for i in range(j + 1, u):
+            X[:, i, j] = -sum(L[i][p] * X[:, p, j] for p in range(j, i)) / L[i][i]
+    return X
+
+
+def _rot_stack(q):
+    """Rotation matrices (k, 3, 3) of (1.1) for angles q (k, 3), without checks."""
+    a = _rotation_entries(q[:, 0], q[:, 1], q[:, 2])
+    return np.stack(a, -1).reshape(-1, 3, 3)
+
+
+def _eval_batch(A, x1, y1, x2, y2, c, tt, tn):
+    X = A[:, 0, 0, None] * x2 + A[:, 0, 1, None] * y2 - c * A[:, 0, 2, None]
+    Y = A[:, 1, 0, None] * x2 + A[:, 1, 1, None] * y2 - c * A[:, 1, 2, None]
+    Z = A[:, 2, 0, None] * x2 + A[:, 2, 1, None] * y2 - c * A[:, 2, 2, None]
+    valid = Z.max(axis=1) < 0
+    Z = np.where(valid[:, None], Z, -1.0)
+    s = -c / Z
+    xt, yt = X * s, Y * s
+    r = tt[:, None] / c
+    k1 = 1.0 + x1 * r
+    k2 = y1 * r + tn[:, None]
+    xy = xt * yt / c
+    J = np.empty(x1.shape + (5,))
+    J[..., 0] = k1 * (c + yt * yt / c) - k2 * xy
+    J[..., 1] = k2 * (c + xt * xt / c) - k1 * xy
+    J[..., 2] = k1 * xt + k2 * yt
+    J[..., 3] = (x1 * yt - xt * y1) / c
+    J[..., 4] = x1 - xt
+    v = yt * k1 - xt * k2 + x1 * tn[:, None] - y1
+    S = np.einsum("kn,kn->k", v, v)
+    S[~valid] = np.inf
+    return J, v, yt, S, valid
+
+
+def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor):
+    """The damped least squares of :func:`_lm_run` for a stack of pairs (unit weights)."""
+    m, n = x1.shape
+    out = dict(ok=np.zeros(m, bool), A=A.copy(), tt=np.zeros(m), tn=np.zeros(m), S=np.full(m, np.inf),
+               J=np.full((m, n, 5), np.nan), v=np.full((m, n), np.nan), yt=np.full((m, n), np.nan),
+               iterations=np.zeros(m, int), first_damped=np.zeros(m, bool), gn_first=np.full((m, 5), np.nan),
+               cause=np.full(m, "", dtype=object), gradient=np.full(m, np.nan))
+    idx = np.arange(m)
+    tt, tn = np.zeros(m), np.zeros(m)
+    J, v, yt, S, valid = _eval_batch(A, x1, y1, x2, y2, c, tt, tn)
+    out["cause"][~valid] = "divergence"
+    keep = valid
+    idx, A, tt, tn, J, v, yt, S = idx[keep], A[keep], tt[keep], tn[keep], J[keep], v[keep], yt[keep], S[keep]
+    x1, y1, x2, y2 = x1[keep], y1[keep], x2[keep], y2[keep]
+    lam = np.full(idx.size, LAMBDA0)
+    sqn = math.sqrt(n)
+    for it in range(1, max_iter + 1):
+        if idx.size == 0:
+            break
+        Jt = J.transpose(0, 2, 1)
+        N = Jt @ J
+        g = np.einsum("kni,kn->ki", J, v)
+        d = np.diagonal(N, axis1=1, axis2=2).copy()
+        d[d <= 0] = 1e-300
+        gnorm = np.max(np.abs(g) / np.sqrt(d), axis=1) / np.maximum(np.sqrt(S), vfloor * sqn)
+        M = N.copy()
+        M[:, range(5), range(5)] += lam[:, None] * d
+        L, okc = _chol(M)
+        step = _chol_solve(L, -g)
+        step[~okc] = np.inf
+        if it == 1:
+            L0, ok0 = _chol(N)
+            gf = _chol_solve(L0, -g)
+            gf[~ok0] = np.nan
+            out["gn_first"][idx] = gf
+        with np.errstate(invalid="ignore"):
+            big = np.max(np.abs(step[:, :3]), axis=1)
+            pred = -(2.0 * np.einsum("ki,ki->k", g, step) + np.einsum("ki,kij,kj->k", step, N, step))
+            biggest = np.max(np.abs(step), axis=1)
+            done = ((gnorm <= gtol) & ((biggest <= tol) | (pred <= 1e-12 * np.maximum(S, 1e-300)))
+                    | (S <= n * vfloor ** 2) & (biggest <= max(tol, 1e-10)))
+        out["iterations"][idx] = it
+        out["gradient"][idx] = gnorm
+        if done.any():
+            j = idx[done]
+            out["ok"][j] = True
+            for key, val in (("A", A), ("tt", tt), ("tn", tn), ("S", S), ("J", J), ("v", v), ("yt", yt)):
+                out[key][j] = val[done]
+        trial = ~done & np.isfinite(big) & (big <= MAX_STEP)
+        accept = np.zeros(idx.size, bool)
+        rho = np.zeros(idx.size)
+        if trial.any():
+            t = np.flatnonzero(trial)
+            st = step[t]
+            An = _rot_stack(st[:, :3]) @ A[t]
+            ttn, tnn = tt[t] + st[:, 3], tn[t] + st[:, 4]
+            Jn, vn, ytn, Sn, validn = _eval_batch(An, x1[t], y1[t], x2[t], y2[t], c, ttn, tnn)
+            pt = pred[t]
+            with np.errstate(invalid="ignore", divide="ignore"):
+                r_ = (S[t] - Sn) / pt
+                acc = validn & (Sn <= S[t]) & (pt > 0) & ((r_ > 1e-4) | ((S[t] - Sn >= 0) & (pt <= 1e-12 * S[t])))
+            a = t[acc]
+            accept[a] = True
+            rho[a] = r_[acc]
+            A[a], tt[a], tn[a] = An[acc], ttn[acc], tnn[acc]
+            J[a], v[a], yt[a], S[a] = Jn[acc], vn[acc], ytn[acc], Sn[acc]
+        fac = np.where(rho < 0.75, np.maximum(1.0 / 3.0, 1.0 - (2.0 * rho - 1.0) ** 3), 0.1)
+        lam = np.where(accept, np.maximum(lam * fac, 1e-14), lam)
+        rej = ~done & ~accept
+        if it == 1:
+            out["first_damped"][idx[rej]] = True
+        lam = np.where(rej, np.maximum(lam * 10.0, 1e-8), lam)
+        stall = rej & (lam > _LAMBDA_MAX)
+        if stall.any():
+            out["cause"][idx[stall]] = "stall"
+        drop = done | stall
+        if it == max_iter:
+            out["cause"][idx[~drop]] = "iterations"
+        if drop.any():
+            keep = ~drop
+            idx, A, tt, tn, J, v, yt, S, lam = (q[keep] for q in (idx, A, tt, tn, J, v, yt, S, lam))
+            x1, y1, x2, y2 = x1[keep], y1[keep], x2[keep], y2[keep]
+    return out
+
+
+def _validate_batch(left, right, c, initial, tol, max_iter, on_failure, cond_limit):
+    try:
+        left = np.asarray(left, float)
+        right = np.asarray(right, float)
+    except (TypeError, ValueError):
+        raise ValueError("left and right must be numbers, arrays of shape (m, n, 2) in mm.") from None
+    if left.ndim != 3 or left.shape[-1] != 2:
+        raise ValueError(f"left must have shape (m, n, 2) (m pairs of n points, mm); got {left.shape}.")
+    if right.shape != left.shape:
+        raise ValueError(f"left and right must have the same shape; got {left.shape} and {right.shape}.")
+    m, n, _ = left.shape
+    c = principal_distance(c)
+    tol, max_iter = _check_tol_iter(tol, max_iter)
+    cond_limit = positive(cond_limit, "cond_limit")
+    if on_failure not in ("raise", "nan"):
+        raise ValueError(f"on_failure must be 'raise' or 'nan'; got {on_failure!r}.")
+    if n < 5:
+        raise ValueError(f"relative orientation needs at least 5 points per pair; got {n}.")
+    bad = ~(np.isfinite(left).all((1, 2)) & np.isfinite(right).all((1, 2)))
+    if bad.any():
+        raise ValueError(f"pairs {np.flatnonzero(bad)[:10].tolist()} contain NaN/inf coordinates; "
+                         "remove those points or pairs.")
+    for arr, side in ((left, "left"), (right, "right")):
+        # collinear points: smallest/largest singular value of the centred points, as for one pair
+        lo, hi = _spread(arr - arr.mean(1, keepdims=True))
+        col = lo <= COLLINEAR_RTOL ** 2 * hi
+        if col.any():
+            raise ValueError(f"the points of pairs {np.flatnonzero(col)[:10].tolist()} are collinear in "
+                             f"the {side} photograph; relative orientation needs points spread over the "
+                             "model area (e.g. Molnár's 1010 ... 2050 in three columns and five rows).")
+    # points that coincide in one photograph but not in the other (a mix-up of point numbers),
+    # and points measured twice (a check, but not a new place)
+    tri = np.triu(np.ones((n, n), bool), 1)
+    tol2, rep2 = COINCIDENT_TOL ** 2, REPEAT_TOL ** 2
+    for s0 in range(0, m, 2048):
+        sl = slice(s0, s0 + 2048)
+        dl = np.sum((left[sl, :, None] - left[sl, None]) ** 2, axis=-1)
+        dr = np.sum((right[sl, :, None] - right[sl, None]) ** 2, axis=-1)
+        same_l, same_r = (dl < tol2) & tri, (dr < tol2) & tri
+        if not (same_l.any() or same_r.any()):
+            continue
+        mixed = (same_l & (dr > rep2)) | (same_r & (dl > rep2))
+        if mixed.any():
+            k = s0 + int(np.flatnonzero(mixed.any((1, 2)))[0])
+            raise ValueError(f"pair {k}: two points coincide in one photograph but lie more than "
+                             f"{REPEAT_TOL} mm apart in the other; two ground points cannot share an "
+                             "image point. Check the point numbers of these measurements.")
+        rep = same_l.any(axis=1).sum(axis=1)
+        few = n - rep < 5
+        if few.any():
+            k = int(np.flatnonzero(few)[0])
+            raise ValueError(f"pair {s0 + k}: the {n} points coincide at only {n - rep[k]} distinct "
+                             "places; relative orientation needs at least 5 different places (a point "
+                             "measured twice adds a check, not geometry).")
+    if initial is None:
+        q0 = np.zeros((m, 3))
+    else:
+        try:
+            q0 = np.broadcast_to(np.asarray(initial, float), (m, 3)).copy()
+        except (TypeError, ValueError):
+            raise TypeError(f"initial must be (omega, phi, kappa) or (m, 3) in radians; got {initial!r}.") from None
+        if not np.all(np.isfinite(q0)):
+            raise ValueError("initial must hold finite angles (radians).")
+    return left, right, c, tol, max_iter, cond_limit, q0
 
 
 def relative_orientation_batch(left, right, c, *, initial=None, tol=1e-12, max_iter=50,
-                               compute_Qvv=True, on_failure="raise"):
-    """Many relative orientations (Molnár 1.2.2.3, unit weights) at once, vectorized.
+                               compute_Qvv=True, on_failure="raise", method="lsq", starts="auto",
+                               cond_limit=COND_LIMIT, gtol=GTOL):
+    """Many relative orientations (unit weights) at once, vectorized over the pairs.
 
-    The same iteration as :func:`relative_orientation` for ``m`` pairs of ``n`` points:
-    the ``m`` systems (1.21) are solved together through their column-equilibrated 5x5
-    normal equations; pairs that have converged drop out of the iteration.
+    The same algorithm and the same input checks as :func:`relative_orientation`: damped
+    least squares of (1.9) with the full Jacobian, composed rotation updates, a
+    stationarity test before success, a second start from the linearized solution
+    for the pairs whose first step had to be damped or whose first start failed, and
+    the refusal of weak geometry (condition number above ``cond_limit``). The 5 x 5
+    systems of all pairs are factorized together, entry by entry; pairs that have
+    converged drop out of the iteration. ``method="molnar"`` is not vectorized: it
+    calls :func:`relative_orientation` pair by pair.
 
     Parameters
     ----------
@@ -937,12 +1949,14 @@ def relative_orientation_batch(left, right, c, *, initial=None, tol=1e-12, max_i
         Principal distance (mm).
     initial : array_like (3,) or (m, 3), optional
         Starting ``(omega, phi, kappa)`` (radians); default zeros.
-    tol, max_iter : see :func:`relative_orientation`.
+    tol, max_iter, starts, cond_limit, gtol : see :func:`relative_orientation`.
     compute_Qvv : bool
-        Return ``Qvv`` (m, n, n) of the last iteration (memory ``8 m n^2`` bytes).
+        Return ``Qvv`` (m, n, n) at the solution (memory ``8 m n^2`` bytes).
     on_failure : {"raise", "nan"}
-        What to do with pairs that do not converge: raise :class:`ConvergenceError`
-        (naming them), or return NaN for them (``converged`` is False).
+        What to do with pairs without a solution (no stationary point, weak geometry):
+        raise (:class:`ConvergenceError` or :class:`WeakGeometryError`, naming them), or
+        return NaN for them (``converged`` is False, ``cause`` says why).
+    method : {"lsq", "molnar"}
 
     Returns
     -------
@@ -951,9 +1965,9 @@ def relative_orientation_batch(left, right, c, *, initial=None, tol=1e-12, max_i
     Raises
     ------
     ValueError
-        Bad shapes, NaN/inf, ``n < 5``, ``c <= 0``, a pair whose normal matrix is singular.
-    ConvergenceError
-        If ``on_failure="raise"`` and some pair does not converge.
+        Bad shapes, NaN/inf, ``n < 5``, ``c <= 0``, collinear or mixed-up points.
+    WeakGeometryError, ConvergenceError
+        If ``on_failure="raise"`` and some pair has no solution.
 
     Examples
     --------
@@ -965,102 +1979,119 @@ def relative_orientation_batch(left, right, c, *, initial=None, tol=1e-12, max_i
     >>> bool(np.allclose(b.elements[1], one.elements, atol=1e-10)), b.Qvv.shape
     (True, (3, 15, 15))
     """
-    left = np.asarray(left, float)
-    right = np.asarray(right, float)
-    if left.ndim != 3 or left.shape[-1] != 2:
-        raise ValueError(f"left must have shape (m, n, 2) (m pairs of n points, mm); got {left.shape}.")
-    if right.shape != left.shape:
-        raise ValueError(f"left and right must have the same shape; got {left.shape} and {right.shape}.")
+    m_ = _method_of(method, None)
+    left, right, c, tol, max_iter, cond_limit, q0 = _validate_batch(
+        left, right, c, initial, tol, max_iter, on_failure, cond_limit)
     m, n, _ = left.shape
-    c = principal_distance(c)
-    if n < 5:
-        raise ValueError(f"relative orientation needs at least 5 points per pair; got {n}.")
-    bad = ~(np.isfinite(left).all((1, 2)) & np.isfinite(right).all((1, 2)))
-    if bad.any():
-        raise ValueError(f"pairs {np.flatnonzero(bad)[:10].tolist()} contain NaN/inf coordinates; "
-                         "remove those points or pairs.")
-    if on_failure not in ("raise", "nan"):
-        raise ValueError(f"on_failure must be 'raise' or 'nan'; got {on_failure!r}.")
-    ang_out = np.full((m, 3), np.nan)
-    base_out = np.full((m, 2), np.nan)
+    if m_ == "molnar":
+        return _batch_by_single(left, right, c, q0, tol, max_iter, compute_Qvv, on_failure)
+    if starts != "auto":
+        raise ValueError("relative_orientation_batch supports starts='auto' only; orient single pairs "
+                         "with relative_orientation(..., starts=...).")
+    gtol = positive(gtol, "gtol")
+    x1, y1 = left[..., 0], left[..., 1]
+    x2, y2 = right[..., 0], right[..., 1]
+    scale = np.maximum(np.abs(left).max((1, 2)), np.abs(right).max((1, 2)))
+    vfloor = 1e-13 * max(c, float(scale.max()))
+    A0 = _rot_stack(q0)
+    r = _lm_batch(x1, y1, x2, y2, c, A0, tol=tol, max_iter=max_iter, gtol=gtol, vfloor=vfloor)
+    second = ~r["ok"] | r["first_damped"]
+    second &= np.all(np.isfinite(r["gn_first"]), axis=1)
+    start = np.zeros(m, int)
+    if second.any():
+        s = np.flatnonzero(second)
+        dq = np.clip(r["gn_first"][s, :3], -MAX_STEP, MAX_STEP)
+        r2 = _lm_batch(x1[s], y1[s], x2[s], y2[s], c, _rot_stack(dq) @ A0[s], tol=tol, max_iter=max_iter,
+                       gtol=gtol, vfloor=vfloor)
+        better = r2["ok"] & (~r["ok"][s] | (r2["S"] < r["S"][s]))
+        b = s[better]
+        for key in r:
+            if key in ("first_damped", "gn_first"):
+                continue
+            r[key][b] = r2[key][better]
+        start[b] = 1
+    ok = r["ok"].copy()
+    cause = r["cause"].copy()
+    J = r["J"]
+    # weak geometry: condition number of the column-scaled Jacobian at the solution
+    col = np.sqrt(np.einsum("kni,kni->ki", J, J))
+    col[~ok] = 1.0
+    col[col == 0] = 1.0
+    Js = J / col[:, None, :]
+    Js[~ok] = 0.0
+    Ns = Js.transpose(0, 2, 1) @ Js
+    Ns[~ok] = np.eye(5)
+    ev = np.linalg.eigvalsh(Ns)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cond = np.sqrt(ev[:, -1] / ev[:, 0])
+    cond[ev[:, 0] <= 0] = np.inf
+    weak = ok & ~(cond <= cond_limit)
+    ok &= ~weak
+    cause[weak] = "weak geometry"
+    L, okc = _chol(np.where(ok[:, None, None], Ns, np.eye(5)))
+    Linv = _chol_inv_lower(L)
+    Ninv = Linv.transpose(0, 2, 1) @ Linv
+    Qxx = Ninv / (col[:, :, None] * col[:, None, :])
+    Qxx[~ok] = np.nan
+    om, ph, ka = np.full(m, np.nan), np.full(m, np.nan), np.full(m, np.nan)
+    if ok.any():
+        o, p_, k_ = angles_from_matrix(r["A"][ok])
+        om[ok], ph[ok], ka[ok] = o, p_, k_
+    tt = np.where(ok, r["tt"], np.nan)
+    tn = np.where(ok, r["tn"], np.nan)
+    v = np.where(ok[:, None], r["v"], np.nan)
+    Qvv = None
+    if compute_Qvv:
+        G = Js @ Linv.transpose(0, 2, 1)                       # Js L^-T
+        Qvv = -(G @ G.transpose(0, 2, 1))
+        Qvv[:, range(n), range(n)] += 1.0
+        Qvv[~ok] = np.nan
+    iterations = r["iterations"]
+    res = BatchRelativeOrientation(om, ph, ka, tt, tn, v, Qvv, Qxx, iterations, ok,
+                                   cause=cause, start=np.where(start == 1, "linear", "initial" if initial is not None
+                                                               else "zero").astype(object),
+                                   cond=np.where(ok | weak, cond, np.nan))
+    if not ok.all() and on_failure == "raise":
+        bad = np.flatnonzero(~ok)
+        if weak.any():
+            k = int(np.flatnonzero(weak)[0])
+            Jk = J[k]
+            cnd, vec = _scaled_condition(Jk)
+            e = _weak_geometry_error(cnd, vec, cond_limit)
+            raise WeakGeometryError(f"{int(weak.sum())} of {m} pairs (pairs {np.flatnonzero(weak)[:10].tolist()}) "
+                                    f"were refused; the first, pair {k}: {e}", cond=cnd, pair=e.pair)
+        kinds = {str(cz) for cz in cause[bad]}
+        raise ConvergenceError(f"{bad.size} of {m} relative orientations did not converge "
+                               f"(pairs {bad[:10].tolist()}; causes: {', '.join(sorted(kinds))}) in "
+                               f"{max_iter} iterations per start; use on_failure='nan' to keep the "
+                               "others, orient these with relative_orientation to see their history, "
+                               "or look for blunders.", [], cause=", ".join(sorted(kinds)))
+    return res
+
+
+def _batch_by_single(left, right, c, q0, tol, max_iter, compute_Qvv, on_failure):
+    """Molnár's iteration pair by pair, packed as a batch result."""
+    m, n, _ = left.shape
+    el = np.full((m, 5), np.nan)
     v = np.full((m, n), np.nan)
     Qxx = np.full((m, 5, 5), np.nan)
-    Qvv = np.empty((m, n, n)) if compute_Qvv else None          # NaN-filled below if needed
-    iterations = np.zeros(m, int)
-    converged = np.zeros(m, bool)
-    eye = np.eye(n)
-    # working copies of the pairs still iterating (compacted when some converge)
-    idx = np.arange(m)
-    ang = np.zeros((m, 3)) if initial is None else np.broadcast_to(np.asarray(initial, float), (m, 3)).copy()
-    x1, y1 = left[..., 0].copy(), left[..., 1].copy()
-    x2, y2 = right[..., 0].copy(), right[..., 1].copy()
-    prev = np.full((m, 2), np.nan)
-    for it in range(1, int(max_iter) + 1):
-        a = _rotation_entries(ang[:, 0], ang[:, 1], ang[:, 2])             # 9 arrays (k,)
-        X = a[0][:, None] * x2 + a[1][:, None] * y2 - c * a[2][:, None]    # (1.1)
-        Y = a[3][:, None] * x2 + a[4][:, None] * y2 - c * a[5][:, None]
-        Z = a[6][:, None] * x2 + a[7][:, None] * y2 - c * a[8][:, None]
-        ok = np.all(Z < 0, axis=1) & np.all(np.abs(ang) < 1.5, axis=1)
-        if not ok.all():                                   # diverged: drop these pairs
-            iterations[idx[~ok]] = it
-            keep = ok
-            idx, ang, prev = idx[keep], ang[keep], prev[keep]
-            x1, y1, x2, y2, X, Y, Z = (q[keep] for q in (x1, y1, x2, y2, X, Y, Z))
-            if idx.size == 0:
-                break
-        xt = -c * X / Z                                                    # (1.2)
-        yt = -c * Y / Z
-        D = np.stack([c + yt * yt / c, -xt * yt / c, xt, (x1 * yt - xt * y1) / c, x1 - xt], 1)
-        l = y1 - yt
-        s = np.sqrt(np.einsum("kin,kin->ki", D, D))                        # column norms
-        Ds = D / s[:, :, None]
-        N = Ds @ Ds.transpose(0, 2, 1)
-        if it == 1:
-            ev = np.linalg.eigvalsh(N)
-            sing = ev[:, 0] <= 1e-20 * ev[:, -1]             # cond(Ds) > 1e10, as numphot.adjust
-            if sing.any():
-                raise ValueError(f"pairs {idx[sing][:10].tolist()} cannot determine the five elements "
-                                 "of relative orientation (singular normal equations: critical point "
-                                 "configuration). Add points in all three columns and rows.")
-        x = np.linalg.solve(N, (Ds @ l[:, :, None]))[:, :, 0] / s
-        ang += x[:, :3]
-        change = np.max(np.abs(x[:, :3]), axis=1)
-        if it > 1:
-            change = np.maximum(change, np.max(np.abs(x[:, 3:] - prev), axis=1))
-        else:
-            change = np.maximum(change, 2 * tol)
-        prev = x[:, 3:]
-        iterations[idx] = it
-        done = change <= tol
-        if done.any():
-            j = idx[done]
-            converged[j] = True
-            ang_out[j] = ang[done]
-            base_out[j] = x[done, 3:]
-            v[j] = np.einsum("kin,ki->kn", D[done], x[done]) - l[done]     # v = A x - l
-            Ninv = np.linalg.inv(N[done])
-            sd = s[done]
-            Qxx[j] = Ninv / (sd[:, :, None] * sd[:, None, :])
-            if compute_Qvv:
-                Dd = Ds[done]
-                Qvv[j] = eye - np.einsum("kin,kij,kjm->knm", Dd, Ninv, Dd, optimize=True)
-            keep = ~done
-            idx, ang, prev = idx[keep], ang[keep], prev[keep]
-            x1, y1, x2, y2 = (q[keep] for q in (x1, y1, x2, y2))
-            if idx.size == 0:
-                break
-    if not converged.all():
-        bad = np.flatnonzero(~converged)
+    Qvv = np.full((m, n, n), np.nan) if compute_Qvv else None
+    its = np.zeros(m, int)
+    ok = np.zeros(m, bool)
+    cause = np.full(m, "", dtype=object)
+    for k in range(m):
+        try:
+            r = _solve_molnar(left[k], right[k], c, initial=q0[k], tol=tol, max_iter=max_iter, P=None,
+                              names=None, system="first")
+        except ConvergenceError as exc:
+            if on_failure == "raise":
+                raise ConvergenceError(f"pair {k}: {exc}", exc.history, cause=exc.cause) from None
+            cause[k] = exc.cause
+            continue
+        el[k], v[k], Qxx[k], its[k], ok[k] = r.elements, r.v, r.adjustment.Qxx, r.iterations, True
         if compute_Qvv:
-            Qvv[bad] = np.nan
-        if on_failure == "raise":
-            raise ConvergenceError(f"{bad.size} of {m} relative orientations did not converge in "
-                                   f"{max_iter} iterations (pairs {bad[:10].tolist()}); use "
-                                   "on_failure='nan' to keep the others, give initial values, or "
-                                   "look for blunders.", [])
-    return BatchRelativeOrientation(ang_out[:, 0].copy(), ang_out[:, 1].copy(), ang_out[:, 2].copy(),
-                                    base_out[:, 0].copy(), base_out[:, 1].copy(), v, Qvv, Qxx,
-                                    iterations, converged)
+            Qvv[k] = r.adjustment.Qvv
+    return BatchRelativeOrientation(*el.T, v, Qvv, Qxx, its, ok, cause=cause)
 
 
 def _rotation_entries(omega, phi, kappa):
