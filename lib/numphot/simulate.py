@@ -59,6 +59,8 @@ __all__ = [
     "pair",
     "Strip",
     "strip",
+    "RandomPair",
+    "random_pair",
 ]
 
 #: Calibrated corner fiducials (mm) of a 23 x 23 cm photograph, numbered 1-4.
@@ -753,3 +755,117 @@ def strip(n_models=4, c=152.0, *, b=90.0, d=80.0, n_rows=5, max_angle=0.02,
         images[i, j] += bl[(ph, nm)]
     return Strip(c, names, ground, stations, angles, images, images_true, photos, int(n_rows),
                  float(sigma_x), float(sigma_y), float(sigma_transfer), bl, fiducials, seed)
+
+
+# ----------------------------------------------------------------------------- random pairs
+@dataclass(frozen=True)
+class RandomPair:
+    """A random pair of :func:`random_pair` (mm and radians).
+
+    Attributes
+    ----------
+    c : float
+        Principal distance (mm).
+    H, B : float
+        Flying height above the mean ground and base length (mm, ground units).
+    left, right : ndarray (n, 2)
+        Measured image coordinates (truth plus normal errors of ``sigma``).
+    left_true, right_true : ndarray (n, 2)
+        Error-free image coordinates.
+    ground : ndarray (n, 3)
+        Model points (left-camera system).
+    truth : ndarray (5,)
+        ``omega, phi, kappa, tan_tau, tan_nu``.
+    sigma : float
+    """
+
+    c: float
+    H: float
+    B: float
+    left: np.ndarray
+    right: np.ndarray
+    left_true: np.ndarray
+    right_true: np.ndarray
+    ground: np.ndarray
+    truth: np.ndarray
+    sigma: float
+
+
+def random_pair(seed, *, max_angle=0.06, max_tan=0.08, n_points=(6, 15), relief=0.08, sigma=0.0,
+                half_format=115.0):
+    """A random pair over a wide range of cameras and geometries (acceptance tests).
+
+    Left camera at the origin, vertical; right camera at ``(B, B tan_nu, B tan_tau)``
+    rotated by ``omega, phi, kappa`` (1.1), each uniform in ``+-max_angle``;
+    ``|tan_tau|, |tan_nu| <= max_tan``; principal distance ``c`` uniform in 85-310 mm,
+    flying height ``H = c (5 ... 40)``, base ``B = H (0.3 ... 0.7)``; ``n`` points
+    (uniform in ``n_points``) spread over the overlap, on ground with relief
+    ``+-relief H``; each must be imaged inside both formats (the right one widened by
+    half when the overlap is too narrow to hold them). Normal errors of
+    ``sigma`` (mm) are added to x and y of both photographs.
+
+    Parameters
+    ----------
+    seed : int
+        Seed of ``np.random.default_rng``.
+    max_angle, max_tan, relief, sigma, half_format : float
+        Radians; dimensionless; fraction of H; mm; mm (half side of the format).
+    n_points : (int, int)
+        Smallest and largest number of points (inclusive, >= 5).
+
+    Returns
+    -------
+    RandomPair
+
+    Examples
+    --------
+    >>> p = random_pair(3)
+    >>> 6 <= len(p.left) <= 15, p.truth.shape, 85 <= p.c <= 310
+    (True, (5,), True)
+    """
+    lo_n, hi_n = (int(k) for k in n_points)
+    if lo_n < 5 or hi_n < lo_n:
+        raise ValueError(f"n_points must be (low, high) with 5 <= low <= high; got {n_points!r}.")
+    for name, val in (("max_angle", max_angle), ("max_tan", max_tan), ("relief", relief),
+                      ("sigma", sigma), ("half_format", half_format)):
+        if not np.isfinite(val) or val < 0:
+            raise ValueError(f"{name} must be a non-negative finite number; got {val!r}.")
+    rng = np.random.default_rng(seed)
+    c = float(rng.uniform(85.0, 310.0))
+    H = c * float(rng.uniform(5.0, 40.0))
+    B = H * float(rng.uniform(0.3, 0.7))
+    om, ph, ka = rng.uniform(-max_angle, max_angle, 3)
+    tt, tn = rng.uniform(-max_tan, max_tan, 2)
+    A = rotation_matrix(om, ph, ka)
+    S2 = np.array([B, B * tn, B * tt])
+    n = int(rng.integers(lo_n, hi_n + 1))
+    scale = H / c
+    # overlap in the ground: x between B - W and W, y within +-W (W the half footprint)
+    W = 0.95 * half_format * scale
+    pts = []
+    for attempt in range(20000):
+        if len(pts) == n:
+            break
+        # a narrow overlap (long base, long focal length, large tilts) may leave too little
+        # room inside the right format: widen it then (a wide-format right photograph)
+        grow = 1.0 if attempt < 4000 else 1.5
+        X = rng.uniform(B - W, W)
+        Y = rng.uniform(-W, W)
+        Z = -H * (1.0 + relief * rng.uniform(-1.0, 1.0))
+        M = np.array([X, Y, Z])
+        u1 = -c * M[:2] / M[2]
+        d = A.T @ (M - S2)
+        if d[2] >= 0:
+            continue
+        u2 = -c * d[:2] / d[2]
+        if np.all(np.abs(u1) <= half_format) and np.all(np.abs(u2) <= grow * half_format):
+            pts.append((M, u1, u2))
+    if len(pts) < n:
+        raise ValueError("random_pair: could not place the points in the overlap; use a smaller "
+                         "max_angle or max_tan.")
+    ground = np.array([q[0] for q in pts])
+    lt = np.array([q[1] for q in pts])
+    rt = np.array([q[2] for q in pts])
+    left = lt + rng.normal(0.0, sigma, lt.shape) if sigma > 0 else lt.copy()
+    right = rt + rng.normal(0.0, sigma, rt.shape) if sigma > 0 else rt.copy()
+    return RandomPair(c, H, B, left, right, lt, rt, ground, np.array([om, ph, ka, tt, tn]), float(sigma))

@@ -1128,14 +1128,26 @@ def _pair_of_unknowns(vec, names=UNKNOWNS):
     return names[int(order[0])], names[int(order[1])]
 
 
-def _scaled_condition(J):
-    """Condition number of the column-scaled Jacobian and the weakest direction (eigvalsh of 5x5)."""
+def _scaled_condition(J, direction=False):
+    """Condition number of the column-scaled Jacobian (n, 5), and its weakest direction.
+
+    The number is the 1-norm estimate ``sqrt(|N|_1 |N^-1|_1)`` of the scaled normal
+    matrix ``N`` (within a factor sqrt(5) of the 2-norm condition number of the scaled
+    Jacobian; the batch solver uses the same); the direction (eigenvector of the
+    smallest eigenvalue) is computed only when asked for, for an error message.
+    """
     col = np.sqrt(np.einsum("ij,ij->j", J, J))
     col[col == 0] = 1.0
     Js = J / col
-    ev, V = np.linalg.eigh(Js.T @ Js)
-    cond = float(np.sqrt(ev[-1] / ev[0])) if ev[0] > 0 else float("inf")
-    return cond, V[:, 0]
+    N = Js.T @ Js
+    try:
+        Li = np.linalg.inv(np.linalg.cholesky(N))
+        cond = float(np.sqrt(np.abs(N).sum(0).max() * np.abs(Li.T @ Li).sum(0).max()))
+    except np.linalg.LinAlgError:
+        cond = float("inf")
+    if not direction:
+        return cond, None
+    return cond, np.linalg.eigh(N)[1][:, 0]
 
 
 def _weak_geometry_error(cond, vec, cond_limit, history=()):
@@ -1221,7 +1233,7 @@ def _lm_run(x1, y1, x2, y2, c, w, A, start, *, tol, max_iter, system, gtol, vflo
             except np.linalg.LinAlgError:
                 gn_first = None
         big = float(np.max(np.abs(step[:3])))
-        pred = -float(2.0 * g @ step + step @ N @ step)
+        pred = -float(g @ step) + lam * float(d @ (step * step))   # = -(2 g.s + s.N.s)
         stationary = gnorm <= gtol
         biggest = max(big, abs(step[3]), abs(step[4]))
         if (stationary and (biggest <= tol or pred <= 1e-12 * max(S, 1e-300))
@@ -1332,9 +1344,10 @@ def _solve_lsq(left, right, c, *, initial, tol, max_iter, P, names, system, star
         raise _failure(runs, tol, max_iter)
     best = min(good, key=lambda r: r.S)
     Jw = best.J if w is None else (w @ best.J if w.ndim == 2 else best.J * w[:, None])
-    cond, vec = _scaled_condition(Jw)
+    cond, _ = _scaled_condition(Jw)
     if not (cond <= cond_limit):
-        raise _weak_geometry_error(cond, vec, cond_limit, best.history)
+        raise _weak_geometry_error(cond, _scaled_condition(Jw, direction=True)[1], cond_limit,
+                                   best.history)
     right_t = np.column_stack([best.xt, best.yt])
     # v = A x - l at x = (0, 0, 0, tan_tau, tan_nu): l = y' - y''_t for (1.9)
     l = best.J[:, 3] * best.tan_tau + best.J[:, 4] * best.tan_nu - best.v
@@ -1753,56 +1766,60 @@ def _rot_stack(q):
 
 
 def _eval_batch(A, x1, y1, x2, y2, c, tt, tn):
-    X = A[:, 0, 0, None] * x2 + A[:, 0, 1, None] * y2 - c * A[:, 0, 2, None]
-    Y = A[:, 1, 0, None] * x2 + A[:, 1, 1, None] * y2 - c * A[:, 1, 2, None]
-    Z = A[:, 2, 0, None] * x2 + A[:, 2, 1, None] * y2 - c * A[:, 2, 2, None]
+    """Residuals (1.9) and the full Jacobian, laid out (k, 5, n), for a stack of rotations."""
+    a = [A[:, i, j, None] for i in range(3) for j in range(3)]
+    X = a[0] * x2 + a[1] * y2 - c * a[2]
+    Y = a[3] * x2 + a[4] * y2 - c * a[5]
+    Z = a[6] * x2 + a[7] * y2 - c * a[8]
     valid = Z.max(axis=1) < 0
-    Z = np.where(valid[:, None], Z, -1.0)
+    if not valid.all():
+        Z = np.where(valid[:, None], Z, -1.0)
     s = -c / Z
     xt, yt = X * s, Y * s
-    r = tt[:, None] / c
+    r = (tt / c)[:, None]
     k1 = 1.0 + x1 * r
     k2 = y1 * r + tn[:, None]
-    xy = xt * yt / c
-    J = np.empty(x1.shape + (5,))
-    J[..., 0] = k1 * (c + yt * yt / c) - k2 * xy
-    J[..., 1] = k2 * (c + xt * xt / c) - k1 * xy
-    J[..., 2] = k1 * xt + k2 * yt
-    J[..., 3] = (x1 * yt - xt * y1) / c
-    J[..., 4] = x1 - xt
+    xy = xt * yt * (1.0 / c)
+    J = np.empty((x1.shape[0], 5, x1.shape[1]))
+    J[:, 0] = k1 * (c + yt * yt * (1.0 / c)) - k2 * xy
+    J[:, 1] = k2 * (c + xt * xt * (1.0 / c)) - k1 * xy
+    J[:, 2] = k1 * xt + k2 * yt
+    J[:, 3] = (x1 * yt - xt * y1) * (1.0 / c)
+    J[:, 4] = x1 - xt
     v = yt * k1 - xt * k2 + x1 * tn[:, None] - y1
     S = np.einsum("kn,kn->k", v, v)
     S[~valid] = np.inf
-    return J, v, yt, S, valid
+    return J, v, S, valid
 
 
 def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor):
     """The damped least squares of :func:`_lm_run` for a stack of pairs (unit weights)."""
     m, n = x1.shape
     out = dict(ok=np.zeros(m, bool), A=A.copy(), tt=np.zeros(m), tn=np.zeros(m), S=np.full(m, np.inf),
-               J=np.full((m, n, 5), np.nan), v=np.full((m, n), np.nan), yt=np.full((m, n), np.nan),
+               J=np.full((m, 5, n), np.nan), v=np.full((m, n), np.nan),
                iterations=np.zeros(m, int), first_damped=np.zeros(m, bool), gn_first=np.full((m, 5), np.nan),
                cause=np.full(m, "", dtype=object), gradient=np.full(m, np.nan))
     idx = np.arange(m)
     tt, tn = np.zeros(m), np.zeros(m)
-    J, v, yt, S, valid = _eval_batch(A, x1, y1, x2, y2, c, tt, tn)
-    out["cause"][~valid] = "divergence"
-    keep = valid
-    idx, A, tt, tn, J, v, yt, S = idx[keep], A[keep], tt[keep], tn[keep], J[keep], v[keep], yt[keep], S[keep]
-    x1, y1, x2, y2 = x1[keep], y1[keep], x2[keep], y2[keep]
+    J, v, S, valid = _eval_batch(A, x1, y1, x2, y2, c, tt, tn)
+    if not valid.all():
+        out["cause"][~valid] = "divergence"
+        keep = valid
+        idx, A, tt, tn, J, v, S = idx[keep], A[keep], tt[keep], tn[keep], J[keep], v[keep], S[keep]
+        x1, y1, x2, y2 = x1[keep], y1[keep], x2[keep], y2[keep]
     lam = np.full(idx.size, LAMBDA0)
     sqn = math.sqrt(n)
+    diag = (np.arange(5), np.arange(5))
     for it in range(1, max_iter + 1):
         if idx.size == 0:
             break
-        Jt = J.transpose(0, 2, 1)
-        N = Jt @ J
-        g = np.einsum("kni,kn->ki", J, v)
-        d = np.diagonal(N, axis1=1, axis2=2).copy()
-        d[d <= 0] = 1e-300
+        N = J @ J.transpose(0, 2, 1)
+        g = (J @ v[:, :, None])[:, :, 0]
+        d = N[:, diag[0], diag[1]]
+        d = np.where(d > 0, d, 1e-300)
         gnorm = np.max(np.abs(g) / np.sqrt(d), axis=1) / np.maximum(np.sqrt(S), vfloor * sqn)
         M = N.copy()
-        M[:, range(5), range(5)] += lam[:, None] * d
+        M[:, diag[0], diag[1]] += lam[:, None] * d
         L, okc = _chol(M)
         step = _chol_solve(L, -g)
         step[~okc] = np.inf
@@ -1811,9 +1828,10 @@ def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor):
             gf = _chol_solve(L0, -g)
             gf[~ok0] = np.nan
             out["gn_first"][idx] = gf
-        with np.errstate(invalid="ignore"):
+        with np.errstate(invalid="ignore", over="ignore"):
             big = np.max(np.abs(step[:, :3]), axis=1)
-            pred = -(2.0 * np.einsum("ki,ki->k", g, step) + np.einsum("ki,kij,kj->k", step, N, step))
+            # predicted drop of the sum of squares: -(2 g.s + s.N.s) = -g.s + lam s.D.s
+            pred = -np.einsum("ki,ki->k", g, step) + lam * np.einsum("ki,ki,ki->k", d, step, step)
             biggest = np.max(np.abs(step), axis=1)
             done = ((gnorm <= gtol) & ((biggest <= tol) | (pred <= 1e-12 * np.maximum(S, 1e-300)))
                     | (S <= n * vfloor ** 2) & (biggest <= max(tol, 1e-10)))
@@ -1822,26 +1840,33 @@ def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor):
         if done.any():
             j = idx[done]
             out["ok"][j] = True
-            for key, val in (("A", A), ("tt", tt), ("tn", tn), ("S", S), ("J", J), ("v", v), ("yt", yt)):
+            for key, val in (("A", A), ("tt", tt), ("tn", tn), ("S", S), ("J", J), ("v", v)):
                 out[key][j] = val[done]
         trial = ~done & np.isfinite(big) & (big <= MAX_STEP)
         accept = np.zeros(idx.size, bool)
         rho = np.zeros(idx.size)
         if trial.any():
-            t = np.flatnonzero(trial)
+            allt = trial.all()
+            t = slice(None) if allt else np.flatnonzero(trial)
             st = step[t]
             An = _rot_stack(st[:, :3]) @ A[t]
             ttn, tnn = tt[t] + st[:, 3], tn[t] + st[:, 4]
-            Jn, vn, ytn, Sn, validn = _eval_batch(An, x1[t], y1[t], x2[t], y2[t], c, ttn, tnn)
+            Jn, vn, Sn, validn = _eval_batch(An, x1[t], y1[t], x2[t], y2[t], c, ttn, tnn)
             pt = pred[t]
+            St = S[t]
             with np.errstate(invalid="ignore", divide="ignore"):
-                r_ = (S[t] - Sn) / pt
-                acc = validn & (Sn <= S[t]) & (pt > 0) & ((r_ > 1e-4) | ((S[t] - Sn >= 0) & (pt <= 1e-12 * S[t])))
-            a = t[acc]
-            accept[a] = True
-            rho[a] = r_[acc]
-            A[a], tt[a], tn[a] = An[acc], ttn[acc], tnn[acc]
-            J[a], v[a], yt[a], S[a] = Jn[acc], vn[acc], ytn[acc], Sn[acc]
+                r_ = (St - Sn) / pt
+                acc = validn & (Sn <= St) & (pt > 0) & ((r_ > 1e-4) | (pt <= 1e-12 * St))
+            if allt and acc.all():
+                accept[:] = True
+                rho = r_
+                A, tt, tn, J, v, S = An, ttn, tnn, Jn, vn, Sn
+            else:
+                a = np.flatnonzero(trial)[acc] if not allt else np.flatnonzero(acc)
+                accept[a] = True
+                rho[a] = r_[acc]
+                A[a], tt[a], tn[a] = An[acc], ttn[acc], tnn[acc]
+                J[a], v[a], S[a] = Jn[acc], vn[acc], Sn[acc]
         fac = np.where(rho < 0.75, np.maximum(1.0 / 3.0, 1.0 - (2.0 * rho - 1.0) ** 3), 0.1)
         lam = np.where(accept, np.maximum(lam * fac, 1e-14), lam)
         rej = ~done & ~accept
@@ -1856,7 +1881,7 @@ def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor):
             out["cause"][idx[~drop]] = "iterations"
         if drop.any():
             keep = ~drop
-            idx, A, tt, tn, J, v, yt, S, lam = (q[keep] for q in (idx, A, tt, tn, J, v, yt, S, lam))
+            idx, A, tt, tn, J, v, S, lam = (q[keep] for q in (idx, A, tt, tn, J, v, S, lam))
             x1, y1, x2, y2 = x1[keep], y1[keep], x2[keep], y2[keep]
     return out
 
@@ -1895,8 +1920,13 @@ def _validate_batch(left, right, c, initial, tol, max_iter, on_failure, cond_lim
     # and points measured twice (a check, but not a new place)
     tri = np.triu(np.ones((n, n), bool), 1)
     tol2, rep2 = COINCIDENT_TOL ** 2, REPEAT_TOL ** 2
-    for s0 in range(0, m, 2048):
-        sl = slice(s0, s0 + 2048)
+    # candidates: two x coordinates closer than the tolerance (sorted neighbours)
+    cand = np.zeros(m, bool)
+    for arr in (left, right):
+        cand |= (np.diff(np.sort(arr[..., 0], axis=1), axis=1) < COINCIDENT_TOL).any(1)
+    cand = np.flatnonzero(cand)
+    for s0 in range(0, cand.size, 2048):
+        sl = cand[s0:s0 + 2048]
         dl = np.sum((left[sl, :, None] - left[sl, None]) ** 2, axis=-1)
         dr = np.sum((right[sl, :, None] - right[sl, None]) ** 2, axis=-1)
         same_l, same_r = (dl < tol2) & tri, (dr < tol2) & tri
@@ -1904,7 +1934,7 @@ def _validate_batch(left, right, c, initial, tol, max_iter, on_failure, cond_lim
             continue
         mixed = (same_l & (dr > rep2)) | (same_r & (dl > rep2))
         if mixed.any():
-            k = s0 + int(np.flatnonzero(mixed.any((1, 2)))[0])
+            k = int(sl[np.flatnonzero(mixed.any((1, 2)))[0]])
             raise ValueError(f"pair {k}: two points coincide in one photograph but lie more than "
                              f"{REPEAT_TOL} mm apart in the other; two ground points cannot share an "
                              "image point. Check the point numbers of these measurements.")
@@ -1912,7 +1942,7 @@ def _validate_batch(left, right, c, initial, tol, max_iter, on_failure, cond_lim
         few = n - rep < 5
         if few.any():
             k = int(np.flatnonzero(few)[0])
-            raise ValueError(f"pair {s0 + k}: the {n} points coincide at only {n - rep[k]} distinct "
+            raise ValueError(f"pair {int(sl[k])}: the {n} points coincide at only {n - rep[k]} distinct "
                              "places; relative orientation needs at least 5 different places (a point "
                              "measured twice adds a check, not geometry).")
     if initial is None:
@@ -2014,23 +2044,23 @@ def relative_orientation_batch(left, right, c, *, initial=None, tol=1e-12, max_i
     cause = r["cause"].copy()
     J = r["J"]
     # weak geometry: condition number of the column-scaled Jacobian at the solution
-    col = np.sqrt(np.einsum("kni,kni->ki", J, J))
+    # (1-norm estimate from the inverse of the scaled normal matrix, as for one pair)
+    col = np.sqrt(np.einsum("kin,kin->ki", J, J))
     col[~ok] = 1.0
     col[col == 0] = 1.0
-    Js = J / col[:, None, :]
+    Js = J / col[:, :, None]
     Js[~ok] = 0.0
-    Ns = Js.transpose(0, 2, 1) @ Js
+    Ns = Js @ Js.transpose(0, 2, 1)
     Ns[~ok] = np.eye(5)
-    ev = np.linalg.eigvalsh(Ns)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        cond = np.sqrt(ev[:, -1] / ev[:, 0])
-    cond[ev[:, 0] <= 0] = np.inf
+    L, okc = _chol(Ns)
+    Linv = _chol_inv_lower(L)
+    Ninv = Linv.transpose(0, 2, 1) @ Linv
+    with np.errstate(invalid="ignore"):
+        cond = np.sqrt(np.abs(Ns).sum(1).max(1) * np.abs(Ninv).sum(1).max(1))
+    cond[~okc] = np.inf
     weak = ok & ~(cond <= cond_limit)
     ok &= ~weak
     cause[weak] = "weak geometry"
-    L, okc = _chol(np.where(ok[:, None, None], Ns, np.eye(5)))
-    Linv = _chol_inv_lower(L)
-    Ninv = Linv.transpose(0, 2, 1) @ Linv
     Qxx = Ninv / (col[:, :, None] * col[:, None, :])
     Qxx[~ok] = np.nan
     om, ph, ka = np.full(m, np.nan), np.full(m, np.nan), np.full(m, np.nan)
@@ -2042,7 +2072,7 @@ def relative_orientation_batch(left, right, c, *, initial=None, tol=1e-12, max_i
     v = np.where(ok[:, None], r["v"], np.nan)
     Qvv = None
     if compute_Qvv:
-        G = Js @ Linv.transpose(0, 2, 1)                       # Js L^-T
+        G = Js.transpose(0, 2, 1) @ Linv.transpose(0, 2, 1)        # Js L^-T
         Qvv = -(G @ G.transpose(0, 2, 1))
         Qvv[:, range(n), range(n)] += 1.0
         Qvv[~ok] = np.nan
@@ -2055,8 +2085,7 @@ def relative_orientation_batch(left, right, c, *, initial=None, tol=1e-12, max_i
         bad = np.flatnonzero(~ok)
         if weak.any():
             k = int(np.flatnonzero(weak)[0])
-            Jk = J[k]
-            cnd, vec = _scaled_condition(Jk)
+            cnd, vec = _scaled_condition(J[k].T, direction=True)
             e = _weak_geometry_error(cnd, vec, cond_limit)
             raise WeakGeometryError(f"{int(weak.sum())} of {m} pairs (pairs {np.flatnonzero(weak)[:10].tolist()}) "
                                     f"were refused; the first, pair {k}: {e}", cond=cnd, pair=e.pair)
