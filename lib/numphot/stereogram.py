@@ -1188,12 +1188,17 @@ def _lm_run(x1, y1, x2, y2, c, w, A, start, *, tol, max_iter, system, gtol, vflo
     """Levenberg-Marquardt on (1.9) from the rotation ``A``; ``w`` whitens (vector or matrix)."""
     f = _RESIDUALS[system]
     full = w is not None and w.ndim == 2
+    separable = system == "first"
 
     def evaluate(A, tt, tn):
         t = _transform(A, x2, y2, c)
         if t is None:
             return None
         xt, yt = t
+        if separable:
+            # (1.9) is linear in tan_tau, tan_nu: take their best values for this rotation
+            # (variable projection), which keeps the iteration out of the curved valleys
+            tt, tn = _best_tans(x1, y1, xt, yt, c, w, tt, tn)
         J, v = f(x1, y1, xt, yt, c, tt, tn)
         if w is None:
             Jw, vw = J, v
@@ -1201,14 +1206,14 @@ def _lm_run(x1, y1, x2, y2, c, w, A, start, *, tol, max_iter, system, gtol, vflo
             Jw, vw = w @ J, w @ v
         else:
             Jw, vw = J * w[:, None], v * w
-        return J, v, xt, yt, Jw, vw, float(vw @ vw)
+        return J, v, xt, yt, Jw, vw, float(vw @ vw), tt, tn
 
     tt = tn = 0.0
     ev = evaluate(A, tt, tn)
     if ev is None:
         return _Run(start, False, A, tt, tn, np.inf, None, None, None, None, 0, [], np.nan,
                     "a ray of the right photograph points upwards at this start", "divergence")
-    J, v, xt, yt, Jw, vw, S = ev
+    J, v, xt, yt, Jw, vw, S, tt, tn = ev
     lam = LAMBDA0
     history = []
     first_damped = False
@@ -1246,13 +1251,13 @@ def _lm_run(x1, y1, x2, y2, c, w, A, start, *, tol, max_iter, system, gtol, vflo
             An = _rot(*step[:3]) @ A
             ttn, tnn = tt + float(step[3]), tn + float(step[4])
             evn = evaluate(An, ttn, tnn)
-            if evn is not None and evn[-1] <= S and pred > 0:
-                rho = (S - evn[-1]) / pred
-                if rho > 1e-4 or S - evn[-1] >= 0 and pred <= 1e-12 * S:
+            if evn is not None and evn[6] <= S and pred > 0:
+                rho = (S - evn[6]) / pred
+                if rho > 1e-4 or pred <= 1e-12 * S:
                     accepted = True
         if accepted:
-            A, tt, tn = An, ttn, tnn
-            J, v, xt, yt, Jw, vw, S = evn
+            A = An
+            J, v, xt, yt, Jw, vw, S, tt, tn = evn
             lam = lam * max(1.0 / 3.0, 1.0 - (2.0 * rho - 1.0) ** 3) if rho < 0.75 else lam / 10.0
             lam = max(lam, 1e-14)
             history.append(_step(it, step[:3], A, tt, tn, S, n, lam, gnorm, True))
@@ -1275,6 +1280,28 @@ def _angles(A):
     """``angles_from_matrix`` for a rotation known to be valid (inner loops, no checks)."""
     return (math.atan2(-A[1, 2], A[2, 2]), math.asin(max(-1.0, min(1.0, A[0, 2]))),
             math.atan2(-A[0, 1], A[0, 0]))
+
+
+def _best_tans(x1, y1, xt, yt, c, w, tt, tn):
+    """Least-squares ``tan_tau, tan_nu`` of (1.9) for fixed transformed coordinates.
+
+    (1.9) reads ``v = (y''_t - y') + tan_tau (x' y''_t - x''_t y')/c + tan_nu (x' - x''_t)``;
+    returns the previous values when the two columns are (nearly) dependent.
+    """
+    b3 = (x1 * yt - xt * y1) * (1.0 / c)
+    b4 = x1 - xt
+    a = yt - y1
+    if w is not None:
+        if w.ndim == 2:
+            b3, b4, a = w @ b3, w @ b4, w @ a
+        else:
+            b3, b4, a = b3 * w, b4 * w, a * w
+    n11, n12, n22 = float(b3 @ b3), float(b3 @ b4), float(b4 @ b4)
+    r1, r2 = -float(b3 @ a), -float(b4 @ a)
+    det = n11 * n22 - n12 * n12
+    if not det > 1e-12 * n11 * n22:
+        return tt, tn
+    return (n22 * r1 - n12 * r2) / det, (n11 * r2 - n12 * r1) / det
 
 
 def _step(it, inc, A, tt, tn, S, n, lam, gnorm, accepted):
@@ -1776,6 +1803,20 @@ def _eval_batch(A, x1, y1, x2, y2, c, tt, tn):
         Z = np.where(valid[:, None], Z, -1.0)
     s = -c / Z
     xt, yt = X * s, Y * s
+    # best tan_tau, tan_nu for this rotation (variable projection, as _best_tans)
+    b3 = (x1 * yt - xt * y1) * (1.0 / c)
+    b4 = x1 - xt
+    a_ = yt - y1
+    n11 = np.einsum("kn,kn->k", b3, b3)
+    n12 = np.einsum("kn,kn->k", b3, b4)
+    n22 = np.einsum("kn,kn->k", b4, b4)
+    r1 = -np.einsum("kn,kn->k", b3, a_)
+    r2 = -np.einsum("kn,kn->k", b4, a_)
+    det = n11 * n22 - n12 * n12
+    good = det > 1e-12 * n11 * n22
+    with np.errstate(invalid="ignore", divide="ignore"):
+        tt = np.where(good, (n22 * r1 - n12 * r2) / det, tt)
+        tn = np.where(good, (n11 * r2 - n12 * r1) / det, tn)
     r = (tt / c)[:, None]
     k1 = 1.0 + x1 * r
     k2 = y1 * r + tn[:, None]
@@ -1784,12 +1825,12 @@ def _eval_batch(A, x1, y1, x2, y2, c, tt, tn):
     J[:, 0] = k1 * (c + yt * yt * (1.0 / c)) - k2 * xy
     J[:, 1] = k2 * (c + xt * xt * (1.0 / c)) - k1 * xy
     J[:, 2] = k1 * xt + k2 * yt
-    J[:, 3] = (x1 * yt - xt * y1) * (1.0 / c)
-    J[:, 4] = x1 - xt
+    J[:, 3] = b3
+    J[:, 4] = b4
     v = yt * k1 - xt * k2 + x1 * tn[:, None] - y1
     S = np.einsum("kn,kn->k", v, v)
     S[~valid] = np.inf
-    return J, v, S, valid
+    return J, v, S, valid, tt, tn
 
 
 def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor):
@@ -1801,7 +1842,7 @@ def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor):
                cause=np.full(m, "", dtype=object), gradient=np.full(m, np.nan))
     idx = np.arange(m)
     tt, tn = np.zeros(m), np.zeros(m)
-    J, v, S, valid = _eval_batch(A, x1, y1, x2, y2, c, tt, tn)
+    J, v, S, valid, tt, tn = _eval_batch(A, x1, y1, x2, y2, c, tt, tn)
     if not valid.all():
         out["cause"][~valid] = "divergence"
         keep = valid
@@ -1851,7 +1892,7 @@ def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor):
             st = step[t]
             An = _rot_stack(st[:, :3]) @ A[t]
             ttn, tnn = tt[t] + st[:, 3], tn[t] + st[:, 4]
-            Jn, vn, Sn, validn = _eval_batch(An, x1[t], y1[t], x2[t], y2[t], c, ttn, tnn)
+            Jn, vn, Sn, validn, ttn, tnn = _eval_batch(An, x1[t], y1[t], x2[t], y2[t], c, ttn, tnn)
             pt = pred[t]
             St = S[t]
             with np.errstate(invalid="ignore", divide="ignore"):
