@@ -46,9 +46,10 @@ from functools import cached_property
 from typing import Sequence
 
 import numpy as np
+import scipy.linalg as sla
+from scipy.linalg import lapack
 
 from numphot._validate import positive
-import scipy.linalg as sla
 
 __all__ = ["adjust", "Adjustment", "NothingCheckedWarning", "IllConditionedWarning"]
 
@@ -75,6 +76,8 @@ class IllConditionedWarning(UserWarning):
 
 
 def _as_float_array(value, name, ndim):
+    if type(value) is np.ndarray and value.dtype == np.float64 and value.ndim == ndim:
+        return value
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError) as exc:
@@ -86,6 +89,8 @@ def _as_float_array(value, name, ndim):
 
 
 def _check_finite(arr, name):
+    if np.isfinite(arr).all():
+        return
     bad = ~np.isfinite(arr)
     if bad.any():
         where = np.argwhere(bad)[0]
@@ -469,25 +474,39 @@ def adjust(A, l, P=None, *, names: Sequence[str] | None = None, cond_limit: floa
             f"{n} observations cannot determine {u} unknowns; add at least {u - n} more observation(s)."
         )
     kind, Pm, Rw = _weights(P, n)
+    return _solve(A, l, kind, Pm, Rw, names, cond_limit, cond_warn)
 
+
+def _solve(A, l, kind, Pm, Rw, names, cond_limit=COND_LIMIT, cond_warn=COND_WARN):
+    """The adjustment proper, for checked input (``kind, Pm, Rw`` from :func:`_weights`).
+
+    Callers that have validated their design matrix once (numphot.stereogram) call
+    this directly instead of :func:`adjust`.
+    """
+    n, u = A.shape
     if kind == "full":
         Aw = Rw @ A
         lw = Rw @ l
-    else:
+    elif kind == "diag":
         s = np.sqrt(Pm)
         Aw = s[:, None] * A
         lw = s * l
+    else:
+        Aw, lw = A, l
 
-    col = np.linalg.norm(Aw, axis=0)
-    zero = np.flatnonzero(col == 0)
-    if zero.size:
-        which = ", ".join(names[j] for j in zero)
+    col = np.sqrt(np.einsum("ij,ij->j", Aw, Aw))
+    if not col.all():
+        which = ", ".join(names[j] for j in np.flatnonzero(col == 0))
         raise ValueError(
             f"the observations do not depend on {which} at all (zero column in A): it cannot be determined. "
             "Remove it from the unknowns or add observations that depend on it."
         )
-    Q1, R = np.linalg.qr(Aw / col, mode="reduced")
-    dr = np.abs(np.diag(R))
+    # QR of the column-equilibrated matrix straight from LAPACK (geqrf, orgqr): the same
+    # factorization as numpy.linalg.qr without its per-call overhead
+    qr, tau, _, info = lapack.dgeqrf(Aw / col)
+    R = np.triu(qr[:u])
+    Q1, _, info = lapack.dorgqr(qr, tau)
+    dr = np.abs(R.diagonal())
     if dr.min() <= max(n, u) * np.finfo(float).eps * 16 * dr.max():
         detail = _inseparable(Aw, names)
         raise ValueError(
@@ -495,7 +514,7 @@ def adjust(A, l, P=None, *, names: Sequence[str] | None = None, cond_limit: floa
             f"{detail} cannot be separated by these observations. Add or move observations so that they do."
         )
     # x = D^-1 R^-1 Q1^T lw  with D = diag(col)
-    Rinv = sla.solve_triangular(R, np.eye(u), lower=False, check_finite=False)
+    Rinv, info = lapack.dtrtri(R, lower=0)
     cond = float(np.abs(R).sum(axis=0).max() * np.abs(Rinv).sum(axis=0).max())
     if not cond <= cond_limit:
         detail = _inseparable(Aw, names, rtol=1.0 / cond_limit)
@@ -510,10 +529,10 @@ def adjust(A, l, P=None, *, names: Sequence[str] | None = None, cond_limit: floa
             f"the design matrix is ill-conditioned: condition number {cond:.3g} > cond_warn={cond_warn:g}; "
             f"about {int(np.log10(cond))} of 16 digits of the unknowns are lost.",
             IllConditionedWarning,
-            stacklevel=2,
+            stacklevel=3,
         )
     x = (Rinv @ (Q1.T @ lw)) / col
-    Qxx = (Rinv @ Rinv.T) / np.outer(col, col)
+    Qxx = (Rinv @ Rinv.T) / (col[:, None] * col[None, :])
     Qxx = 0.5 * (Qxx + Qxx.T)
     v = A @ x - l
     r = n - u
@@ -522,7 +541,7 @@ def adjust(A, l, P=None, *, names: Sequence[str] | None = None, cond_limit: floa
             f"the redundancy is zero ({n} observations for {u} unknowns): the residuals are zero and "
             "nothing is checked. Add observations to detect blunders.",
             NothingCheckedWarning,
-            stacklevel=2,
+            stacklevel=3,
         )
     Pstore = Pm if kind != "full" else Pm.copy()
     return Adjustment(

@@ -30,9 +30,11 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg import lapack
 
 from ._validate import positive, principal_distance
 from .adjust import Adjustment, adjust
+from .adjust import _solve as _adjust_core
 from .rotation import angles_from_matrix, project, rotation_matrix
 
 __all__ = [
@@ -409,7 +411,7 @@ def _validate(left, right, c, names=None, *, min_points=5):
         if len(names) != n:
             raise ValueError(f"names must name each of the {n} points; got {len(names)} names.")
     c = principal_distance(c)
-    for arr, side in ((left, "left"), (right, "right")):
+    for arr, side in ((left, "left"), (right, "right")) if not np.isfinite(left @ [1.0, 1.0] + right @ [1.0, 1.0]).all() else ():
         bad = ~np.isfinite(arr)
         if bad.any():
             i, j = np.argwhere(bad)[0]
@@ -425,9 +427,13 @@ def _validate(left, right, c, names=None, *, min_points=5):
                          "at least 8 to be able to check them).")
     # A point measured twice (as in Molnár's example D) coincides in both photographs and
     # adds redundancy; two points that share a place in one photograph only are a mix-up.
-    dist = {side: np.linalg.norm(arr[:, None, :] - arr[None, :, :], axis=-1)
-            for arr, side in ((left, "left"), (right, "right"))}
-    for side, other in (("left", "right"), ("right", "left")):
+    close = False
+    for arr in (left, right):
+        xs = np.sort(arr[:, 0])
+        close = close or bool((xs[1:] - xs[:-1]).min(initial=np.inf) < COINCIDENT_TOL)
+    dist = ({side: np.linalg.norm(arr[:, None, :] - arr[None, :, :], axis=-1)
+             for arr, side in ((left, "left"), (right, "right"))} if close else None)
+    for side, other in (("left", "right"), ("right", "left")) if close else ():
         same = np.triu(dist[side] < COINCIDENT_TOL, k=1)
         mixed = same & (dist[other] > REPEAT_TOL)
         if mixed.any():
@@ -436,13 +442,13 @@ def _validate(left, right, c, names=None, *, min_points=5):
                              f"{side} photograph but lie {dist[other][i, j]:.3f} mm apart in the {other} "
                              "one: two ground points cannot share an image point. Check the point "
                              "numbers of these measurements.")
-    distinct = n - int(np.triu(dist["left"] < COINCIDENT_TOL, k=1).any(axis=0).sum())
+    distinct = n - int(np.triu(dist["left"] < COINCIDENT_TOL, k=1).any(axis=0).sum()) if close else n
     if distinct < min_points:
         raise ValueError(f"the {n} points coincide at only {distinct} distinct places; relative "
                          f"orientation needs at least {min_points} different places (a point measured "
                          "twice adds a check, not geometry). Measure further points.")
     for arr, side in ((left, "left"), (right, "right")):
-        lo, hi = _spread(arr - arr.mean(0))
+        lo, hi = _spread1(arr)
         if lo <= COLLINEAR_RTOL ** 2 * hi:
             raise ValueError(f"the points are collinear in the {side} photograph; relative orientation "
                              "needs points spread over the model area (e.g. Molnár's 1010 ... 2050 "
@@ -460,6 +466,18 @@ def _spread(dxy):
     sxy = np.einsum("...n,...n->...", dxy[..., 0], dxy[..., 1])
     half = 0.5 * (sxx + syy)
     rad = np.sqrt(0.25 * (sxx - syy) ** 2 + sxy ** 2)
+    return half - rad, half + rad
+
+
+def _spread1(arr):
+    """:func:`_spread` of one point set (n, 2), centred here; plain floats (fast path)."""
+    x, y = arr[:, 0], arr[:, 1]
+    n = x.shape[0]
+    dx = x - x.sum() / n
+    dy = y - y.sum() / n
+    sxx, syy, sxy = float(dx @ dx), float(dy @ dy), float(dx @ dy)
+    half = 0.5 * (sxx + syy)
+    rad = math.sqrt(0.25 * (sxx - syy) ** 2 + sxy * sxy)
     return half - rad, half + rad
 
 
@@ -952,6 +970,7 @@ GTOL = 1e-6
 #: Initial Levenberg-Marquardt damping, relative to the diagonal of the normal equations.
 LAMBDA0 = 1e-6
 _LAMBDA_MAX = 1e10
+_posv = lapack.dposv
 
 
 def _check_tol_iter(tol, max_iter):
@@ -1131,18 +1150,18 @@ def _pair_of_unknowns(vec, names=UNKNOWNS):
 def _scaled_condition(J, direction=False):
     """Condition number of the column-scaled Jacobian (n, 5), and its weakest direction.
 
-    The number is the 1-norm estimate ``sqrt(|N|_1 |N^-1|_1)`` of the scaled normal
-    matrix ``N`` (within a factor sqrt(5) of the 2-norm condition number of the scaled
-    Jacobian; the batch solver uses the same); the direction (eigenvector of the
-    smallest eigenvalue) is computed only when asked for, for an error message.
+    The number is the 1-norm estimate ``|R|_1 |R^-1|_1`` with ``R`` the Cholesky factor
+    of the scaled normal matrix (the triangular factor of the QR decomposition of the
+    scaled Jacobian, as in :func:`numphot.adjust.adjust` and the batch solver); the
+    direction (eigenvector of the smallest eigenvalue) is computed only when asked for.
     """
     col = np.sqrt(np.einsum("ij,ij->j", J, J))
     col[col == 0] = 1.0
     Js = J / col
     N = Js.T @ Js
     try:
-        Li = np.linalg.inv(np.linalg.cholesky(N))
-        cond = float(np.sqrt(np.abs(N).sum(0).max() * np.abs(Li.T @ Li).sum(0).max()))
+        Lc = np.linalg.cholesky(N)
+        cond = float(np.abs(Lc).sum(1).max() * np.abs(np.linalg.inv(Lc)).sum(1).max())
     except np.linalg.LinAlgError:
         cond = float("inf")
     if not direction:
@@ -1208,6 +1227,38 @@ def _lm_run(x1, y1, x2, y2, c, w, A, start, *, tol, max_iter, system, gtol, vflo
             Jw, vw = J * w[:, None], v * w
         return J, v, xt, yt, Jw, vw, float(vw @ vw), tt, tn
 
+    if separable and w is None:                 # the common case, fused (same formulas)
+        U = np.array([x2, y2, np.full(len(x2), -c)])
+        ic = 1.0 / c
+        n_ = len(x1)
+
+        def evaluate(A, tt, tn):                # noqa: F811 - replaces the general one
+            X, Y, Z = A @ U
+            if not Z.max() < 0:
+                return None
+            s = -c / Z
+            xt, yt = X * s, Y * s
+            b3 = (x1 * yt - xt * y1) * ic
+            b4 = x1 - xt
+            a = yt - y1
+            n11, n12, n22 = float(b3 @ b3), float(b3 @ b4), float(b4 @ b4)
+            r1, r2 = -float(b3 @ a), -float(b4 @ a)
+            det = n11 * n22 - n12 * n12
+            if det > 1e-12 * n11 * n22:
+                tt, tn = (n22 * r1 - n12 * r2) / det, (n11 * r2 - n12 * r1) / det
+            k1 = 1.0 + x1 * (tt * ic)
+            k2 = y1 * (tt * ic) + tn
+            xy = xt * yt * ic
+            JT = np.empty((5, n_))
+            JT[0] = k1 * (c + yt * yt * ic) - k2 * xy
+            JT[1] = k2 * (c + xt * xt * ic) - k1 * xy
+            JT[2] = k1 * xt + k2 * yt
+            JT[3] = b3
+            JT[4] = b4
+            v = a + tt * b3 + tn * b4
+            J = JT.T
+            return J, v, xt, yt, J, v, float(v @ v), tt, tn
+
     tt = tn = 0.0
     ev = evaluate(A, tt, tn)
     if ev is None:
@@ -1220,36 +1271,38 @@ def _lm_run(x1, y1, x2, y2, c, w, A, start, *, tol, max_iter, system, gtol, vflo
     gn_first = None
     gnorm = np.nan
     n = len(x1)
+    floor = vfloor * math.sqrt(n)
+    diag = np.diag_indices(5)
     for it in range(1, max_iter + 1):
         N = Jw.T @ Jw
         g = Jw.T @ vw
-        d = np.diag(N).copy()
-        d[d <= 0] = 1e-300
-        gnorm = float(np.max(np.abs(g) / np.sqrt(d)) / max(math.sqrt(S), vfloor * math.sqrt(n)))
+        d = N.diagonal().copy()
+        if not d.min() > 0:
+            d[d <= 0] = 1e-300
+        gnorm = float((np.abs(g) / np.sqrt(d)).max()) / max(math.sqrt(S), floor)
         M = N.copy()
-        M[np.diag_indices(5)] += lam * d
-        try:
-            step = np.linalg.solve(M, -g)
-        except np.linalg.LinAlgError:
+        M[diag] += lam * d
+        _, step, info = _posv(M, -g)                      # Cholesky solve (LAPACK)
+        if info:
             step = np.full(5, np.inf)
         if it == 1:
-            try:
-                gn_first = np.linalg.solve(N, -g)
-            except np.linalg.LinAlgError:
+            _, gn_first, info = _posv(N, -g)
+            if info:
                 gn_first = None
-        big = float(np.max(np.abs(step[:3])))
+        s0, s1, s2, s3, s4 = step.tolist()
+        big = max(abs(s0), abs(s1), abs(s2))
         pred = -float(g @ step) + lam * float(d @ (step * step))   # = -(2 g.s + s.N.s)
         stationary = gnorm <= gtol
-        biggest = max(big, abs(step[3]), abs(step[4]))
+        biggest = max(big, abs(s3), abs(s4))
         if (stationary and (biggest <= tol or pred <= 1e-12 * max(S, 1e-300))
                 or S <= n * vfloor ** 2 and biggest <= max(tol, 1e-10)):
             history.append(_step(it, np.zeros(3), A, tt, tn, S, n, lam, gnorm, True))
             return _Run(start, True, A, tt, tn, S, J, v, xt, yt, it, history, gnorm,
                         first_step_damped=first_damped, gn_first=gn_first)
         accepted = False
-        if np.isfinite(big) and big <= MAX_STEP:
-            An = _rot(*step[:3]) @ A
-            ttn, tnn = tt + float(step[3]), tn + float(step[4])
+        if big <= MAX_STEP:                                # False for NaN, inf
+            An = _rot(s0, s1, s2) @ A
+            ttn, tnn = tt + s3, tn + s4
             evn = evaluate(An, ttn, tnn)
             if evn is not None and evn[6] <= S and pred > 0:
                 rho = (S - evn[6]) / pred
@@ -1370,15 +1423,22 @@ def _solve_lsq(left, right, c, *, initial, tol, max_iter, P, names, system, star
     if not good:
         raise _failure(runs, tol, max_iter)
     best = min(good, key=lambda r: r.S)
-    Jw = best.J if w is None else (w @ best.J if w.ndim == 2 else best.J * w[:, None])
-    cond, _ = _scaled_condition(Jw)
-    if not (cond <= cond_limit):
+    # v = A x - l at x = (0, 0, 0, tan_tau, tan_nu): l = y' - y''_t for (1.9)
+    l = best.J[:, 3] * best.tan_tau + best.J[:, 4] * best.tan_nu - best.v
+    try:
+        if P is None:                       # checked once above: the core of adjust
+            adj = _adjust_core(np.ascontiguousarray(best.J), l, "none", np.ones(n), None, UNKNOWNS,
+                               np.inf, np.inf)
+        else:
+            adj = adjust(best.J, l, P, names=UNKNOWNS, cond_limit=np.inf, cond_warn=np.inf)
+        cond = adj.cond         # |R|_1 |R^-1|_1 of the QR of the scaled (whitened) Jacobian
+    except ValueError:          # rank deficient
+        adj, cond = None, float("inf")
+    if adj is None or not (cond <= cond_limit):
+        Jw = best.J if w is None else (w @ best.J if w.ndim == 2 else best.J * w[:, None])
         raise _weak_geometry_error(cond, _scaled_condition(Jw, direction=True)[1], cond_limit,
                                    best.history)
     right_t = np.column_stack([best.xt, best.yt])
-    # v = A x - l at x = (0, 0, 0, tan_tau, tan_nu): l = y' - y''_t for (1.9)
-    l = best.J[:, 3] * best.tan_tau + best.J[:, 4] * best.tan_nu - best.v
-    adj = adjust(best.J, l, P, names=UNKNOWNS, cond_limit=1e14)
     om, ph, ka = _angles(best.A)
     attempts = tuple((r.start, bool(r.ok), float(r.S), int(r.iterations)) for r in runs)
     return RelativeOrientation(om, ph, ka, best.tan_tau, best.tan_nu, best.v.copy(), best.iterations,
@@ -1827,7 +1887,7 @@ def _eval_batch(A, x1, y1, x2, y2, c, tt, tn):
     J[:, 2] = k1 * xt + k2 * yt
     J[:, 3] = b3
     J[:, 4] = b4
-    v = yt * k1 - xt * k2 + x1 * tn[:, None] - y1
+    v = a_ + tt[:, None] * b3 + tn[:, None] * b4
     S = np.einsum("kn,kn->k", v, v)
     S[~valid] = np.inf
     return J, v, S, valid, tt, tn
@@ -2097,7 +2157,12 @@ def relative_orientation_batch(left, right, c, *, initial=None, tol=1e-12, max_i
     Linv = _chol_inv_lower(L)
     Ninv = Linv.transpose(0, 2, 1) @ Linv
     with np.errstate(invalid="ignore"):
-        cond = np.sqrt(np.abs(Ns).sum(1).max(1) * np.abs(Ninv).sum(1).max(1))
+        # |R|_1 |R^-1|_1 with R = L^T the triangular factor (as adjust, from its QR)
+        Lm = np.zeros((m, 5, 5))
+        for i in range(5):
+            for j in range(i + 1):
+                Lm[:, i, j] = L[i][j]
+        cond = np.abs(Lm).sum(2).max(1) * np.abs(Linv).sum(2).max(1)
     cond[~okc] = np.inf
     weak = ok & ~(cond <= cond_limit)
     ok &= ~weak
