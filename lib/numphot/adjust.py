@@ -105,7 +105,11 @@ def _weights(P, n):
     """Return ('none'|'diag'|'full', weight vector or matrix, upper Cholesky factor)."""
     if P is None:
         return "none", np.ones(n), None
-    P = np.asarray(P, dtype=float)
+    try:
+        P = np.asarray(P, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"weights P must be numbers (a vector of n weights or an n x n matrix); "
+                         f"got {P!r}.") from None
     if P.ndim == 1:
         if P.shape != (n,):
             raise ValueError(f"weights P must have one entry per observation ({n}); got {P.shape[0]}.")
@@ -474,7 +478,21 @@ def adjust(A, l, P=None, *, names: Sequence[str] | None = None, cond_limit: floa
             f"{n} observations cannot determine {u} unknowns; add at least {u - n} more observation(s)."
         )
     kind, Pm, Rw = _weights(P, n)
+    cond_limit, cond_warn = _limit(cond_limit, "cond_limit"), _limit(cond_warn, "cond_warn")
     return _solve(A, l, kind, Pm, Rw, names, cond_limit, cond_warn)
+
+
+def _limit(value, name):
+    """A condition-number limit: a number >= 1 (inf allowed)."""
+    if isinstance(value, (bool, str, bytes)) or value is None:
+        raise TypeError(f"{name} must be a number >= 1 (a condition number, inf allowed); got {value!r}.")
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be a number >= 1 (a condition number, inf allowed); got {value!r}.") from None
+    if not v >= 1:
+        raise ValueError(f"{name} must be a number >= 1 (a condition number, inf allowed); got {value!r}.")
+    return v
 
 
 def _solve(A, l, kind, Pm, Rw, names, cond_limit=COND_LIMIT, cond_warn=COND_WARN):

@@ -410,7 +410,7 @@ def _validate(left, right, c, names=None, *, min_points=5):
         names = tuple(str(s) for s in names)
         if len(names) != n:
             raise ValueError(f"names must name each of the {n} points; got {len(names)} names.")
-    c = principal_distance(c)
+    c = _c_arg(c)
     for arr, side in ((left, "left"), (right, "right")) if not np.isfinite(left @ [1.0, 1.0] + right @ [1.0, 1.0]).all() else ():
         bad = ~np.isfinite(arr)
         if bad.any():
@@ -513,7 +513,19 @@ def _check_formula_input(*, c, **points):
         if a.shape != arrs[0].shape:
             raise ValueError(f"{names[0]} and {k} must have the same shape (one row per point); got "
                              f"{arrs[0].shape} and {a.shape}.")
-    return (*arrs, principal_distance(c))
+    return (*arrs, _c_arg(c))
+
+
+#: Smallest plausible principal distance (mm); below it the formulas overflow.
+C_MIN = 1e-3
+
+
+def _c_arg(c):
+    c = principal_distance(c)
+    if c < C_MIN:
+        raise ValueError(f"the principal distance c = {c:g} mm is not plausible (cameras have c of "
+                         "about 10-1000 mm); give c in mm.")
+    return c
 
 
 def _number_arg(value, name, what="number"):
@@ -528,9 +540,18 @@ def _number_arg(value, name, what="number"):
     return arr if arr.ndim else float(arr)
 
 
-def _check_tans(tan_tau, tan_nu):
-    return (_number_arg(tan_tau, "tan_tau", "number (Bz / Bx, (1.3))"),
-            _number_arg(tan_nu, "tan_nu", "number (By / Bx, (1.4))"))
+def _tan(value, name, lead):
+    """``tan_tau`` or ``tan_nu``: a number, or one per pair of a stack (shape ``lead``)."""
+    what = "number (Bz / Bx, (1.3))" if name == "tan_tau" else "number (By / Bx, (1.4))"
+    t = _number_arg(value, name, what)
+    if np.ndim(t) and np.shape(t) != tuple(lead):
+        raise ValueError(f"{name} must be a {what}, or one per pair of a stack (shape {tuple(lead)}); "
+                         f"got shape {np.shape(t)}.")
+    return t
+
+
+def _check_tans(tan_tau, tan_nu, lead=()):
+    return _tan(tan_tau, "tan_tau", lead), _tan(tan_nu, "tan_nu", lead)
 
 
 def _finite_result(out, what, hint):
@@ -555,7 +576,7 @@ def coplanarity_determinant(left, right_t, c, tan_tau, tan_nu):
     array([0.])
     """
     l, r, c = _check_formula_input(left=left, right_t=right_t, c=c)
-    tan_tau, tan_nu = _check_tans(tan_tau, tan_nu)
+    tan_tau, tan_nu = _check_tans(tan_tau, tan_nu, left.shape[:-2])
     n = l.shape[:-1]
     one = np.ones(n)
     B = np.stack(np.broadcast_arrays(one, np.asarray(tan_nu, float)[..., None] * one,
@@ -592,7 +613,7 @@ def y0(left, right_t, c, tan_tau, tan_nu):
     10.0
     """
     left, right_t, c = _check_formula_input(left=left, right_t=right_t, c=c)
-    tan_tau, tan_nu = _check_tans(tan_tau, tan_nu)
+    tan_tau, tan_nu = _check_tans(tan_tau, tan_nu, left.shape[:-2])
     x1, y1 = _split(left)
     xt, yt = _split(right_t)
     tt = np.asarray(tan_tau, float)[..., None]
@@ -642,9 +663,9 @@ def x0(left, right_t, c, tan_tau, tan_nu=None, *, method="1.14", y0_values=None)
     if method not in X0_METHODS:
         raise ValueError(f"unknown method {method!r} for x''_0; use one of {X0_METHODS}.")
     left, right_t, c = _check_formula_input(left=left, right_t=right_t, c=c)
-    tan_tau = _number_arg(tan_tau, "tan_tau", "number (Bz / Bx, (1.3))")
+    tan_tau = _tan(tan_tau, "tan_tau", left.shape[:-2])
     if tan_nu is not None:
-        tan_nu = _number_arg(tan_nu, "tan_nu", "number (By / Bx, (1.4))")
+        tan_nu = _tan(tan_nu, "tan_nu", left.shape[:-2])
     x1, y1 = _split(left)
     xt, yt = _split(right_t)
     tt = np.asarray(tan_tau, float)[..., None]
@@ -754,7 +775,7 @@ def normal_image_of_ray(right_t, c, Bx, By, Bz, Z):
     array([[-40.,  20.],
            [-40.,  20.]])
     """
-    c = principal_distance(c)
+    c = _c_arg(c)
     rt = _number_arg(right_t, "right_t", "point (x''_t, y''_t) in mm")
     if np.shape(rt) != (2,):
         raise ValueError(f"right_t must be one point (x''_t, y''_t) of shape (2,); got shape {np.shape(rt)}.")
@@ -784,7 +805,7 @@ def px0_second_system(left, right_t, c, tan_tau):
     90.0
     """
     left, right_t, c = _check_formula_input(left=left, right_t=right_t, c=c)
-    tan_tau = _number_arg(tan_tau, "tan_tau", "number (Bz / Bx, (1.3))")
+    tan_tau = _tan(tan_tau, "tan_tau", left.shape[:-2])
     x1, _ = _split(left)
     xt, _ = _split(right_t)
     tt = np.asarray(tan_tau, float)[..., None]
@@ -804,7 +825,7 @@ def x0_second_system(left, right_t, c, tan_tau):
     px0 = px0_second_system(left, right_t, c, tan_tau)
     xt, _ = _split(np.asarray(right_t, float))
     tt = np.asarray(tan_tau, float)[..., None]
-    return xt * (1 + px0 * tt / c)
+    return xt * (1 + px0 * tt / _c_arg(c))
 
 
 def observation_equations(left, right_t, c):
@@ -1051,7 +1072,7 @@ def residuals_1_9(left, right_t, c, tan_tau, tan_nu):
     array([0.])
     """
     left, right_t, c = _check_formula_input(left=left, right_t=right_t, c=c)
-    tan_tau, tan_nu = _check_tans(tan_tau, tan_nu)
+    tan_tau, tan_nu = _check_tans(tan_tau, tan_nu, left.shape[:-2])
     return y0(left, right_t, c, tan_tau, tan_nu) - left[..., 1]
 
 
@@ -1465,7 +1486,11 @@ def _plan_starts(starts, first):
                                  "(omega, phi, kappa) in radians.")
             plan.append((s, np.zeros(3) if s == "zero" else None))
         else:
-            plan.append(("given", _initial_angles(s)))
+            try:
+                plan.append(("given", _initial_angles(s)))
+            except (TypeError, ValueError) as exc:
+                raise type(exc)(f"each start in starts must be 'zero', 'initial', 'linear' or "
+                                f"(omega, phi, kappa) in radians; {exc}") from None
     if not plan:
         raise ValueError("starts must name at least one start.")
     return plan
@@ -1909,6 +1934,7 @@ def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor):
         idx, A, tt, tn, J, v, S = idx[keep], A[keep], tt[keep], tn[keep], J[keep], v[keep], S[keep]
         x1, y1, x2, y2 = x1[keep], y1[keep], x2[keep], y2[keep]
     lam = np.full(idx.size, LAMBDA0)
+    vf = np.broadcast_to(np.asarray(vfloor, float), (m,))[idx]
     sqn = math.sqrt(n)
     diag = (np.arange(5), np.arange(5))
     for it in range(1, max_iter + 1):
@@ -1918,7 +1944,7 @@ def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor):
         g = (J @ v[:, :, None])[:, :, 0]
         d = N[:, diag[0], diag[1]]
         d = np.where(d > 0, d, 1e-300)
-        gnorm = np.max(np.abs(g) / np.sqrt(d), axis=1) / np.maximum(np.sqrt(S), vfloor * sqn)
+        gnorm = np.max(np.abs(g) / np.sqrt(d), axis=1) / np.maximum(np.sqrt(S), vf * sqn)
         M = N.copy()
         M[:, diag[0], diag[1]] += lam[:, None] * d
         L, okc = _chol(M)
@@ -1935,7 +1961,7 @@ def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor):
             pred = -np.einsum("ki,ki->k", g, step) + lam * np.einsum("ki,ki,ki->k", d, step, step)
             biggest = np.max(np.abs(step), axis=1)
             done = ((gnorm <= gtol) & ((biggest <= tol) | (pred <= 1e-12 * np.maximum(S, 1e-300)))
-                    | (S <= n * vfloor ** 2) & (biggest <= max(tol, 1e-10)))
+                    | (S <= n * vf ** 2) & (biggest <= max(tol, 1e-10)))
         out["iterations"][idx] = it
         out["gradient"][idx] = gnorm
         if done.any():
@@ -1982,7 +2008,7 @@ def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor):
             out["cause"][idx[~drop]] = "iterations"
         if drop.any():
             keep = ~drop
-            idx, A, tt, tn, J, v, S, lam = (q[keep] for q in (idx, A, tt, tn, J, v, S, lam))
+            idx, A, tt, tn, J, v, S, lam, vf = (q[keep] for q in (idx, A, tt, tn, J, v, S, lam, vf))
             x1, y1, x2, y2 = x1[keep], y1[keep], x2[keep], y2[keep]
     return out
 
@@ -1998,7 +2024,7 @@ def _validate_batch(left, right, c, initial, tol, max_iter, on_failure, cond_lim
     if right.shape != left.shape:
         raise ValueError(f"left and right must have the same shape; got {left.shape} and {right.shape}.")
     m, n, _ = left.shape
-    c = principal_distance(c)
+    c = _c_arg(c)
     tol, max_iter = _check_tol_iter(tol, max_iter)
     cond_limit = positive(cond_limit, "cond_limit")
     if on_failure not in ("raise", "nan"):
@@ -2123,7 +2149,7 @@ def relative_orientation_batch(left, right, c, *, initial=None, tol=1e-12, max_i
     x1, y1 = left[..., 0], left[..., 1]
     x2, y2 = right[..., 0], right[..., 1]
     scale = np.maximum(np.abs(left).max((1, 2)), np.abs(right).max((1, 2)))
-    vfloor = 1e-13 * max(c, float(scale.max()))
+    vfloor = 1e-13 * np.maximum(c, scale)                  # per pair, as for one pair
     A0 = _rot_stack(q0)
     r = _lm_batch(x1, y1, x2, y2, c, A0, tol=tol, max_iter=max_iter, gtol=gtol, vfloor=vfloor)
     second = ~r["ok"] | r["first_damped"]
@@ -2133,7 +2159,7 @@ def relative_orientation_batch(left, right, c, *, initial=None, tol=1e-12, max_i
         s = np.flatnonzero(second)
         dq = np.clip(r["gn_first"][s, :3], -MAX_STEP, MAX_STEP)
         r2 = _lm_batch(x1[s], y1[s], x2[s], y2[s], c, _rot_stack(dq) @ A0[s], tol=tol, max_iter=max_iter,
-                       gtol=gtol, vfloor=vfloor)
+                       gtol=gtol, vfloor=vfloor[s])
         better = r2["ok"] & (~r["ok"][s] | (r2["S"] < r["S"][s]))
         b = s[better]
         for key in r:

@@ -65,6 +65,7 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
+from numphot._validate import positive
 from numphot.adjust import adjust
 
 __all__ = [
@@ -430,14 +431,19 @@ def deformation_1_24(Y, Z, B, domega_prev, domega_next, dkappa_prev, dkappa_next
     ndarray
         ``ΔY`` next minus previous (mm), before removing its constant and linear part.
 
+    Raises
+    ------
+    ValueError
+        If ``B <= 0``, a depth ``Z <= 0`` or any argument is NaN/inf (TypeError for text).
+
     Examples
     --------
     >>> float(deformation_1_24(80.0, 152.0, 90.0, 0.0, 0.0, 0.0, 1e-4).round(6))
     -0.007111
     """
-    Y = np.asarray(Y, dtype=float)
-    Z = np.asarray(Z, dtype=float)
-    return -Y**2 * ((domega_prev + domega_next) / (2.0 * Z) + (dkappa_next - dkappa_prev) / B)
+    Y, Z, B, dw1, dw2, dk1, dk2 = _deformation_args(Y, Z, B, domega_prev, domega_next, dkappa_prev,
+                                                    dkappa_next)
+    return -Y**2 * ((dw1 + dw2) / (2.0 * Z) + (dk2 - dk1) / B)
 
 
 def deformation_1_25(Y, Z, B, domega_prev, domega_next, dkappa_prev, dkappa_next):
@@ -450,9 +456,35 @@ def deformation_1_25(Y, Z, B, domega_prev, domega_next, dkappa_prev, dkappa_next
     >>> float(deformation_1_25(80.0, 152.0, 90.0, 1e-4, 0.0, 0.0, 0.0).round(6))
     0.008
     """
-    Y = np.asarray(Y, dtype=float)
-    Z = np.asarray(Z, dtype=float)
-    return Y * Z * ((domega_prev + domega_next) / Z + (dkappa_next - dkappa_prev) / B)
+    Y, Z, B, dw1, dw2, dk1, dk2 = _deformation_args(Y, Z, B, domega_prev, domega_next, dkappa_prev,
+                                                    dkappa_next)
+    return Y * Z * ((dw1 + dw2) / Z + (dk2 - dk1) / B)
+
+
+def _float_arg(value, name, what):
+    if isinstance(value, (str, bytes)) or value is None:
+        raise TypeError(f"{name} must be {what}; got {value!r}.")
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be {what}; got {value!r}.") from None
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite ({what}); got {value!r}.")
+    return arr
+
+
+def _deformation_args(Y, Z, B, dw1, dw2, dk1, dk2):
+    """Checked arguments of (1.24), (1.25): finite Y, depths Z > 0, base B > 0, finite angles."""
+    Y = _float_arg(Y, "Y", "pass-point Y coordinates in mm")
+    Z = _float_arg(Z, "Z", "depths below the middle projection centre in mm (positive)")
+    if np.any(Z <= 0):
+        raise ValueError(f"Z must be positive depths below the middle projection centre (mm); got {Z!r}.")
+    B = positive(B, "B", "base length in strip units (mm)")
+    angles = [float(_float_arg(a, n, "an orientation error in radians (a number)"))
+              if np.ndim(a) == 0 else _float_arg(a, n, "orientation errors in radians")
+              for a, n in ((dw1, "domega_prev"), (dw2, "domega_next"), (dk1, "dkappa_prev"),
+                           (dk2, "dkappa_next"))]
+    return (Y, Z, B, *angles)
 
 
 # ------------------------------------------------------------ homogenization
@@ -525,6 +557,11 @@ def homogenization_design(strip: StripFormation, method="omega-kappa", *, keep=(
     """
     if method not in METHODS:
         raise ValueError(f"unknown method {method!r}; use one of {METHODS}.")
+    sigma_Y = positive(sigma_Y, "sigma_Y", "standard deviation in mm")
+    sigma_Z = positive(sigma_Z, "sigma_Z", "standard deviation in mm")
+    if not isinstance(strip, StripFormation):
+        raise TypeError(f"strip must be a StripFormation (numphot.strip.form_strip); got "
+                        f"{type(strip).__name__}.")
     N = strip.n_models
     free = _free_models(N, keep)
     if N < 2:
@@ -609,9 +646,7 @@ def homogenization_design(strip: StripFormation, method="omega-kappa", *, keep=(
     P = np.concatenate(w)
     all_names = names + [f"{kind}[{j}-{j + 1}]" for j, kind, _ in nuis]
     if sigma_prior is not None:
-        sp = float(sigma_prior)
-        if not (np.isfinite(sp) and sp > 0):
-            raise ValueError(f"sigma_prior must be a positive number; got {sigma_prior!r}.")
+        sp = positive(sigma_prior, "sigma_prior", "standard deviation (rad or mm)")
         pseudo = np.zeros((n_main, A.shape[1]))
         pseudo[np.arange(n_main), np.arange(n_main)] = 1.0
         A = np.vstack([A, pseudo])
@@ -707,8 +742,11 @@ def homogenize_strip(strip: StripFormation, method="omega-kappa", *, keep=("firs
     ------
     ValueError
         For a strip with no model left to correct (e.g. two models with the first
-        and last kept), an unknown method, or a singular set-up (the message of
+        and last kept), an unknown method, ``sigma_Y``, ``sigma_Z`` or ``sigma_prior``
+        not positive and finite, or a singular set-up (the message of
         :func:`numphot.adjust.adjust` names the unknowns that cannot be separated).
+    TypeError
+        If ``strip`` is not a StripFormation.
 
     Examples
     --------
