@@ -576,7 +576,7 @@ def coplanarity_determinant(left, right_t, c, tan_tau, tan_nu):
     array([0.])
     """
     l, r, c = _check_formula_input(left=left, right_t=right_t, c=c)
-    tan_tau, tan_nu = _check_tans(tan_tau, tan_nu, left.shape[:-2])
+    tan_tau, tan_nu = _check_tans(tan_tau, tan_nu, l.shape[:-2])
     n = l.shape[:-1]
     one = np.ones(n)
     B = np.stack(np.broadcast_arrays(one, np.asarray(tan_nu, float)[..., None] * one,
