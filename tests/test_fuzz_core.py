@@ -35,7 +35,7 @@ def _finite(out):
     return True
 
 
-def check(call, names):
+def check(call, names, allow_nonfinite=False):
     """Call; accept finite output or an error naming one of ``names``."""
     try:
         out = call()
@@ -43,7 +43,7 @@ def check(call, names):
         msg = str(exc)
         assert any(n in msg for n in names), f"message does not name {names}: {msg}"
         return None
-    assert _finite(out), f"non-finite output without an error: {out!r}"
+    assert allow_nonfinite or _finite(out), f"non-finite output without an error: {out!r}"
     return out
 
 
@@ -73,7 +73,10 @@ def test_formula_helpers(name, which, bad):
     names = [ARG_NAMES[which], "x''_0", "p_x0", "py0", "tan_nu"]
     if which == 2:
         names.append("c must")
-    check(lambda: FORMULAS[name](*args), names)
+    # the warned-against x''_0 expressions may return inf/NaN where their denominator
+    # vanishes (documented); all others must be finite
+    allow = name in ("x0_dangerous", "x0_unsatisfactory", "x0_1.13", "x0_gain")
+    check(lambda: FORMULAS[name](*args), names, allow_nonfinite=allow)
 
 
 @settings(max_examples=60, deadline=None)

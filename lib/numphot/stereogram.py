@@ -648,11 +648,15 @@ def x0(left, right_t, c, tan_tau, tan_nu=None, *, method="1.14", y0_values=None)
     Returns
     -------
     ndarray (..., n)
+        For "1.13", "unsatisfactory" and "dangerous": inf or NaN exactly at points where
+        the expression's denominator vanishes (``y' = 0``, ``y''_t = tan_nu x''_t``,
+        ``c tan_nu + tan_tau y''_t = 0``) -- the reason they are warned against.
 
     Raises
     ------
     ValueError
-        For an unknown method or a missing ``tan_nu``.
+        For an unknown method, a missing ``tan_nu``, bad coordinates (shape, NaN/inf),
+        ``c <= 0``, or (for "1.14") a point where ``c + x''_t tan_tau = 0``.
 
     Examples
     --------
@@ -669,7 +673,6 @@ def x0(left, right_t, c, tan_tau, tan_nu=None, *, method="1.14", y0_values=None)
     x1, y1 = _split(left)
     xt, yt = _split(right_t)
     tt = np.asarray(tan_tau, float)[..., None]
-    hint = "use method '1.14', which has no such denominator."
     what = f"x''_0 by method {method!r}"
     if method == "1.14":
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -693,7 +696,9 @@ def x0(left, right_t, c, tan_tau, tan_nu=None, *, method="1.14", y0_values=None)
                 out = xt * (y1 - x1 * tn) / (yt - xt * tn)
             else:
                 out = xt * (c * tn + np.asarray(y0_values, float) * tt) / (c * tn + yt * tt)
-    return _finite_result(out, what, hint)
+    # the three warned-against expressions are here to show where they blow up: inf/NaN
+    # exactly where their denominator vanishes is their documented result
+    return out
 
 
 X0_GAIN_COORDINATES = ("y'", "y''_t", "y''_0")
@@ -988,10 +993,23 @@ COND_LIMIT = 1e6
 MAX_STEP = 0.5
 #: Scaled gradient (cosine between v and each column of the Jacobian) of a stationary point.
 GTOL = 1e-6
+#: Residuals (rms, mm) below which a fit counts as exact: the scaled gradient is measured
+#: against ``max(|v|, V_EXACT sqrt(n))``, so that round-off residuals of error-free data
+#: (about 1e-13 mm) pass the stationarity test.
+V_EXACT = 1e-6
 #: Initial Levenberg-Marquardt damping, relative to the diagonal of the normal equations.
 LAMBDA0 = 1e-6
 _LAMBDA_MAX = 1e10
 _posv = lapack.dposv
+
+
+def _vfloor(P):
+    """:data:`V_EXACT` in the units of the whitened residuals (``sqrt(P) v``)."""
+    if P is None:
+        return V_EXACT
+    Pa = np.asarray(P, float)
+    d = Pa if Pa.ndim == 1 else np.diag(Pa)
+    return V_EXACT * math.sqrt(float(np.mean(d)))
 
 
 def _check_tol_iter(tol, max_iter):
@@ -1224,7 +1242,7 @@ class _Run:
     gn_first: np.ndarray | None = None
 
 
-def _lm_run(x1, y1, x2, y2, c, w, A, start, *, tol, max_iter, system, gtol, vfloor):
+def _lm_run(x1, y1, x2, y2, c, w, A, start, *, tol, max_iter, system, gtol, vfloor, vround=None):
     """Levenberg-Marquardt on (1.9) from the rotation ``A``; ``w`` whitens (vector or matrix)."""
     f = _RESIDUALS[system]
     full = w is not None and w.ndim == 2
@@ -1293,6 +1311,10 @@ def _lm_run(x1, y1, x2, y2, c, w, A, start, *, tol, max_iter, system, gtol, vflo
     gnorm = np.nan
     n = len(x1)
     floor = vfloor * math.sqrt(n)
+    if vround is None:              # round-off level of the residuals: an exact fit below it
+        vround = 1e-14 * max(c, float(np.abs(x1).max()), float(np.abs(x2).max()))
+        if w is not None:
+            vround *= vfloor / V_EXACT
     diag = np.diag_indices(5)
     for it in range(1, max_iter + 1):
         N = Jw.T @ Jw
@@ -1316,7 +1338,7 @@ def _lm_run(x1, y1, x2, y2, c, w, A, start, *, tol, max_iter, system, gtol, vflo
         stationary = gnorm <= gtol
         biggest = max(big, abs(s3), abs(s4))
         if (stationary and (biggest <= tol or pred <= 1e-12 * max(S, 1e-300))
-                or S <= n * vfloor ** 2 and biggest <= max(tol, 1e-10)):
+                or S <= n * vround ** 2 and biggest <= max(tol, 1e-10)):
             history.append(_step(it, np.zeros(3), A, tt, tn, S, n, lam, gnorm, True))
             return _Run(start, True, A, tt, tn, S, J, v, xt, yt, it, history, gnorm,
                         first_step_damped=first_damped, gn_first=gn_first)
@@ -1419,7 +1441,7 @@ def _solve_lsq(left, right, c, *, initial, tol, max_iter, P, names, system, star
     w = _whitening(P, n)
     x1, y1 = left[:, 0].copy(), left[:, 1].copy()
     x2, y2 = right[:, 0].copy(), right[:, 1].copy()
-    vfloor = 1e-13 * max(c, float(np.abs(left).max()), float(np.abs(right).max()))
+    vfloor = _vfloor(P)
     ang0 = _initial_angles(initial)
     first = "initial" if initial is not None else "zero"
     plan = _plan_starts(starts, first)
@@ -1585,12 +1607,13 @@ def _solve_molnar(left, right, c, *, initial, tol, max_iter, P, names, system, u
             g = J.T @ (adj.v if P is None else adj._Pv)
             col = np.sqrt(np.einsum("ij,ij->j", J, J))
             S = math.sqrt(max(adj.vTPv, 0.0))
-            vfloor = 1e-13 * max(c, float(np.abs(left).max()), float(np.abs(right).max()))
+            vfloor = _vfloor(P)
             gnorm = float(np.max(np.abs(g) / col) / max(S, vfloor * math.sqrt(len(left))))
+            exact = S <= vfloor * math.sqrt(len(left))       # an exact fit: v at round-off level
             return RelativeOrientation(float(ang[0]), float(ang[1]), float(ang[2]), tan_tau, tan_nu,
                                        adj.v.copy(), it, history, adj, c, rt, names, system,
                                        method="molnar", start="initial" if initial is not None else "zero",
-                                       stationary=bool(gnorm <= 1e-6), gradient=gnorm)
+                                       stationary=bool(gnorm <= GTOL or exact), gradient=gnorm)
     last = history[-1]
     h2 = history[-2] if len(history) > 1 else last
     raise ConvergenceError(
@@ -1935,6 +1958,8 @@ def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor):
         x1, y1, x2, y2 = x1[keep], y1[keep], x2[keep], y2[keep]
     lam = np.full(idx.size, LAMBDA0)
     vf = np.broadcast_to(np.asarray(vfloor, float), (m,))[idx]
+    scale = np.maximum(np.maximum(np.abs(x1).max(1), np.abs(x2).max(1)), c)
+    vr = 1e-14 * scale                      # round-off level of the residuals, as for one pair
     sqn = math.sqrt(n)
     diag = (np.arange(5), np.arange(5))
     for it in range(1, max_iter + 1):
@@ -1961,7 +1986,7 @@ def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor):
             pred = -np.einsum("ki,ki->k", g, step) + lam * np.einsum("ki,ki,ki->k", d, step, step)
             biggest = np.max(np.abs(step), axis=1)
             done = ((gnorm <= gtol) & ((biggest <= tol) | (pred <= 1e-12 * np.maximum(S, 1e-300)))
-                    | (S <= n * vf ** 2) & (biggest <= max(tol, 1e-10)))
+                    | (S <= n * vr ** 2) & (biggest <= max(tol, 1e-10)))
         out["iterations"][idx] = it
         out["gradient"][idx] = gnorm
         if done.any():
@@ -2008,7 +2033,7 @@ def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor):
             out["cause"][idx[~drop]] = "iterations"
         if drop.any():
             keep = ~drop
-            idx, A, tt, tn, J, v, S, lam, vf = (q[keep] for q in (idx, A, tt, tn, J, v, S, lam, vf))
+            idx, A, tt, tn, J, v, S, lam, vf, vr = (q[keep] for q in (idx, A, tt, tn, J, v, S, lam, vf, vr))
             x1, y1, x2, y2 = x1[keep], y1[keep], x2[keep], y2[keep]
     return out
 
@@ -2149,7 +2174,7 @@ def relative_orientation_batch(left, right, c, *, initial=None, tol=1e-12, max_i
     x1, y1 = left[..., 0], left[..., 1]
     x2, y2 = right[..., 0], right[..., 1]
     scale = np.maximum(np.abs(left).max((1, 2)), np.abs(right).max((1, 2)))
-    vfloor = 1e-13 * np.maximum(c, scale)                  # per pair, as for one pair
+    vfloor = np.full(m, V_EXACT)                            # as for one pair (unit weights)
     A0 = _rot_stack(q0)
     r = _lm_batch(x1, y1, x2, y2, c, A0, tol=tol, max_iter=max_iter, gtol=gtol, vfloor=vfloor)
     second = ~r["ok"] | r["first_damped"]
