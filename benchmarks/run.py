@@ -257,7 +257,7 @@ def part5(s, checks):
 
 
 # ----------------------------------------------------------------------------- report
-def report(s, machine, versions, checks, p1, p2, p3, p4, p5, methods, missing, elapsed, quick):
+def report(s, machine, versions, checks, p1, p2, p3, p4, p5, methods, missing, elapsed, quick, p6=None):
     L = []
     add = L.append
     add("# numphot benchmarks: results\n")
@@ -325,7 +325,7 @@ def report(s, machine, versions, checks, p1, p2, p3, p4, p5, methods, missing, e
                    f"{1 / r['median']:,.0f}"] for r in p2["rows"]]))
     add("\nBatched (no Qvv) throughput against batch size (the same pairs tiled): "
         + ", ".join(f"{n:,} pairs: {r:,.0f}/s" for n, r in p2["scan"])
-        + f". Iterations of Molnár's scheme to tol = 1e-12: mean {p2['iterations'][0]:.1f}, max {p2['iterations'][1]}.\n")
+        + f". Iterations of the least-squares solver to tol = 1e-12: mean {p2['iterations'][0]:.1f}, max {p2['iterations'][1]}.\n")
     # ---- part 3
     add("\n## 3. Residual diagnostics against statsmodels and brute force\n")
     add("Same linear problems `A x = l + v`, unit weights. Dictionary: redundancy number `q_ii = 1 − h_ii`; "
@@ -381,6 +381,21 @@ def report(s, machine, versions, checks, p1, p2, p3, p4, p5, methods, missing, e
                      + [["**total**", f"**{total:.1f}**", ""]]))
     else:
         add("\nNotebooks not executed in this run (`--quick` or `--no-course`).\n")
+    if p6 is not None:
+        add("\n## 6. The solver side by side, adjust, imports\n")
+        add("Measured in one run, the methods alternating round by round on the same 15-point pairs "
+            "(hilly ground, 5 µm); the fastest of the rounds (the least disturbed on a shared machine; the "
+            "medians are in results.json). *numpy Gauss-Newton* is the same model (1.9) with the same "
+            "analytic Jacobian solved by `numpy.linalg.lstsq`, without input checks, damping, second start "
+            "or stationarity test (`bench_solver.numpy_gauss_newton`). The same figures are in "
+            "[results.json](results.json).\n")
+        add(p6["markdown"])
+        add("\nRandom pairs (`numphot.simulate.random_pair`: c 85-310 mm, H = c (5 ... 40), "
+            "B = H (0.3 ... 0.7), 6-15 points, relief ±8 %, |tan τ|, |tan ν| <= 0.08): is every returned "
+            "result the least-squares minimum? Noise-free: the truth within 1e-9; with noise: a sum of "
+            "squares no larger than at the minimum scipy finds from the truth. *largest deviation*: from "
+            "the truth (noise-free) or from scipy's minimum where both reached the same sum of squares.\n")
+        add(p6["random_table"])
     add("\n## What limits the numbers\n")
     add(limits(p1, p2, p3, p5))
     return "\n".join(L) + "\n"
@@ -394,13 +409,14 @@ def limits(p1, p2, p3, p5):
     tq, tn = by["numphot batched (with Qvv)"]["median"], by["numphot batched (no Qvv)"]["median"]
     flat = p1["terrains"]["flat"]["rows"]
     notes = [
-        f"- **numphot, one at a time** ({t1 * 1e3:.1f} ms): {it:.0f} iterations of Molnár's scheme, each a full "
-        "`numphot.adjust.adjust` (QR, rank check, result object) on a 15 x 5 system plus the re-projection (1.2); "
-        "the time is numpy call overhead on tiny arrays, not arithmetic.",
+        f"- **numphot, one at a time** ({t1 * 1e3:.2f} ms): {it:.0f} damped Gauss-Newton iterations with the "
+        "full Jacobian (one LAPACK Cholesky solve of 5 x 5 each), the input checks once, one final "
+        "`numphot.adjust` (QR) for Qxx and Qvv; the time is numpy call overhead on tiny arrays, not arithmetic.",
         f"- **numphot, batched** ({1 / tq:,.0f}/s with Qvv, {1 / tn:,.0f}/s without): elementwise array work on "
-        "(m, 15) arrays and stacked 5 x 5 solves per iteration; throughput is best around 1,000 pairs per call "
-        f"(see the scan). Molnár's iteration converges linearly ({it:.0f} iterations to tol = 1e-12; 1e-8 saved "
-        f"only ~15 % in a separate test); the Qvv matrices add {(tq / tn - 1) * 100:.0f} %.",
+        "(m, 15) arrays and the 5 x 5 systems of all pairs factorized entry by entry per iteration; throughput is "
+        f"best around 1,000 pairs per call (see the scan). The least-squares solver converges quadratically on "
+        f"error-free data ({it:.1f} iterations on average to tol = 1e-12); the Qvv matrices add "
+        f"{(tq / tn - 1) * 100:.0f} %.",
         f"- **bundle** ({by['bundle']['median'] * 1e3:.0f} ms): 3n + 5 = 50 unknowns with a dense 3-point numerical "
         "Jacobian (about 100 residual evaluations per Jacobian) in Levenberg-Marquardt. It is the reference, not a tool "
         "for many pairs; an analytic block-sparse Jacobian would make it an order of magnitude faster.",
@@ -463,10 +479,14 @@ def main(args):
                                       "max_diff_redundancy": np.nan}}
     p4 = part4(s, checks)
     p5 = part5(s, checks)
+    p6 = part6(s, checks)
     machine["load_end"] = bc.machine()["load"]
     versions = bc.versions()
     text = report(s, machine, versions, checks, p1, p2, p3, p4, p5, methods, missing,
-                  time.perf_counter() - t_start, args.quick)
+                  time.perf_counter() - t_start, args.quick, p6)
+    if not args.quick:
+        import bench_solver
+        bench_solver.write_results(p6["figures"])
     out = args.output or (Path(tempfile.gettempdir()) / "numphot-RESULTS-quick.md" if args.quick
                           else HERE / "RESULTS.md")
     out.write_text(text, encoding="utf-8")

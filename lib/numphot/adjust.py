@@ -62,6 +62,8 @@ RANK_RTOL = 1e-10
 COND_LIMIT = 1e14
 #: Default start of the warning band: above it (and below the limit) a warning is given.
 COND_WARN = 1e10
+_EPS = float(np.finfo(float).eps)
+_UPPER = {}          # u -> upper-triangular mask of ones (u, u), to take R out of geqrf's output
 #: Geometric weight coefficients ``q_ii`` below this (relative to the
 #: cofactor of the observation) mean the observation cannot be checked.
 CHECKABLE_TOL = 1e-10
@@ -522,10 +524,13 @@ def _solve(A, l, kind, Pm, Rw, names, cond_limit=COND_LIMIT, cond_warn=COND_WARN
     # QR of the column-equilibrated matrix straight from LAPACK (geqrf, orgqr): the same
     # factorization as numpy.linalg.qr without its per-call overhead
     qr, tau, _, info = lapack.dgeqrf(Aw / col)
-    R = np.triu(qr[:u])
+    mask = _UPPER.get(u)
+    if mask is None:
+        mask = _UPPER.setdefault(u, np.triu(np.ones((u, u))))
+    R = qr[:u] * mask
     Q1, _, info = lapack.dorgqr(qr, tau)
     dr = np.abs(R.diagonal())
-    if dr.min() <= max(n, u) * np.finfo(float).eps * 16 * dr.max():
+    if dr.min() <= max(n, u) * _EPS * 16 * dr.max():
         detail = _inseparable(Aw, names)
         raise ValueError(
             "the design matrix is rank deficient (a singular or critical configuration): the unknowns "

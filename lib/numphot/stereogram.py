@@ -28,6 +28,7 @@ from __future__ import annotations
 import functools
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from scipy.linalg import lapack
@@ -120,8 +121,7 @@ class WeakGeometryError(ValueError):
         self.pair = tuple(pair)
 
 
-@dataclass(frozen=True)
-class IterationStep:
+class IterationStep(NamedTuple):
     """One iteration (angles in radians, rms_v in mm).
 
     For Molnár's iteration the increments are those added to the angles; for the
@@ -411,7 +411,8 @@ def _validate(left, right, c, names=None, *, min_points=5):
         if len(names) != n:
             raise ValueError(f"names must name each of the {n} points; got {len(names)} names.")
     c = _c_arg(c)
-    for arr, side in ((left, "left"), (right, "right")) if not np.isfinite(left @ [1.0, 1.0] + right @ [1.0, 1.0]).all() else ():
+    # a sum of finite numbers is finite (or overflows): only then look point by point
+    for arr, side in ((left, "left"), (right, "right")) if not math.isfinite(left.sum() + right.sum()) else ():
         bad = ~np.isfinite(arr)
         if bad.any():
             i, j = np.argwhere(bad)[0]
@@ -471,11 +472,8 @@ def _spread(dxy):
 
 def _spread1(arr):
     """:func:`_spread` of one point set (n, 2), centred here; plain floats (fast path)."""
-    x, y = arr[:, 0], arr[:, 1]
-    n = x.shape[0]
-    dx = x - x.sum() / n
-    dy = y - y.sum() / n
-    sxx, syy, sxy = float(dx @ dx), float(dy @ dy), float(dx @ dy)
+    d = arr - arr.sum(0) * (1.0 / arr.shape[0])
+    (sxx, sxy), (_, syy) = (d.T @ d).tolist()
     half = 0.5 * (sxx + syy)
     rad = math.sqrt(0.25 * (sxx - syy) ** 2 + sxy * sxy)
     return half - rad, half + rad
@@ -1239,7 +1237,7 @@ class _Run:
     reason: str = ""
     cause: str = ""
     first_step_damped: bool = False
-    gn_first: np.ndarray | None = None
+    gn_first: tuple | None = None         # (N, g) of the first iteration
 
 
 def _lm_run(x1, y1, x2, y2, c, w, A, start, *, tol, max_iter, system, gtol, vfloor, vround=None):
@@ -1264,12 +1262,13 @@ def _lm_run(x1, y1, x2, y2, c, w, A, start, *, tol, max_iter, system, gtol, vflo
             Jw, vw = w @ J, w @ v
         else:
             Jw, vw = J * w[:, None], v * w
-        return J, v, xt, yt, Jw, vw, float(vw @ vw), tt, tn
+        return J, v, xt, yt, Jw.T @ Jw, Jw.T @ vw, float(vw @ vw), tt, tn
 
     if separable and w is None:                 # the common case, fused (same formulas)
         U = np.array([x2, y2, np.full(len(x2), -c)])
         ic = 1.0 / c
         n_ = len(x1)
+        x1c, y1c = x1 * ic, y1 * ic
 
         def evaluate(A, tt, tn):                # noqa: F811 - replaces the general one
             X, Y, Z = A @ U
@@ -1277,61 +1276,63 @@ def _lm_run(x1, y1, x2, y2, c, w, A, start, *, tol, max_iter, system, gtol, vflo
                 return None
             s = -c / Z
             xt, yt = X * s, Y * s
-            b3 = (x1 * yt - xt * y1) * ic
-            b4 = x1 - xt
-            a = yt - y1
-            n11, n12, n22 = float(b3 @ b3), float(b3 @ b4), float(b4 @ b4)
-            r1, r2 = -float(b3 @ a), -float(b4 @ a)
+            # rows: the five Jacobian columns, then v; one product gives N, g and v.v
+            E = np.empty((6, n_))
+            b3, b4, a = E[3], E[4], E[5]
+            np.subtract(x1c * yt, y1c * xt, out=b3)         # (x' y''_t - x''_t y') / c
+            np.subtract(x1, xt, out=b4)
+            np.subtract(yt, y1, out=a)
+            Bt = E[3:]
+            K = Bt @ Bt.T                               # [[b3.b3, b3.b4, b3.a], [., b4.b4, b4.a], ...]
+            n11, n12, n22, r1, r2 = K[0, 0], K[0, 1], K[1, 1], -K[0, 2], -K[1, 2]
             det = n11 * n22 - n12 * n12
             if det > 1e-12 * n11 * n22:
-                tt, tn = (n22 * r1 - n12 * r2) / det, (n11 * r2 - n12 * r1) / det
-            k1 = 1.0 + x1 * (tt * ic)
-            k2 = y1 * (tt * ic) + tn
-            xy = xt * yt * ic
-            JT = np.empty((5, n_))
-            JT[0] = k1 * (c + yt * yt * ic) - k2 * xy
-            JT[1] = k2 * (c + xt * xt * ic) - k1 * xy
-            JT[2] = k1 * xt + k2 * yt
-            JT[3] = b3
-            JT[4] = b4
-            v = a + tt * b3 + tn * b4
-            J = JT.T
-            return J, v, xt, yt, J, v, float(v @ v), tt, tn
+                tt, tn = float((n22 * r1 - n12 * r2) / det), float((n11 * r2 - n12 * r1) / det)
+            k1 = x1c * tt + 1.0
+            k2 = y1c * tt + tn
+            xc, yc = xt * ic, yt * ic
+            xy = xt * yc
+            np.multiply(k1, yt * yc + c, out=E[0])
+            E[0] -= k2 * xy
+            np.multiply(k2, xt * xc + c, out=E[1])
+            E[1] -= k1 * xy
+            np.multiply(k1, xt, out=E[2])
+            E[2] += k2 * yt
+            a += tt * b3 + tn * b4                      # v = (y''_t - y') + tan_tau b3 + tan_nu b4
+            G = E @ E.T
+            J = E[:5].T
+            return J, a, xt, yt, G[:5, :5], G[:5, 5], float(G[5, 5]), tt, tn
 
     tt = tn = 0.0
     ev = evaluate(A, tt, tn)
     if ev is None:
         return _Run(start, False, A, tt, tn, np.inf, None, None, None, None, 0, [], np.nan,
                     "a ray of the right photograph points upwards at this start", "divergence")
-    J, v, xt, yt, Jw, vw, S, tt, tn = ev
+    J, v, xt, yt, N, g, S, tt, tn = ev
     lam = LAMBDA0
     history = []
     first_damped = False
-    gn_first = None
     gnorm = np.nan
     n = len(x1)
     floor = vfloor * math.sqrt(n)
+    first_system = None
     if vround is None:              # round-off level of the residuals: an exact fit below it
         vround = 1e-14 * max(c, float(np.abs(x1).max()), float(np.abs(x2).max()))
         if w is not None:
             vround *= vfloor / V_EXACT
     diag = np.diag_indices(5)
     for it in range(1, max_iter + 1):
-        N = Jw.T @ Jw
-        g = Jw.T @ vw
         d = N.diagonal().copy()
         if not d.min() > 0:
             d[d <= 0] = 1e-300
         gnorm = float((np.abs(g) / np.sqrt(d)).max()) / max(math.sqrt(S), floor)
         M = N.copy()
-        M[diag] += lam * d
+        M.flat[::6] += lam * d
         _, step, info = _posv(M, -g)                      # Cholesky solve (LAPACK)
         if info:
             step = np.full(5, np.inf)
         if it == 1:
-            _, gn_first, info = _posv(N, -g)
-            if info:
-                gn_first = None
+            first_system = (N, g)                         # the linearized solution, if needed
         s0, s1, s2, s3, s4 = step.tolist()
         big = max(abs(s0), abs(s1), abs(s2))
         pred = -float(g @ step) + lam * float(d @ (step * step))   # = -(2 g.s + s.N.s)
@@ -1341,7 +1342,7 @@ def _lm_run(x1, y1, x2, y2, c, w, A, start, *, tol, max_iter, system, gtol, vflo
                 or S <= n * vround ** 2 and biggest <= max(tol, 1e-10)):
             history.append(_step(it, np.zeros(3), A, tt, tn, S, n, lam, gnorm, True))
             return _Run(start, True, A, tt, tn, S, J, v, xt, yt, it, history, gnorm,
-                        first_step_damped=first_damped, gn_first=gn_first)
+                        first_step_damped=first_damped, gn_first=first_system)
         accepted = False
         if big <= MAX_STEP:                                # False for NaN, inf
             An = _rot(s0, s1, s2) @ A
@@ -1353,7 +1354,7 @@ def _lm_run(x1, y1, x2, y2, c, w, A, start, *, tol, max_iter, system, gtol, vflo
                     accepted = True
         if accepted:
             A = An
-            J, v, xt, yt, Jw, vw, S, tt, tn = evn
+            J, v, xt, yt, N, g, S, tt, tn = evn
             lam = lam * max(1.0 / 3.0, 1.0 - (2.0 * rho - 1.0) ** 3) if rho < 0.75 else lam / 10.0
             lam = max(lam, 1e-14)
             history.append(_step(it, step[:3], A, tt, tn, S, n, lam, gnorm, True))
@@ -1366,10 +1367,10 @@ def _lm_run(x1, y1, x2, y2, c, w, A, start, *, tol, max_iter, system, gtol, vflo
                 return _Run(start, False, A, tt, tn, S, J, v, xt, yt, it, history, gnorm,
                             "every step, however short, raised the sum of squares (the damping "
                             f"reached {lam:.0e}), so no better point could be found from here",
-                            "stall", first_damped, gn_first)
+                            "stall", first_damped, first_system)
     return _Run(start, False, A, tt, tn, S, J, v, xt, yt, max_iter, history, gnorm,
                 f"no stationary point within max_iter={max_iter} iterations", "iterations",
-                first_damped, gn_first)
+                first_damped, first_system)
 
 
 def _angles(A):
@@ -1427,9 +1428,13 @@ def _whitening(P, n):
 
 def _linear_start(run, A0):
     """Second start: the undamped Gauss-Newton (linearized) solution from the first start."""
-    if run.gn_first is None or not np.all(np.isfinite(run.gn_first)):
+    if run.gn_first is None:
         return None
-    dq = np.clip(run.gn_first[:3], -MAX_STEP, MAX_STEP)
+    N, g = run.gn_first
+    _, step, info = _posv(N, -g)
+    if info or not np.all(np.isfinite(step)):
+        return None
+    dq = np.clip(step[:3], -MAX_STEP, MAX_STEP)
     return _rot(*dq) @ A0
 
 
@@ -1470,8 +1475,7 @@ def _solve_lsq(left, right, c, *, initial, tol, max_iter, P, names, system, star
     l = best.J[:, 3] * best.tan_tau + best.J[:, 4] * best.tan_nu - best.v
     try:
         if P is None:                       # checked once above: the core of adjust
-            adj = _adjust_core(np.ascontiguousarray(best.J), l, "none", np.ones(n), None, UNKNOWNS,
-                               np.inf, np.inf)
+            adj = _adjust_core(best.J, l, "none", np.ones(n), None, UNKNOWNS, np.inf, np.inf)
         else:
             adj = adjust(best.J, l, P, names=UNKNOWNS, cond_limit=np.inf, cond_warn=np.inf)
         cond = adj.cond         # |R|_1 |R^-1|_1 of the QR of the scaled (whitened) Jacobian
