@@ -1945,13 +1945,22 @@ def _eval_batch(A, x1, y1, x2, y2, c, tt, tn):
     return J, v, S, valid, tt, tn
 
 
-def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor):
-    """The damped least squares of :func:`_lm_run` for a stack of pairs (unit weights)."""
+def _lm_out(m, n, A):
+    """The result arrays of :func:`_lm_batch` for ``m`` pairs of ``n`` points."""
+    return dict(ok=np.zeros(m, bool), A=A.copy(), tt=np.zeros(m), tn=np.zeros(m), S=np.full(m, np.inf),
+                J=np.full((m, 5, n), np.nan), v=np.full((m, n), np.nan),
+                iterations=np.zeros(m, int), first_damped=np.zeros(m, bool), gn_first=np.full((m, 5), np.nan),
+                cause=np.full(m, "", dtype=object), gradient=np.full(m, np.nan))
+
+
+def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor, out=None):
+    """The damped least squares of :func:`_lm_run` for a stack of pairs (unit weights).
+
+    ``out``: result arrays to fill (views into larger ones, :func:`_lm_chunks`); default new ones.
+    """
     m, n = x1.shape
-    out = dict(ok=np.zeros(m, bool), A=A.copy(), tt=np.zeros(m), tn=np.zeros(m), S=np.full(m, np.inf),
-               J=np.full((m, 5, n), np.nan), v=np.full((m, n), np.nan),
-               iterations=np.zeros(m, int), first_damped=np.zeros(m, bool), gn_first=np.full((m, 5), np.nan),
-               cause=np.full(m, "", dtype=object), gradient=np.full(m, np.nan))
+    if out is None:
+        out = _lm_out(m, n, A)
     idx = np.arange(m)
     tt, tn = np.zeros(m), np.zeros(m)
     J, v, S, valid, tt, tn = _eval_batch(A, x1, y1, x2, y2, c, tt, tn)
@@ -2042,6 +2051,65 @@ def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor):
     return out
 
 
+#: Pairs per block of the batch solver: blocks of this size stay in the processor's cache.
+BATCH_CHUNK = 1024
+
+
+def _lm_chunks(x1, y1, x2, y2, c, A, *, vfloor, **kw):
+    """:func:`_lm_batch` block by block (:data:`BATCH_CHUNK` pairs), results concatenated."""
+    m, n = x1.shape
+    if m <= BATCH_CHUNK:
+        return _lm_batch(x1, y1, x2, y2, c, A, vfloor=vfloor, **kw)
+    out = _lm_out(m, n, A)
+    for s in range(0, m, BATCH_CHUNK):
+        sl = slice(s, s + BATCH_CHUNK)
+        _lm_batch(x1[sl], y1[sl], x2[sl], y2[sl], c, A[sl], vfloor=vfloor[sl],
+                  out={k: a[sl] for k, a in out.items()}, **kw)
+    return out
+
+
+def _finalize(J_all, ok_all, cond_limit, compute_Qvv):
+    """Condition numbers, Qxx and Qvv at the solutions, block by block; clears ``ok_all`` of weak pairs."""
+    m, _, n = J_all.shape
+    Qxx = np.full((m, 5, 5), np.nan)
+    cond = np.full(m, np.nan)
+    Qvv = np.empty((m, n, n)) if compute_Qvv else None
+    eye5 = np.eye(5)
+    for s0 in range(0, m, BATCH_CHUNK):
+        sl = slice(s0, s0 + BATCH_CHUNK)
+        J, ok = J_all[sl], ok_all[sl]                    # ok is a view: updated in place
+        col = np.sqrt(np.einsum("kin,kin->ki", J, J))
+        col[~ok] = 1.0
+        col[col == 0] = 1.0
+        Js = J / col[:, :, None]
+        Js[~ok] = 0.0
+        Ns = Js @ Js.transpose(0, 2, 1)
+        Ns[~ok] = eye5
+        L, okc = _chol(Ns)
+        Linv = _chol_inv_lower(L)
+        with np.errstate(invalid="ignore"):
+            # |R|_1 |R^-1|_1 with R = L^T the triangular factor (as adjust, from its QR)
+            rows = [sum(np.abs(L[i][j]) for j in range(i + 1)) for i in range(5)]
+            normL = np.maximum.reduce(rows)
+            cnd = normL * np.abs(Linv).sum(2).max(1)
+        cnd[~okc] = np.inf
+        weak = ok & ~(cnd <= cond_limit)
+        cond[sl] = np.where(ok, cnd, np.nan)
+        ok &= ~weak
+        Ninv = Linv.transpose(0, 2, 1) @ Linv
+        q = Ninv / (col[:, :, None] * col[:, None, :])
+        q[~ok] = np.nan
+        Qxx[sl] = q
+        if compute_Qvv:
+            G = Js.transpose(0, 2, 1) @ Linv.transpose(0, 2, 1)        # Js L^-T
+            Qv = Qvv[sl]
+            np.matmul(G, G.transpose(0, 2, 1), out=Qv)
+            np.negative(Qv, out=Qv)
+            Qv[:, range(n), range(n)] += 1.0                            # Qvv = I - Js Ninv Js^T
+            Qv[~ok] = np.nan
+    return Qxx, cond, Qvv
+
+
 def _validate_batch(left, right, c, initial, tol, max_iter, on_failure, cond_limit):
     try:
         left = np.asarray(left, float)
@@ -2060,7 +2128,9 @@ def _validate_batch(left, right, c, initial, tol, max_iter, on_failure, cond_lim
         raise ValueError(f"on_failure must be 'raise' or 'nan'; got {on_failure!r}.")
     if n < 5:
         raise ValueError(f"relative orientation needs at least 5 points per pair; got {n}.")
-    bad = ~(np.isfinite(left).all((1, 2)) & np.isfinite(right).all((1, 2)))
+    bad = ~np.isfinite(left.sum((1, 2)) + right.sum((1, 2)))     # NaN/inf propagate into the sums
+    if bad.any():
+        bad &= ~(np.isfinite(left).all((1, 2)) & np.isfinite(right).all((1, 2)))
     if bad.any():
         raise ValueError(f"pairs {np.flatnonzero(bad)[:10].tolist()} contain NaN/inf coordinates; "
                          "remove those points or pairs.")
@@ -2180,15 +2250,15 @@ def relative_orientation_batch(left, right, c, *, initial=None, tol=1e-12, max_i
     scale = np.maximum(np.abs(left).max((1, 2)), np.abs(right).max((1, 2)))
     vfloor = np.full(m, V_EXACT)                            # as for one pair (unit weights)
     A0 = _rot_stack(q0)
-    r = _lm_batch(x1, y1, x2, y2, c, A0, tol=tol, max_iter=max_iter, gtol=gtol, vfloor=vfloor)
+    r = _lm_chunks(x1, y1, x2, y2, c, A0, tol=tol, max_iter=max_iter, gtol=gtol, vfloor=vfloor)
     second = ~r["ok"] | r["first_damped"]
     second &= np.all(np.isfinite(r["gn_first"]), axis=1)
     start = np.zeros(m, int)
     if second.any():
         s = np.flatnonzero(second)
         dq = np.clip(r["gn_first"][s, :3], -MAX_STEP, MAX_STEP)
-        r2 = _lm_batch(x1[s], y1[s], x2[s], y2[s], c, _rot_stack(dq) @ A0[s], tol=tol, max_iter=max_iter,
-                       gtol=gtol, vfloor=vfloor[s])
+        r2 = _lm_chunks(x1[s], y1[s], x2[s], y2[s], c, _rot_stack(dq) @ A0[s], tol=tol, max_iter=max_iter,
+                        gtol=gtol, vfloor=vfloor[s])
         better = r2["ok"] & (~r["ok"][s] | (r2["S"] < r["S"][s]))
         b = s[better]
         for key in r:
@@ -2199,44 +2269,17 @@ def relative_orientation_batch(left, right, c, *, initial=None, tol=1e-12, max_i
     ok = r["ok"].copy()
     cause = r["cause"].copy()
     J = r["J"]
-    # weak geometry: condition number of the column-scaled Jacobian at the solution
-    # (1-norm estimate from the inverse of the scaled normal matrix, as for one pair)
-    col = np.sqrt(np.einsum("kin,kin->ki", J, J))
-    col[~ok] = 1.0
-    col[col == 0] = 1.0
-    Js = J / col[:, :, None]
-    Js[~ok] = 0.0
-    Ns = Js @ Js.transpose(0, 2, 1)
-    Ns[~ok] = np.eye(5)
-    L, okc = _chol(Ns)
-    Linv = _chol_inv_lower(L)
-    Ninv = Linv.transpose(0, 2, 1) @ Linv
-    with np.errstate(invalid="ignore"):
-        # |R|_1 |R^-1|_1 with R = L^T the triangular factor (as adjust, from its QR)
-        Lm = np.zeros((m, 5, 5))
-        for i in range(5):
-            for j in range(i + 1):
-                Lm[:, i, j] = L[i][j]
-        cond = np.abs(Lm).sum(2).max(1) * np.abs(Linv).sum(2).max(1)
-    cond[~okc] = np.inf
-    weak = ok & ~(cond <= cond_limit)
-    ok &= ~weak
+    Qxx, cond, Qvv = _finalize(J, ok, cond_limit, compute_Qvv)      # ok: weak geometry removed
+    weak = r["ok"] & ~ok
     cause[weak] = "weak geometry"
-    Qxx = Ninv / (col[:, :, None] * col[:, None, :])
-    Qxx[~ok] = np.nan
-    om, ph, ka = np.full(m, np.nan), np.full(m, np.nan), np.full(m, np.nan)
-    if ok.any():
-        o, p_, k_ = angles_from_matrix(r["A"][ok])
-        om[ok], ph[ok], ka[ok] = o, p_, k_
+    A = r["A"]
+    with np.errstate(invalid="ignore"):
+        om = np.where(ok, np.arctan2(-A[:, 1, 2], A[:, 2, 2]), np.nan)
+        ph = np.where(ok, np.arcsin(np.clip(A[:, 0, 2], -1.0, 1.0)), np.nan)
+        ka = np.where(ok, np.arctan2(-A[:, 0, 1], A[:, 0, 0]), np.nan)
     tt = np.where(ok, r["tt"], np.nan)
     tn = np.where(ok, r["tn"], np.nan)
     v = np.where(ok[:, None], r["v"], np.nan)
-    Qvv = None
-    if compute_Qvv:
-        G = Js.transpose(0, 2, 1) @ Linv.transpose(0, 2, 1)        # Js L^-T
-        Qvv = -(G @ G.transpose(0, 2, 1))
-        Qvv[:, range(n), range(n)] += 1.0
-        Qvv[~ok] = np.nan
     iterations = r["iterations"]
     res = BatchRelativeOrientation(om, ph, ka, tt, tn, v, Qvv, Qxx, iterations, ok,
                                    cause=cause, start=np.where(start == 1, "linear", "initial" if initial is not None
