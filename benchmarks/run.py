@@ -12,7 +12,11 @@ Parts (README.md beside this file explains each):
 2. relative orientation, speed: time per orientation, numphot one at a time and batched;
 3. residual diagnostics: numphot.adjust against statsmodels' OLSInfluence and brute force;
 4. Monte Carlo: Table 2.6 (numphot.blunders.table_2_6) batched against one at a time;
-5. the course: execution time of every notebook, the Q_vv explorer's response.
+5. the course: execution time of every notebook, the Q_vv explorer's response;
+6. the solver side by side (numphot, a hand-written numpy Gauss-Newton, OpenCV), adjust
+   against a bare QR solve, import times, and the random-pair acceptance run
+   (bench_solver.py, bench_random_pairs.py); these figures are also written to
+   benchmarks/results.json (merged by key).
 
 The exit status is 1 if an accuracy comparison fails (part 1 or the agreement of
 part 3), 0 otherwise; speed targets are reported as met or missed but do not fail
@@ -87,6 +91,8 @@ def settings(args):
         "diag_ro": 20 if q else 200, "diag_random": 10 if q else 100,
         "mc_trials": 5 if q else 100, "mc_single": 30 if q else 400,
         "explorer_repeat": 20 if q else 100, "noise_free": 5 if q else 50,
+        "solver_pairs": 30 if q else 50, "solver_repeat": 5 if q else 15, "solver_batch": 2000 if q else 20000,
+        "random_pairs": 100 if q else 2000,
     }
     return s
 
@@ -229,6 +235,36 @@ def part4(s, checks):
     ratio = b["per_second"] / one["per_second"]
     return {"batched": b, "single": one, "extrapolated": extrapolated, "ratio": ratio,
             "trials": s["mc_trials"]}
+
+
+# ----------------------------------------------------------------------------- part 6
+def part6(s, checks):
+    import bench_random_pairs as rp
+    import bench_solver as sv
+
+    log("part 6: solver side by side, adjust, imports, random pairs")
+    f = sv.measure(k=s["solver_pairs"], repeat=s["solver_repeat"], batch=s["solver_batch"])
+    f.update(sv.import_times(repeat=1 if s["random_pairs"] < 1000 else 3))
+    log("  random pairs")
+    flat, table = rp.figures(s["random_pairs"])
+    f.update(flat)
+    checks.append(Check("6", "one orientation <= 1.5x a hand-written numpy Gauss-Newton",
+                        f["solver.single_vs_numpy_gn"] <= 1.5,
+                        f"{f['solver.single_ms']:.3f} ms vs {f['solver.numpy_gn_ms']:.3f} ms "
+                        f"({f['solver.single_vs_numpy_gn']:.2f}x)"))
+    if "solver.opencv_ms" in f:
+        checks.append(Check("6", "one orientation faster than findEssentialMat + recoverPose",
+                            f["solver.single_ms"] < f["solver.opencv_ms"],
+                            f"{f['solver.single_ms']:.3f} ms vs {f['solver.opencv_ms']:.3f} ms"))
+    checks.append(Check("6", "adjust 15 x 5 within 2x a bare QR solve", f["adjust.vs_bare_qr"] <= 2.0,
+                        f"{f['adjust.ms'] * 1e3:.1f} µs vs {f['adjust.bare_qr_ms'] * 1e3:.1f} µs "
+                        f"({f['adjust.vs_bare_qr']:.2f}x)"))
+    checks.append(Check("6", ">= 100,000 orientations/s (batched, with Qvv)", f["solver.batch_per_s"] >= 1e5,
+                        f"{f['solver.batch_per_s']:,.0f}/s on {int(f['solver.batch_pairs']):,} pairs"))
+    silent = sum(v for k, v in flat.items() if k.startswith("random_pairs.lsq.") and k.endswith(".wrong"))
+    checks.append(Check("6", "no silent wrong answer on the random pairs (least squares)", silent == 0,
+                        f"{silent} wrong of {4 * s['random_pairs']} pairs", fatal=True))
+    return {"figures": f, "random_table": table, "markdown": sv.markdown(f)}
 
 
 # ----------------------------------------------------------------------------- part 5

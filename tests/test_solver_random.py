@@ -84,4 +84,4 @@ def test_batch_gives_the_same_answers():
         assert b.converged[k]
         np.testing.assert_allclose(b.elements[k], r.elements, atol=1e-9)
         # the same algorithm; on hard pairs round-off may change a damping decision
-        assert abs(int(b.iterations[k]) - r.iterations) <= 6
+        assert abs(int(b.iterations[k]) - r.iterations) <= 3

@@ -999,6 +999,8 @@ V_EXACT = 1e-6
 LAMBDA0 = 1e-6
 _LAMBDA_MAX = 1e10
 _posv = lapack.dposv
+#: Relative noise of a computed sum of squares near the solution (cancellation in v).
+_S_NOISE = 1e-10
 
 
 def _vfloor(P):
@@ -1338,7 +1340,7 @@ def _lm_run(x1, y1, x2, y2, c, w, A, start, *, tol, max_iter, system, gtol, vflo
         pred = -float(g @ step) + lam * float(d @ (step * step))   # = -(2 g.s + s.N.s)
         stationary = gnorm <= gtol
         biggest = max(big, abs(s3), abs(s4))
-        if (stationary and (biggest <= tol or pred <= 1e-12 * max(S, 1e-300))
+        if (stationary and (biggest <= tol or pred <= 1e-15 * max(S, 1e-300))
                 or S <= n * vround ** 2 and biggest <= max(tol, 1e-10)):
             history.append(_step(it, np.zeros(3), A, tt, tn, S, n, lam, gnorm, True))
             return _Run(start, True, A, tt, tn, S, J, v, xt, yt, it, history, gnorm,
@@ -1348,9 +1350,12 @@ def _lm_run(x1, y1, x2, y2, c, w, A, start, *, tol, max_iter, system, gtol, vflo
             An = _rot(s0, s1, s2) @ A
             ttn, tnn = tt + s3, tn + s4
             evn = evaluate(An, ttn, tnn)
-            if evn is not None and evn[6] <= S and pred > 0:
+            # accept a decrease; where the predicted decrease is below the noise of the sum of
+            # squares (cancellation in v: about 1e-11 S), a change within that noise too
+            tiny = pred <= _S_NOISE * S
+            if evn is not None and pred > 0 and (evn[6] <= S or tiny and evn[6] <= S * (1 + _S_NOISE)):
                 rho = (S - evn[6]) / pred
-                if rho > 1e-4 or pred <= 1e-12 * S:
+                if rho > 1e-4 or tiny:
                     accepted = True
         if accepted:
             A = An
@@ -1905,7 +1910,12 @@ def _rot_stack(q):
 
 
 def _eval_batch(A, x1, y1, x2, y2, c, tt, tn):
-    """Residuals (1.9) and the full Jacobian, laid out (k, 5, n), for a stack of rotations."""
+    """(1.9) for a stack of rotations, as the single solver's fused evaluation.
+
+    Returns ``E`` (k, 6, n): the five Jacobian columns and ``v`` as rows; ``G = E E^T``
+    (k, 6, 6), which holds ``N = J^T J``, ``g = J^T v`` and ``v^T v``; the mask of
+    valid rotations (every ray downwards) and the best ``tan_tau, tan_nu``.
+    """
     a = [A[:, i, j, None] for i in range(3) for j in range(3)]
     X = a[0] * x2 + a[1] * y2 - c * a[2]
     Y = a[3] * x2 + a[4] * y2 - c * a[5]
@@ -1915,34 +1925,36 @@ def _eval_batch(A, x1, y1, x2, y2, c, tt, tn):
         Z = np.where(valid[:, None], Z, -1.0)
     s = -c / Z
     xt, yt = X * s, Y * s
-    # best tan_tau, tan_nu for this rotation (variable projection, as _best_tans)
-    b3 = (x1 * yt - xt * y1) * (1.0 / c)
-    b4 = x1 - xt
-    a_ = yt - y1
-    n11 = np.einsum("kn,kn->k", b3, b3)
-    n12 = np.einsum("kn,kn->k", b3, b4)
-    n22 = np.einsum("kn,kn->k", b4, b4)
-    r1 = -np.einsum("kn,kn->k", b3, a_)
-    r2 = -np.einsum("kn,kn->k", b4, a_)
+    ic = 1.0 / c
+    E = np.empty((x1.shape[0], 6, x1.shape[1]))
+    b3, b4, a_ = E[:, 3], E[:, 4], E[:, 5]
+    np.subtract(x1 * ic * yt, y1 * ic * xt, out=b3)
+    np.subtract(x1, xt, out=b4)
+    np.subtract(yt, y1, out=a_)
+    # best tan_tau, tan_nu for this rotation (variable projection, as for one pair)
+    Bt = E[:, 3:]
+    K = Bt @ Bt.transpose(0, 2, 1)
+    n11, n12, n22, r1, r2 = K[:, 0, 0], K[:, 0, 1], K[:, 1, 1], -K[:, 0, 2], -K[:, 1, 2]
     det = n11 * n22 - n12 * n12
     good = det > 1e-12 * n11 * n22
     with np.errstate(invalid="ignore", divide="ignore"):
         tt = np.where(good, (n22 * r1 - n12 * r2) / det, tt)
         tn = np.where(good, (n11 * r2 - n12 * r1) / det, tn)
-    r = (tt / c)[:, None]
-    k1 = 1.0 + x1 * r
-    k2 = y1 * r + tn[:, None]
-    xy = xt * yt * (1.0 / c)
-    J = np.empty((x1.shape[0], 5, x1.shape[1]))
-    J[:, 0] = k1 * (c + yt * yt * (1.0 / c)) - k2 * xy
-    J[:, 1] = k2 * (c + xt * xt * (1.0 / c)) - k1 * xy
-    J[:, 2] = k1 * xt + k2 * yt
-    J[:, 3] = b3
-    J[:, 4] = b4
-    v = a_ + tt[:, None] * b3 + tn[:, None] * b4
-    S = np.einsum("kn,kn->k", v, v)
-    S[~valid] = np.inf
-    return J, v, S, valid, tt, tn
+    ttc = tt[:, None]
+    k1 = x1 * ic * ttc + 1.0
+    k2 = y1 * ic * ttc + tn[:, None]
+    xc, yc = xt * ic, yt * ic
+    xy = xt * yc
+    np.multiply(k1, yt * yc + c, out=E[:, 0])
+    E[:, 0] -= k2 * xy
+    np.multiply(k2, xt * xc + c, out=E[:, 1])
+    E[:, 1] -= k1 * xy
+    np.multiply(k1, xt, out=E[:, 2])
+    E[:, 2] += k2 * yt
+    a_ += ttc * b3 + tn[:, None] * b4                # v = (y''_t - y') + tan_tau b3 + tan_nu b4
+    G = E @ E.transpose(0, 2, 1)
+    G[~valid, 5, 5] = np.inf
+    return E, G, valid, tt, tn
 
 
 def _lm_out(m, n, A):
@@ -1963,11 +1975,11 @@ def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor, out=None):
         out = _lm_out(m, n, A)
     idx = np.arange(m)
     tt, tn = np.zeros(m), np.zeros(m)
-    J, v, S, valid, tt, tn = _eval_batch(A, x1, y1, x2, y2, c, tt, tn)
+    E, G, valid, tt, tn = _eval_batch(A, x1, y1, x2, y2, c, tt, tn)
     if not valid.all():
         out["cause"][~valid] = "divergence"
         keep = valid
-        idx, A, tt, tn, J, v, S = idx[keep], A[keep], tt[keep], tn[keep], J[keep], v[keep], S[keep]
+        idx, A, tt, tn, E, G = idx[keep], A[keep], tt[keep], tn[keep], E[keep], G[keep]
         x1, y1, x2, y2 = x1[keep], y1[keep], x2[keep], y2[keep]
     lam = np.full(idx.size, LAMBDA0)
     vf = np.broadcast_to(np.asarray(vfloor, float), (m,))[idx]
@@ -1978,8 +1990,7 @@ def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor, out=None):
     for it in range(1, max_iter + 1):
         if idx.size == 0:
             break
-        N = J @ J.transpose(0, 2, 1)
-        g = (J @ v[:, :, None])[:, :, 0]
+        N, g, S = G[:, :5, :5], G[:, :5, 5], G[:, 5, 5]
         d = N[:, diag[0], diag[1]]
         d = np.where(d > 0, d, 1e-300)
         gnorm = np.max(np.abs(g) / np.sqrt(d), axis=1) / np.maximum(np.sqrt(S), vf * sqn)
@@ -1998,14 +2009,14 @@ def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor, out=None):
             # predicted drop of the sum of squares: -(2 g.s + s.N.s) = -g.s + lam s.D.s
             pred = -np.einsum("ki,ki->k", g, step) + lam * np.einsum("ki,ki,ki->k", d, step, step)
             biggest = np.max(np.abs(step), axis=1)
-            done = ((gnorm <= gtol) & ((biggest <= tol) | (pred <= 1e-12 * np.maximum(S, 1e-300)))
+            done = ((gnorm <= gtol) & ((biggest <= tol) | (pred <= 1e-15 * np.maximum(S, 1e-300)))
                     | (S <= n * vr ** 2) & (biggest <= max(tol, 1e-10)))
         out["iterations"][idx] = it
         out["gradient"][idx] = gnorm
         if done.any():
             j = idx[done]
             out["ok"][j] = True
-            for key, val in (("A", A), ("tt", tt), ("tn", tn), ("S", S), ("J", J), ("v", v)):
+            for key, val in (("A", A), ("tt", tt), ("tn", tn), ("S", S), ("J", E[:, :5]), ("v", E[:, 5])):
                 out[key][j] = val[done]
         trial = ~done & np.isfinite(big) & (big <= MAX_STEP)
         accept = np.zeros(idx.size, bool)
@@ -2016,22 +2027,25 @@ def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor, out=None):
             st = step[t]
             An = _rot_stack(st[:, :3]) @ A[t]
             ttn, tnn = tt[t] + st[:, 3], tn[t] + st[:, 4]
-            Jn, vn, Sn, validn, ttn, tnn = _eval_batch(An, x1[t], y1[t], x2[t], y2[t], c, ttn, tnn)
+            En, Gn, validn, ttn, tnn = _eval_batch(An, x1[t], y1[t], x2[t], y2[t], c, ttn, tnn)
+            Sn = Gn[:, 5, 5]
             pt = pred[t]
             St = S[t]
             with np.errstate(invalid="ignore", divide="ignore"):
                 r_ = (St - Sn) / pt
-                acc = validn & (Sn <= St) & (pt > 0) & ((r_ > 1e-4) | (pt <= 1e-12 * St))
+                tiny = pt <= _S_NOISE * St
+                acc = (validn & (pt > 0) & ((Sn <= St) | tiny & (Sn <= St * (1 + _S_NOISE)))
+                       & ((r_ > 1e-4) | tiny))
             if allt and acc.all():
                 accept[:] = True
                 rho = r_
-                A, tt, tn, J, v, S = An, ttn, tnn, Jn, vn, Sn
+                A, tt, tn, E, G = An, ttn, tnn, En, Gn
             else:
                 a = np.flatnonzero(trial)[acc] if not allt else np.flatnonzero(acc)
                 accept[a] = True
                 rho[a] = r_[acc]
                 A[a], tt[a], tn[a] = An[acc], ttn[acc], tnn[acc]
-                J[a], v[a], S[a] = Jn[acc], vn[acc], Sn[acc]
+                E[a], G[a] = En[acc], Gn[acc]
         fac = np.where(rho < 0.75, np.maximum(1.0 / 3.0, 1.0 - (2.0 * rho - 1.0) ** 3), 0.1)
         lam = np.where(accept, np.maximum(lam * fac, 1e-14), lam)
         rej = ~done & ~accept
@@ -2046,7 +2060,7 @@ def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor, out=None):
             out["cause"][idx[~drop]] = "iterations"
         if drop.any():
             keep = ~drop
-            idx, A, tt, tn, J, v, S, lam, vf, vr = (q[keep] for q in (idx, A, tt, tn, J, v, S, lam, vf, vr))
+            idx, A, tt, tn, E, G, lam, vf, vr = (q[keep] for q in (idx, A, tt, tn, E, G, lam, vf, vr))
             x1, y1, x2, y2 = x1[keep], y1[keep], x2[keep], y2[keep]
     return out
 
