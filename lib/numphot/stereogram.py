@@ -1912,8 +1912,8 @@ def _rot_stack(q):
 def _eval_batch(A, x1, y1, x2, y2, c, tt, tn):
     """(1.9) for a stack of rotations, as the single solver's fused evaluation.
 
-    Returns ``E`` (k, 6, n): the five Jacobian columns and ``v`` as rows; ``G = E E^T``
-    (k, 6, 6), which holds ``N = J^T J``, ``g = J^T v`` and ``v^T v``; the mask of
+    Returns ``E`` (6, k, n): the five Jacobian columns and ``v``; ``G`` (k, 6, 6) with
+    ``G[k] = E[:, k] E[:, k]^T``, which holds ``N = J^T J``, ``g = J^T v`` and ``v^T v``; the mask of
     valid rotations (every ray downwards) and the best ``tan_tau, tan_nu``.
     """
     a = [A[:, i, j, None] for i in range(3) for j in range(3)]
@@ -1926,15 +1926,15 @@ def _eval_batch(A, x1, y1, x2, y2, c, tt, tn):
     s = -c / Z
     xt, yt = X * s, Y * s
     ic = 1.0 / c
-    E = np.empty((x1.shape[0], 6, x1.shape[1]))
-    b3, b4, a_ = E[:, 3], E[:, 4], E[:, 5]
+    k = x1.shape[0]
+    E = np.empty((6,) + x1.shape)                   # rows contiguous: E[i] is (k, n)
+    b3, b4, a_ = E[3], E[4], E[5]
     np.subtract(x1 * ic * yt, y1 * ic * xt, out=b3)
     np.subtract(x1, xt, out=b4)
     np.subtract(yt, y1, out=a_)
     # best tan_tau, tan_nu for this rotation (variable projection, as for one pair)
-    Bt = E[:, 3:]
-    K = Bt @ Bt.transpose(0, 2, 1)
-    n11, n12, n22, r1, r2 = K[:, 0, 0], K[:, 0, 1], K[:, 1, 1], -K[:, 0, 2], -K[:, 1, 2]
+    dot = functools.partial(np.einsum, "kn,kn->k")
+    n11, n12, n22, r1, r2 = dot(b3, b3), dot(b3, b4), dot(b4, b4), -dot(b3, a_), -dot(b4, a_)
     det = n11 * n22 - n12 * n12
     good = det > 1e-12 * n11 * n22
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -1945,14 +1945,17 @@ def _eval_batch(A, x1, y1, x2, y2, c, tt, tn):
     k2 = y1 * ic * ttc + tn[:, None]
     xc, yc = xt * ic, yt * ic
     xy = xt * yc
-    np.multiply(k1, yt * yc + c, out=E[:, 0])
-    E[:, 0] -= k2 * xy
-    np.multiply(k2, xt * xc + c, out=E[:, 1])
-    E[:, 1] -= k1 * xy
-    np.multiply(k1, xt, out=E[:, 2])
-    E[:, 2] += k2 * yt
+    np.multiply(k1, yt * yc + c, out=E[0])
+    E[0] -= k2 * xy
+    np.multiply(k2, xt * xc + c, out=E[1])
+    E[1] -= k1 * xy
+    np.multiply(k1, xt, out=E[2])
+    E[2] += k2 * yt
     a_ += ttc * b3 + tn[:, None] * b4                # v = (y''_t - y') + tan_tau b3 + tan_nu b4
-    G = E @ E.transpose(0, 2, 1)
+    G = np.empty((k, 6, 6))
+    for i in range(6):
+        for j in range(i, 6):
+            G[:, i, j] = G[:, j, i] = dot(E[i], E[j])
     G[~valid, 5, 5] = np.inf
     return E, G, valid, tt, tn
 
@@ -1979,7 +1982,7 @@ def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor, out=None):
     if not valid.all():
         out["cause"][~valid] = "divergence"
         keep = valid
-        idx, A, tt, tn, E, G = idx[keep], A[keep], tt[keep], tn[keep], E[keep], G[keep]
+        idx, A, tt, tn, E, G = idx[keep], A[keep], tt[keep], tn[keep], E[:, keep], G[keep]
         x1, y1, x2, y2 = x1[keep], y1[keep], x2[keep], y2[keep]
     lam = np.full(idx.size, LAMBDA0)
     vf = np.broadcast_to(np.asarray(vfloor, float), (m,))[idx]
@@ -2016,8 +2019,10 @@ def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor, out=None):
         if done.any():
             j = idx[done]
             out["ok"][j] = True
-            for key, val in (("A", A), ("tt", tt), ("tn", tn), ("S", S), ("J", E[:, :5]), ("v", E[:, 5])):
+            for key, val in (("A", A), ("tt", tt), ("tn", tn), ("S", S)):
                 out[key][j] = val[done]
+            out["J"][j] = E[:5, done].transpose(1, 0, 2)
+            out["v"][j] = E[5, done]
         trial = ~done & np.isfinite(big) & (big <= MAX_STEP)
         accept = np.zeros(idx.size, bool)
         rho = np.zeros(idx.size)
@@ -2045,7 +2050,7 @@ def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor, out=None):
                 accept[a] = True
                 rho[a] = r_[acc]
                 A[a], tt[a], tn[a] = An[acc], ttn[acc], tnn[acc]
-                E[a], G[a] = En[acc], Gn[acc]
+                E[:, a], G[a] = En[:, acc], Gn[acc]
         fac = np.where(rho < 0.75, np.maximum(1.0 / 3.0, 1.0 - (2.0 * rho - 1.0) ** 3), 0.1)
         lam = np.where(accept, np.maximum(lam * fac, 1e-14), lam)
         rej = ~done & ~accept
@@ -2060,7 +2065,8 @@ def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor, out=None):
             out["cause"][idx[~drop]] = "iterations"
         if drop.any():
             keep = ~drop
-            idx, A, tt, tn, E, G, lam, vf, vr = (q[keep] for q in (idx, A, tt, tn, E, G, lam, vf, vr))
+            idx, A, tt, tn, G, lam, vf, vr = (q[keep] for q in (idx, A, tt, tn, G, lam, vf, vr))
+            E = E[:, keep]
             x1, y1, x2, y2 = x1[keep], y1[keep], x2[keep], y2[keep]
     return out
 
