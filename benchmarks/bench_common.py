@@ -56,7 +56,7 @@ def machine():
     except (OSError, ValueError, IndexError):
         info["memory"] = "unknown"
     try:
-        info["load"] = "%.2f %.2f %.2f" % os.getloadavg()
+        info["load"] = "{:.2f} {:.2f} {:.2f}".format(*os.getloadavg())
     except OSError:
         info["load"] = "unknown"
     info["os"] = platform.platform()

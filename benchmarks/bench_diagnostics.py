@@ -38,7 +38,7 @@ __all__ = ["ro_problems", "random_problems", "numphot_diagnostics", "statsmodels
 def ro_problems(L, R, c):
     """``(A, l)`` of the last iteration of Molnár's orientation of each pair."""
     out = []
-    for left, right in zip(L, R):
+    for left, right in zip(L, R, strict=True):
         a = relative_orientation(left, right, c).adjustment
         out.append((np.array(a.A), np.array(a.l)))
     return out

@@ -44,7 +44,7 @@ def batch_size_scan(L, R, c, sizes, *, repeat=3):
     out = []
     for s in sizes:
         s = min(int(s), len(L))
-        med, _ = per_call(lambda: bench_methods.numphot_batch(L[:s], R[:s], c, compute_Qvv=False),
+        med, _ = per_call(lambda s=s: bench_methods.numphot_batch(L[:s], R[:s], c, compute_Qvv=False),
                           repeat=repeat, number=1)
         out.append((s, s / med))
     return out

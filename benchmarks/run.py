@@ -120,7 +120,7 @@ def part1(s, checks, methods):
         # numphot against the bundle, element by element
         ratio, ok = acc.compare_with_bundle(rows["numphot"]["rms"], ref)
         checks.append(Check("1", f"numphot RMS = bundle RMS within 5 % ({terrain})", ok.all(),
-                            "numphot/bundle - 1: " + ", ".join(f"{e} {r * 100:+.2f} %" for e, r in zip(PER_ELEMENT, ratio)),
+                            "numphot/bundle - 1: " + ", ".join(f"{e} {r * 100:+.2f} %" for e, r in zip(PER_ELEMENT, ratio, strict=True)),
                             fatal=True))
         # what the least-squares theory predicts: sigma_py = sqrt(2) sigma for y' - y'', Qxx of (1.21)
         from numphot.stereogram import relative_orientation_batch
@@ -148,7 +148,7 @@ def part1(s, checks, methods):
             gross = len(e) - int(good.sum())
             checks.append(Check("1", f"numphot no worse than {name} ({terrain})", okc.all(),
                                 f"on the {int(good.sum())} pairs {name} got right ({gross} failed or gross): numphot/{name} - 1: "
-                                + ", ".join(f"{el} {r * 100:+.1f} %" for el, r in zip(PER_ELEMENT, rat)), fatal=True))
+                                + ", ".join(f"{el} {r * 100:+.1f} %" for el, r in zip(PER_ELEMENT, rat, strict=True)), fatal=True))
         # error-free pairs: every method must give the truth
         nf = {}
         k = s["noise_free"]

@@ -4,8 +4,6 @@ Every call with mutated input must either return finite output of the documented
 shape or raise a ValueError / TypeError whose message names the argument that was
 wrong. Derandomized (tests/conftest.py): CI sees the same examples every run.
 """
-import math
-
 import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st

@@ -68,7 +68,7 @@ def test_project_is_central_projection():
     xy = rng.uniform(-100, 100, (20, 2))
     A = rotation_matrix(0.05, -0.08, 0.1)
     out = project(A, xy, c)
-    for p, q in zip(xy, out):
+    for p, q in zip(xy, out, strict=True):
         ray = A @ np.array([p[0], p[1], -c])
         t = -c / ray[2]
         np.testing.assert_allclose(q, t * ray[:2], rtol=1e-13)

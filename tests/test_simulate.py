@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from numphot.rotation import project, rotation_matrix
+from numphot.rotation import project
 from numphot.simulate import (DISTRIBUTIONS, FIDUCIALS, molnar_point_names, nominal_positions,
                               pair, parse_point_name, strip, terrain)
 
@@ -13,7 +13,7 @@ def coplanarity(p):
     c = p.c
     u = np.column_stack([p.left_true, np.full(len(p.names), -c)])
     w = np.column_stack([p.right_true, np.full(len(p.names), -c)]) @ p.A.T
-    return np.array([np.linalg.det(np.array([B, a, b])) for a, b in zip(u, w)])
+    return np.array([np.linalg.det(np.array([B, a, b])) for a, b in zip(u, w, strict=True)])
 
 
 def test_names_follow_molnar_examples():

@@ -10,7 +10,7 @@ from hypothesis import given, settings, strategies as st
 
 from numphot.bundle import bundle_relative_orientation
 from numphot.rotation import project, rotation_matrix
-from numphot.simulate import DISTRIBUTIONS, pair
+from numphot.simulate import pair
 from numphot.stereogram import (X0_METHODS, ConvergenceError, coplanarity_determinant, default_Bx,
                                 format_history, model_coordinates, normal_image_of_ray,
                                 normal_stereogram, observation_equations,
@@ -42,7 +42,7 @@ X1, Y1, XT, YT, C, TT, TN = (sym[k] for k in ("x1", "y1", "xt", "yt", "c", "tan_
 
 def test_sympy_reproduces_printed_formulas():
     # printed (1.5), (1.7), (1.12)-(1.14) and the "unsatisfactory" x0, typed from the paper
-    x0s, y0s = sym["x0"], sym["y0"]
+    y0s = sym["y0"]
     printed_15 = (X1 * YT - XT * Y1) / C * TT + (X1 - XT) * TN - (Y1 - YT)
     assert sp.simplify(S["1.5"] - printed_15) == 0
     assert sp.simplify(S["1.7"] - (YT + (X1 * YT - XT * Y1) / C * TT + (X1 - XT) * TN)) == 0
@@ -139,7 +139,7 @@ def test_truth_recovered_from_zero_start(seed):
     B = np.array([1.0, r.tan_nu, r.tan_tau])
     u1 = np.column_stack([p.left, np.full(len(p.names), -p.c)])
     u2 = np.column_stack([p.right, np.full(len(p.names), -p.c)]) @ r.A.T
-    dets = [np.linalg.det(np.array([B, a, b])) for a, b in zip(u1, u2)]
+    dets = [np.linalg.det(np.array([B, a, b])) for a, b in zip(u1, u2, strict=True)]
     assert np.max(np.abs(dets)) < 1e-7
 
 

@@ -6,7 +6,7 @@ says the same thing in the same words.
 from __future__ import annotations
 
 import math
-from typing import Mapping, Sequence
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 
@@ -98,6 +98,6 @@ def named_vector(value, keys: Sequence[str], name, what, *, kind="key", batch=Tr
     k = len(keys)
     ok = arr.shape[-1:] == (k,) if batch else arr.shape == (k,)
     if not ok:
-        axis = " (last axis {})".format(k) if batch else ""
+        axis = f" (last axis {k})" if batch else ""
         raise ValueError(f"{name} must hold the {what} {list(keys)}{axis}; got shape {arr.shape}.")
     return arr

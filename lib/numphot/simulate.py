@@ -39,7 +39,6 @@ deformation, radial distortion coefficients and refraction parameters.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Callable, Mapping
 
 import numpy as np
 
@@ -209,7 +208,7 @@ class Terrain:
         X, Y = np.asarray(X, float), np.asarray(Y, float)
         if self.relief == 0.0:
             return np.full(np.broadcast(X, Y).shape, -self.height)
-        g = sum(np.cos(k[0] * X + k[1] * Y + p) for k, p in zip(self.wavevectors, self.phases)) / 3.0
+        g = sum(np.cos(k[0] * X + k[1] * Y + p) for k, p in zip(self.wavevectors, self.phases, strict=True)) / 3.0
         return -self.height * (1.0 - self.relief * g)
 
 
@@ -273,8 +272,10 @@ def _resolve_terrain(t, seed, height):
     raise ValueError(f"terrain must be 'flat', 'hilly' or a Terrain; got {t!r}.")
 
 
-def _ground_on_rays(xy, c, ter, origin=np.zeros(3), A=np.eye(3)):
+def _ground_on_rays(xy, c, ter, origin=None, A=None):
     """Points where the rays of image points (x, y, -c) of a photograph meet the terrain."""
+    origin = np.zeros(3) if origin is None else origin
+    A = np.eye(3) if A is None else A
     d = np.column_stack([xy, np.full(len(xy), -c)]) @ np.asarray(A).T   # ray directions
     lam = np.full(len(xy), ter.height / c)
     for _ in range(100):                       # fixed point: Z(lam) = terrain(X(lam), Y(lam))
@@ -603,7 +604,7 @@ class Strip:
         idx = [self._point(nm) for nm in names]
         arr = (self.images_true if true else self.images)[self._row(photo)][idx]
         if np.any(np.isnan(arr)):
-            missing = [nm for nm, ok in zip(names, np.isfinite(arr).all(1)) if not ok]
+            missing = [nm for nm, ok in zip(names, np.isfinite(arr).all(1), strict=True) if not ok]
             raise ValueError(f"points {missing} are not on photograph {photo}.")
         return arr
 

@@ -368,7 +368,7 @@ def symbolic_coplanarity():
     y_new = -c * X[1] / X[2]
     zero = {dw: 0, dp: 0, dk: 0}
     coeff = [sp.expand(sp.diff(y_new, d).subs(zero)) for d in (dw, dp, dk)]
-    y_lin = yt + sum(k * d for k, d in zip(coeff, (dw, dp, dk)))
+    y_lin = yt + sum(k * d for k, d in zip(coeff, (dw, dp, dk), strict=True))
     e121 = sp.expand(v_19 + (y_lin - yt))
     coeff += [sp.factor(sp.diff(v_19, tt)), sp.expand(sp.diff(v_19, tn))]
     l_121 = y1 - yt
@@ -1322,7 +1322,6 @@ def _lm_run(x1, y1, x2, y2, c, w, A, start, *, tol, max_iter, system, gtol, vflo
         vround = 1e-14 * max(c, float(np.abs(x1).max()), float(np.abs(x2).max()))
         if w is not None:
             vround *= vfloor / V_EXACT
-    diag = np.diag_indices(5)
     for it in range(1, max_iter + 1):
         d = N.diagonal().copy()
         if not d.min() > 0:
@@ -2267,7 +2266,6 @@ def relative_orientation_batch(left, right, c, *, initial=None, tol=1e-12, max_i
     gtol = positive(gtol, "gtol")
     x1, y1 = left[..., 0], left[..., 1]
     x2, y2 = right[..., 0], right[..., 1]
-    scale = np.maximum(np.abs(left).max((1, 2)), np.abs(right).max((1, 2)))
     vfloor = np.full(m, V_EXACT)                            # as for one pair (unit weights)
     A0 = _rot_stack(q0)
     r = _lm_chunks(x1, y1, x2, y2, c, A0, tol=tol, max_iter=max_iter, gtol=gtol, vfloor=vfloor)

@@ -61,7 +61,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, field
-from typing import Mapping, Sequence
+from collections.abc import Mapping
 
 import numpy as np
 
@@ -633,7 +633,7 @@ def homogenization_design(strip: StripFormation, method="omega-kappa", *, keep=(
     A_main = np.vstack(rowsA)
     n_obs = A_main.shape[0]
     A_nuis = np.zeros((n_obs, len(nuis)))
-    for c, (j, kind, comp) in enumerate(nuis):
+    for c, (j, kind, _comp) in enumerate(nuis):
         ry, rz, Yz = rows[j - 1]
         if kind == "shiftY":
             A_nuis[ry, c] = 1.0
@@ -989,7 +989,7 @@ def orient_strip(photos, c, *, Bx=None, errors=None, reread_sigma=None, seed=0) 
     return OrientedStrip(orientations, angles, models, form_strip(models), float(Bx))
 
 
-def reorient_strip(photos, c, homogenization: "Homogenization", *, errors=None, **kwargs) -> OrientedStrip:
+def reorient_strip(photos, c, homogenization: Homogenization, *, errors=None, **kwargs) -> OrientedStrip:
     """Form the strip again with the ``Δω, Δκ`` of an omega-kappa homogenization taken out.
 
     The relative orientation of every model ``k`` gets ``-Δω_k, -Δκ_k`` (on top of
@@ -1051,8 +1051,8 @@ def derive_pass_point_discrepancies():
     dw = sp.symbols("domega1:4")
     dp = sp.symbols("dphi1:4")
     dk = sp.symbols("dkappa1:4")
-    dtau = dict(zip((2, 3), sp.symbols("dtau2:4")))
-    dnu = dict(zip((2, 3), sp.symbols("dnu2:4")))
+    dtau = dict(zip((2, 3), sp.symbols("dtau2:4"), strict=True))
+    dnu = dict(zip((2, 3), sp.symbols("dnu2:4"), strict=True))
     ex = sp.symbols("ex1:4")
     ey = sp.symbols("ey1:4")
 
@@ -1088,7 +1088,7 @@ def derive_pass_point_discrepancies():
 
     prev = model(1, p, 2, sp.Integer(0), 2)
     nxt = model(2, sp.Integer(0), 3, -p, 3)
-    dX, dY, dZ = (sp.expand(sp.diff(n - q, t).subs(t, 0)) for n, q in zip(nxt, prev))
+    dX, dY, dZ = (sp.expand(sp.diff(n - q, t).subs(t, 0)) for n, q in zip(nxt, prev, strict=True))
     to_YZ = {y: p * Ysym / B}
     dY_a = sp.expand(sp.Poly(dY, y).coeff_monomial(y**2) * y**2).subs(to_YZ).subs(p, c * B / Z)
     dZ_lin = sp.expand(sp.Poly(dZ, y).coeff_monomial(y) * y).subs(to_YZ).subs(p, c * B / Z)
