@@ -5,7 +5,7 @@ Elements in the order of :attr:`numphot.stereogram.RelativeOrientation.elements`
 Image coordinates in mm, principal point at the origin, ``(x, y, -c)`` rays.
 
 * ``numphot`` -- :func:`numphot.stereogram.relative_orientation`, the normal
-  stereogram of Molnár 1.2.2 (y-parallaxes only, unit weights).
+  stereogram of Molnár 1.2.2 (y-parallaxes only, unit weights; least squares of (1.9)).
 * ``numphot batched`` -- :func:`numphot.stereogram.relative_orientation_batch` on
   all pairs at once (same iteration, vectorized); used by :func:`numphot_batch`.
 * ``bundle`` -- :func:`numphot.bundle.bundle_relative_orientation`: the rigorous
