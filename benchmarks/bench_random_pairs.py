@@ -88,8 +88,8 @@ def figures(n_pairs, methods=("lsq", "molnar")):
             a = acceptance(n_pairs, angle, sigma, method)
             key = f"random_pairs.{method}.{angle:g}.{'noisy' if sigma else 'noise_free'}"
             for name, val in a["counts"].items():
-                flat[f"{key}.{name}"] = val
-            flat[f"{key}.pairs"] = n_pairs
+                flat[f"{key}.{name}"] = int(val)
+            flat[f"{key}.pairs"] = int(n_pairs)
             rows.append([method, f"±{angle:g} rad", "5 µm" if sigma else "none", n_pairs,
                          a["counts"]["solved"], a["counts"]["error"], a["counts"]["wrong"],
                          ", ".join(f"{k} {v}" for k, v in a["causes"].items()) or "-",

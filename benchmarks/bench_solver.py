@@ -205,8 +205,15 @@ def write_results(figures, path=RESULTS_JSON):
             data = json.loads(path.read_text(encoding="utf-8"))
         except json.JSONDecodeError:
             data = {}
-    data.update({k: (float(v) if isinstance(v, (int, float, np.floating, np.integer)) else v)
-                 for k, v in figures.items()})
+    def plain(v):                  # JSON numbers: integers stay integers
+        if isinstance(v, (bool, np.bool_)):
+            return bool(v)
+        if isinstance(v, (int, np.integer)):
+            return int(v)
+        if isinstance(v, (float, np.floating)):
+            return float(v)
+        return v
+    data.update({k: plain(v) for k, v in figures.items()})
     path.write_text(json.dumps(dict(sorted(data.items())), indent=2) + "\n", encoding="utf-8")
     return data
 
