@@ -161,10 +161,12 @@ class RelativeOrientation:
     iterations : int
     history : list of IterationStep
     adjustment : numphot.adjust.Adjustment
-        The least-squares solution of the last iteration (``Qvv``, ``Qxx``, ...). Its
-        ``Qxx`` refers to the unknowns of (1.21): small rotations about the model axes and
-        ``tan_tau, tan_nu``; for tilts of 0.1 rad the cofactors of ``omega, phi, kappa``
-        (and of the correlated ``tan_tau``) differ from these by up to about 10 %.
+        The linearized problem at the result (``Qvv``, ``Qxx``, ...): for "lsq" the full
+        Jacobian of (1.9) (:func:`jacobian_1_9`), for "molnar" the (1.21) of the last
+        iteration. Its ``Qxx`` refers to small rotations of the transformed photograph
+        about the model axes and ``tan_tau, tan_nu``; for tilts of 0.1 rad the cofactors of
+        ``omega, phi, kappa`` (and of the correlated ``tan_tau``) differ from these by up to
+        about 10 %.
     c : float
         Principal distance (mm).
     right_t : ndarray (n, 2)
