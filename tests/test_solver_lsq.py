@@ -261,3 +261,21 @@ def test_adjust_cond_limit_is_a_parameter_and_messages_tell_the_cases_apart():
         adjust(B, np.ones(15), names=list(UNKNOWNS))
     assert "ill-conditioned" not in str(info.value)
     assert "domega" in str(info.value) and "tan_nu" in str(info.value)
+
+
+def test_batch_second_start_like_the_single_solver():
+    # at +-0.3 rad first steps are damped: both solvers try the linearized start and keep
+    # the zero start unless the other is clearly (not by round-off) lower
+    ps = [random_pair(s, max_angle=0.3, max_tan=0.05, n_points=(12, 12)) for s in range(40)]
+    c = ps[0].c
+    L = np.stack([p.left * (c / p.c) for p in ps])
+    R = np.stack([p.right * (c / p.c) for p in ps])
+    b = relative_orientation_batch(L, R, c, on_failure="nan")
+    for k in range(len(ps)):
+        try:
+            r = relative_orientation(L[k], R[k], c)
+        except ValueError:
+            assert not b.converged[k]
+            continue
+        np.testing.assert_allclose(b.elements[k], r.elements, atol=1e-9)
+        assert b.start[k] == r.start

@@ -1476,7 +1476,12 @@ def _solve_lsq(left, right, c, *, initial, tol, max_iter, P, names, system, star
     good = [r for r in runs if r.ok]
     if not good:
         raise _failure(runs, tol, max_iter)
-    best = min(good, key=lambda r: r.S)
+    # a later start wins only with a clearly lower sum of squares (not by round-off)
+    s_round = n * (1e-14 * max(c, float(np.abs(left).max()), float(np.abs(right).max()))) ** 2
+    best = good[0]
+    for r in good[1:]:
+        if r.S < best.S * (1 - _S_NOISE) - s_round:
+            best = r
     # v = A x - l at x = (0, 0, 0, tan_tau, tan_nu): l = y' - y''_t for (1.9)
     l = best.J[:, 3] * best.tan_tau + best.J[:, 4] * best.tan_nu - best.v
     try:
@@ -1965,7 +1970,7 @@ def _lm_out(m, n, A):
     """The result arrays of :func:`_lm_batch` for ``m`` pairs of ``n`` points."""
     return dict(ok=np.zeros(m, bool), A=A.copy(), tt=np.zeros(m), tn=np.zeros(m), S=np.full(m, np.inf),
                 J=np.full((m, 5, n), np.nan), v=np.full((m, n), np.nan),
-                iterations=np.zeros(m, int), first_damped=np.zeros(m, bool), gn_first=np.full((m, 5), np.nan),
+                iterations=np.zeros(m, int), first_damped=np.zeros(m, bool), G_first=np.full((m, 6, 6), np.nan),
                 cause=np.full(m, "", dtype=object), gradient=np.full(m, np.nan))
 
 
@@ -2004,10 +2009,7 @@ def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor, out=None):
         step = _chol_solve(L, -g)
         step[~okc] = np.inf
         if it == 1:
-            L0, ok0 = _chol(N)
-            gf = _chol_solve(L0, -g)
-            gf[~ok0] = np.nan
-            out["gn_first"][idx] = gf
+            out["G_first"][idx] = G                   # N, g at the start: the linearized solution, if needed
         with np.errstate(invalid="ignore", over="ignore"):
             big = np.max(np.abs(step[:, :3]), axis=1)
             # predicted drop of the sum of squares: -(2 g.s + s.N.s) = -g.s + lam s.D.s
@@ -2271,18 +2273,27 @@ def relative_orientation_batch(left, right, c, *, initial=None, tol=1e-12, max_i
     vfloor = np.full(m, V_EXACT)                            # as for one pair (unit weights)
     A0 = _rot_stack(q0)
     r = _lm_chunks(x1, y1, x2, y2, c, A0, tol=tol, max_iter=max_iter, gtol=gtol, vfloor=vfloor)
-    second = ~r["ok"] | r["first_damped"]
-    second &= np.all(np.isfinite(r["gn_first"]), axis=1)
+    second = (~r["ok"] | r["first_damped"]) & np.isfinite(r["G_first"][:, 0, 0])
     start = np.zeros(m, int)
     if second.any():
         s = np.flatnonzero(second)
-        dq = np.clip(r["gn_first"][s, :3], -MAX_STEP, MAX_STEP)
+        G0 = r["G_first"][s]
+        L0, ok0 = _chol(G0[:, :5, :5])
+        gf = _chol_solve(L0, -G0[:, :5, 5])
+        keep = ok0 & np.all(np.isfinite(gf), axis=1)
+        s, gf = s[keep], gf[keep]
+        second[:] = False
+        second[s] = True
+    if second.any():
+        dq = np.clip(gf[:, :3], -MAX_STEP, MAX_STEP)
         r2 = _lm_chunks(x1[s], y1[s], x2[s], y2[s], c, _rot_stack(dq) @ A0[s], tol=tol, max_iter=max_iter,
                         gtol=gtol, vfloor=vfloor[s])
-        better = r2["ok"] & (~r["ok"][s] | (r2["S"] < r["S"][s]))
+        s_round = n * (1e-14 * np.maximum(np.maximum(np.abs(left[s]).max((1, 2)), np.abs(right[s]).max((1, 2))),
+                                          c)) ** 2
+        better = r2["ok"] & (~r["ok"][s] | (r2["S"] < r["S"][s] * (1 - _S_NOISE) - s_round))
         b = s[better]
         for key in r:
-            if key in ("first_damped", "gn_first"):
+            if key in ("first_damped", "G_first"):
                 continue
             r[key][b] = r2[key][better]
         start[b] = 1
