@@ -12,7 +12,11 @@ Parts (README.md beside this file explains each):
 2. relative orientation, speed: time per orientation, numphot one at a time and batched;
 3. residual diagnostics: numphot.adjust against statsmodels' OLSInfluence and brute force;
 4. Monte Carlo: Table 2.6 (numphot.blunders.table_2_6) batched against one at a time;
-5. the course: execution time of every notebook, the Q_vv explorer's response.
+5. the course: execution time of every notebook, the Q_vv explorer's response;
+6. the solver side by side (numphot, a hand-written numpy Gauss-Newton, OpenCV), adjust
+   against a bare QR solve, import times, and the random-pair acceptance run
+   (bench_solver.py, bench_random_pairs.py); these figures are also written to
+   benchmarks/results.json (merged by key).
 
 The exit status is 1 if an accuracy comparison fails (part 1 or the agreement of
 part 3), 0 otherwise; speed targets are reported as met or missed but do not fail
@@ -87,6 +91,8 @@ def settings(args):
         "diag_ro": 20 if q else 200, "diag_random": 10 if q else 100,
         "mc_trials": 5 if q else 100, "mc_single": 30 if q else 400,
         "explorer_repeat": 20 if q else 100, "noise_free": 5 if q else 50,
+        "solver_pairs": 30 if q else 50, "solver_repeat": 5 if q else 15, "solver_batch": 2000 if q else 20000,
+        "random_pairs": 100 if q else 2000,
     }
     return s
 
@@ -114,7 +120,7 @@ def part1(s, checks, methods):
         # numphot against the bundle, element by element
         ratio, ok = acc.compare_with_bundle(rows["numphot"]["rms"], ref)
         checks.append(Check("1", f"numphot RMS = bundle RMS within 5 % ({terrain})", ok.all(),
-                            "numphot/bundle - 1: " + ", ".join(f"{e} {r * 100:+.2f} %" for e, r in zip(PER_ELEMENT, ratio)),
+                            "numphot/bundle - 1: " + ", ".join(f"{e} {r * 100:+.2f} %" for e, r in zip(PER_ELEMENT, ratio, strict=True)),
                             fatal=True))
         # what the least-squares theory predicts: sigma_py = sqrt(2) sigma for y' - y'', Qxx of (1.21)
         from numphot.stereogram import relative_orientation_batch
@@ -142,7 +148,7 @@ def part1(s, checks, methods):
             gross = len(e) - int(good.sum())
             checks.append(Check("1", f"numphot no worse than {name} ({terrain})", okc.all(),
                                 f"on the {int(good.sum())} pairs {name} got right ({gross} failed or gross): numphot/{name} - 1: "
-                                + ", ".join(f"{el} {r * 100:+.1f} %" for el, r in zip(PER_ELEMENT, rat)), fatal=True))
+                                + ", ".join(f"{el} {r * 100:+.1f} %" for el, r in zip(PER_ELEMENT, rat, strict=True)), fatal=True))
         # error-free pairs: every method must give the truth
         nf = {}
         k = s["noise_free"]
@@ -231,6 +237,36 @@ def part4(s, checks):
             "trials": s["mc_trials"]}
 
 
+# ----------------------------------------------------------------------------- part 6
+def part6(s, checks):
+    import bench_random_pairs as rp
+    import bench_solver as sv
+
+    log("part 6: solver side by side, adjust, imports, random pairs")
+    f = sv.measure(k=s["solver_pairs"], repeat=s["solver_repeat"], batch=s["solver_batch"])
+    f.update(sv.import_times(repeat=1 if s["random_pairs"] < 1000 else 3))
+    log("  random pairs")
+    flat, table = rp.figures(s["random_pairs"])
+    f.update(flat)
+    checks.append(Check("6", "one orientation <= 1.5x a hand-written numpy Gauss-Newton",
+                        f["solver.single_vs_numpy_gn"] <= 1.5,
+                        f"{f['solver.single_ms']:.3f} ms vs {f['solver.numpy_gn_ms']:.3f} ms "
+                        f"({f['solver.single_vs_numpy_gn']:.2f}x)"))
+    if "solver.opencv_ms" in f:
+        checks.append(Check("6", "one orientation faster than findEssentialMat + recoverPose",
+                            f["solver.single_ms"] < f["solver.opencv_ms"],
+                            f"{f['solver.single_ms']:.3f} ms vs {f['solver.opencv_ms']:.3f} ms"))
+    checks.append(Check("6", "adjust 15 x 5 within 2x a bare QR solve", f["adjust.vs_bare_qr"] <= 2.0,
+                        f"{f['adjust.ms'] * 1e3:.1f} µs vs {f['adjust.bare_qr_ms'] * 1e3:.1f} µs "
+                        f"({f['adjust.vs_bare_qr']:.2f}x)"))
+    checks.append(Check("6", ">= 100,000 orientations/s (batched, with Qvv)", f["solver.batch_per_s"] >= 1e5,
+                        f"{f['solver.batch_per_s']:,.0f}/s on {int(f['solver.batch_pairs']):,} pairs"))
+    silent = sum(v for k, v in flat.items() if k.startswith("random_pairs.lsq.") and k.endswith(".wrong"))
+    checks.append(Check("6", "no silent wrong answer on the random pairs (least squares)", silent == 0,
+                        f"{silent} wrong of {4 * s['random_pairs']} pairs", fatal=True))
+    return {"figures": f, "random_table": table, "markdown": sv.markdown(f)}
+
+
 # ----------------------------------------------------------------------------- part 5
 def part5(s, checks):
     import bench_course as co
@@ -257,7 +293,7 @@ def part5(s, checks):
 
 
 # ----------------------------------------------------------------------------- report
-def report(s, machine, versions, checks, p1, p2, p3, p4, p5, methods, missing, elapsed, quick):
+def report(s, machine, versions, checks, p1, p2, p3, p4, p5, methods, missing, elapsed, quick, p6=None):
     L = []
     add = L.append
     add("# numphot benchmarks: results\n")
@@ -325,7 +361,7 @@ def report(s, machine, versions, checks, p1, p2, p3, p4, p5, methods, missing, e
                    f"{1 / r['median']:,.0f}"] for r in p2["rows"]]))
     add("\nBatched (no Qvv) throughput against batch size (the same pairs tiled): "
         + ", ".join(f"{n:,} pairs: {r:,.0f}/s" for n, r in p2["scan"])
-        + f". Iterations of Molnár's scheme to tol = 1e-12: mean {p2['iterations'][0]:.1f}, max {p2['iterations'][1]}.\n")
+        + f". Iterations of the least-squares solver to tol = 1e-12: mean {p2['iterations'][0]:.1f}, max {p2['iterations'][1]}.\n")
     # ---- part 3
     add("\n## 3. Residual diagnostics against statsmodels and brute force\n")
     add("Same linear problems `A x = l + v`, unit weights. Dictionary: redundancy number `q_ii = 1 − h_ii`; "
@@ -381,6 +417,22 @@ def report(s, machine, versions, checks, p1, p2, p3, p4, p5, methods, missing, e
                      + [["**total**", f"**{total:.1f}**", ""]]))
     else:
         add("\nNotebooks not executed in this run (`--quick` or `--no-course`).\n")
+    if p6 is not None:
+        add("\n## 6. The solver side by side, adjust, imports\n")
+        add("Measured in one run, the methods alternating round by round on the same 15-point pairs "
+            "(hilly ground, 5 µm); the fastest of the rounds (the least disturbed on a shared machine; the "
+            "medians are in results.json). *numpy Gauss-Newton* is the same model (1.9) with the same "
+            "analytic Jacobian solved by `numpy.linalg.lstsq`, without input checks, damping, second start "
+            "or stationarity test (`bench_solver.numpy_gauss_newton`). The same figures are in "
+            "[results.json](results.json).\n")
+        add(p6["markdown"])
+        add("\nRandom pairs (`numphot.simulate.random_pair`: c 85-310 mm, H = c (5 ... 40), "
+            "B = H (0.3 ... 0.7), 6-15 points, relief ±8 %, |tan τ|, |tan ν| <= 0.08): is every returned "
+            "result the least-squares minimum? Noise-free: the truth within 1e-9; with noise: a sum of "
+            "squares no larger than at the minimum scipy finds from the truth. *largest deviation*: from "
+            "the truth (noise-free) or from scipy's minimum where both reached the same sum of squares.\n")
+        add(p6["random_table"])
+        add("\n" + "For Molnár's iteration with noise, *silent wrong* counts its fixed points that are not the least-squares minimum: (1.21) balances a simplified equation, so its sum of squares is a little larger than the minimum (the elements differ by a small fraction of a standard deviation, chapter 07, section 13); noise-free, the 4 wrong ones at ±0.15 rad are fixed points 0.45-0.86 rad from the truth." + "\n")
     add("\n## What limits the numbers\n")
     add(limits(p1, p2, p3, p5))
     return "\n".join(L) + "\n"
@@ -394,13 +446,14 @@ def limits(p1, p2, p3, p5):
     tq, tn = by["numphot batched (with Qvv)"]["median"], by["numphot batched (no Qvv)"]["median"]
     flat = p1["terrains"]["flat"]["rows"]
     notes = [
-        f"- **numphot, one at a time** ({t1 * 1e3:.1f} ms): {it:.0f} iterations of Molnár's scheme, each a full "
-        "`numphot.adjust.adjust` (QR, rank check, result object) on a 15 x 5 system plus the re-projection (1.2); "
-        "the time is numpy call overhead on tiny arrays, not arithmetic.",
+        f"- **numphot, one at a time** ({t1 * 1e3:.2f} ms): {it:.0f} damped Gauss-Newton iterations with the "
+        "full Jacobian (one LAPACK Cholesky solve of 5 x 5 each), the input checks once, one final "
+        "`numphot.adjust` (QR) for Qxx and Qvv; the time is numpy call overhead on tiny arrays, not arithmetic.",
         f"- **numphot, batched** ({1 / tq:,.0f}/s with Qvv, {1 / tn:,.0f}/s without): elementwise array work on "
-        "(m, 15) arrays and stacked 5 x 5 solves per iteration; throughput is best around 1,000 pairs per call "
-        f"(see the scan). Molnár's iteration converges linearly ({it:.0f} iterations to tol = 1e-12; 1e-8 saved "
-        f"only ~15 % in a separate test); the Qvv matrices add {(tq / tn - 1) * 100:.0f} %.",
+        "(m, 15) arrays and the 5 x 5 systems of all pairs factorized entry by entry per iteration; throughput is "
+        f"best around 1,000 pairs per call (see the scan). The least-squares solver converges quadratically on "
+        f"error-free data ({it:.1f} iterations on average to tol = 1e-12); the Qvv matrices add "
+        f"{(tq / tn - 1) * 100:.0f} %.",
         f"- **bundle** ({by['bundle']['median'] * 1e3:.0f} ms): 3n + 5 = 50 unknowns with a dense 3-point numerical "
         "Jacobian (about 100 residual evaluations per Jacobian) in Levenberg-Marquardt. It is the reference, not a tool "
         "for many pairs; an analytic block-sparse Jacobian would make it an order of magnitude faster.",
@@ -463,10 +516,14 @@ def main(args):
                                       "max_diff_redundancy": np.nan}}
     p4 = part4(s, checks)
     p5 = part5(s, checks)
+    p6 = part6(s, checks)
     machine["load_end"] = bc.machine()["load"]
     versions = bc.versions()
     text = report(s, machine, versions, checks, p1, p2, p3, p4, p5, methods, missing,
-                  time.perf_counter() - t_start, args.quick)
+                  time.perf_counter() - t_start, args.quick, p6)
+    if not args.quick:
+        import bench_solver
+        bench_solver.write_results(p6["figures"])
     out = args.output or (Path(tempfile.gettempdir()) / "numphot-RESULTS-quick.md" if args.quick
                           else HERE / "RESULTS.md")
     out.write_text(text, encoding="utf-8")

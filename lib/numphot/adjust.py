@@ -43,18 +43,27 @@ from __future__ import annotations
 import warnings
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
+import scipy.linalg as sla
+from scipy.linalg import lapack
 
 from numphot._validate import positive
-import scipy.linalg as sla
 
-__all__ = ["adjust", "Adjustment", "NothingCheckedWarning"]
+__all__ = ["adjust", "Adjustment", "NothingCheckedWarning", "IllConditionedWarning"]
 
 #: Relative size of the smallest singular value of the equilibrated design
-#: matrix below which the unknowns are taken as not separable.
+#: matrix below which the unknowns are taken as not separable in the description of
+#: a null space (:func:`_inseparable`).
 RANK_RTOL = 1e-10
+#: Default hard limit of the condition number of the column-equilibrated (whitened)
+#: design matrix: above it :func:`adjust` refuses the problem as ill-conditioned.
+COND_LIMIT = 1e14
+#: Default start of the warning band: above it (and below the limit) a warning is given.
+COND_WARN = 1e10
+_EPS = float(np.finfo(float).eps)
+_UPPER = {}          # u -> upper-triangular mask of ones (u, u), to take R out of geqrf's output
 #: Geometric weight coefficients ``q_ii`` below this (relative to the
 #: cofactor of the observation) mean the observation cannot be checked.
 CHECKABLE_TOL = 1e-10
@@ -64,7 +73,13 @@ class NothingCheckedWarning(UserWarning):
     """Warned when the redundancy is zero: the residuals check nothing."""
 
 
+class IllConditionedWarning(UserWarning):
+    """Warned when the condition number lies in the warning band ``cond_warn < cond <= cond_limit``."""
+
+
 def _as_float_array(value, name, ndim):
+    if type(value) is np.ndarray and value.dtype == np.float64 and value.ndim == ndim:
+        return value
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError) as exc:
@@ -76,6 +91,8 @@ def _as_float_array(value, name, ndim):
 
 
 def _check_finite(arr, name):
+    if np.isfinite(arr).all():
+        return
     bad = ~np.isfinite(arr)
     if bad.any():
         where = np.argwhere(bad)[0]
@@ -90,7 +107,11 @@ def _weights(P, n):
     """Return ('none'|'diag'|'full', weight vector or matrix, upper Cholesky factor)."""
     if P is None:
         return "none", np.ones(n), None
-    P = np.asarray(P, dtype=float)
+    try:
+        P = np.asarray(P, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"weights P must be numbers (a vector of n weights or an n x n matrix); "
+                         f"got {P!r}.") from None
     if P.ndim == 1:
         if P.shape != (n,):
             raise ValueError(f"weights P must have one entry per observation ({n}); got {P.shape[0]}.")
@@ -117,15 +138,17 @@ def _weights(P, n):
     raise ValueError(f"P must be None, a vector of weights or a matrix; got an array of shape {P.shape}.")
 
 
-def _inseparable(Aw, names):
-    """Describe which unknowns cannot be separated (from the null space)."""
+def _inseparable(Aw, names, rtol=RANK_RTOL):
+    """Describe which unknowns cannot be separated (from the (near) null space)."""
     col = np.linalg.norm(Aw, axis=0)
     col[col == 0] = 1.0
     _, s, Vt = np.linalg.svd(Aw / col, full_matrices=True)
     u = Aw.shape[1]
     s_full = np.zeros(u)
     s_full[: s.size] = s
-    null = Vt[s_full <= RANK_RTOL * max(s_full.max(), 1e-300)]
+    null = Vt[s_full <= max(rtol, RANK_RTOL) * max(s_full.max(), 1e-300)]
+    if null.size == 0:
+        null = Vt[-1:]
     parts = []
     for vec in null:
         vec = vec / np.abs(vec).max()
@@ -168,6 +191,7 @@ class Adjustment:
     names: tuple
     _Q1: np.ndarray = field(repr=False)  # orthonormal basis of the whitened column space
     _Rw: np.ndarray | None = field(repr=False)  # upper Cholesky factor of P (full P only)
+    cond: float = float("nan")  # condition number estimate of the equilibrated design matrix
 
     # ----------------------------------------------------------- sizes
     @property
@@ -369,7 +393,8 @@ class Adjustment:
         return out
 
 
-def adjust(A, l, P=None, *, names: Sequence[str] | None = None) -> Adjustment:
+def adjust(A, l, P=None, *, names: Sequence[str] | None = None, cond_limit: float = COND_LIMIT,
+           cond_warn: float = COND_WARN) -> Adjustment:
     """Adjust indirect observations ``A x = l + v`` by least squares, Molnár (2.1).
 
     Parameters
@@ -385,6 +410,16 @@ def adjust(A, l, P=None, *, names: Sequence[str] | None = None) -> Adjustment:
         ``W = Q_ll^-1``.
     names : sequence of str, optional
         Names of the unknowns, used in error messages (default ``x0, x1, ...``).
+    cond_limit : float
+        Largest accepted condition number of the column-equilibrated, whitened design
+        matrix (1-norm estimate from the triangular factor of its QR decomposition,
+        within a factor ``u`` of the 2-norm one). Above it the problem is refused as
+        *ill-conditioned*; a design matrix with an exact null space (a triangular
+        diagonal entry at round-off level) is refused as *rank deficient*. Default 1e14:
+        problems of condition 1e12 still give about four correct digits and are solved.
+    cond_warn : float
+        Start of the warning band: for ``cond_warn < cond <= cond_limit`` an
+        :class:`IllConditionedWarning` is issued (default 1e10).
 
     Returns
     -------
@@ -396,13 +431,16 @@ def adjust(A, l, P=None, *, names: Sequence[str] | None = None) -> Adjustment:
     ------
     ValueError
         For mismatched shapes, non-finite values, fewer observations than
-        unknowns, bad weights, or a design matrix whose columns are linearly
-        dependent (the message names the unknowns that cannot be separated).
+        unknowns, bad weights, a rank-deficient design matrix (the message names the
+        unknowns that cannot be separated) or an ill-conditioned one (the message gives
+        the condition number).
 
     Warns
     -----
     NothingCheckedWarning
         When ``n == u``: the solution fits exactly and the residuals check nothing.
+    IllConditionedWarning
+        When the condition number lies between ``cond_warn`` and ``cond_limit``.
 
     Examples
     --------
@@ -442,36 +480,82 @@ def adjust(A, l, P=None, *, names: Sequence[str] | None = None) -> Adjustment:
             f"{n} observations cannot determine {u} unknowns; add at least {u - n} more observation(s)."
         )
     kind, Pm, Rw = _weights(P, n)
+    cond_limit, cond_warn = _limit(cond_limit, "cond_limit"), _limit(cond_warn, "cond_warn")
+    return _solve(A, l, kind, Pm, Rw, names, cond_limit, cond_warn)
 
+
+def _limit(value, name):
+    """A condition-number limit: a number >= 1 (inf allowed)."""
+    if isinstance(value, (bool, str, bytes)) or value is None:
+        raise TypeError(f"{name} must be a number >= 1 (a condition number, inf allowed); got {value!r}.")
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be a number >= 1 (a condition number, inf allowed); got {value!r}.") from None
+    if not v >= 1:
+        raise ValueError(f"{name} must be a number >= 1 (a condition number, inf allowed); got {value!r}.")
+    return v
+
+
+def _solve(A, l, kind, Pm, Rw, names, cond_limit=COND_LIMIT, cond_warn=COND_WARN):
+    """The adjustment proper, for checked input (``kind, Pm, Rw`` from :func:`_weights`).
+
+    Callers that have validated their design matrix once (numphot.stereogram) call
+    this directly instead of :func:`adjust`.
+    """
+    n, u = A.shape
     if kind == "full":
         Aw = Rw @ A
         lw = Rw @ l
-    else:
+    elif kind == "diag":
         s = np.sqrt(Pm)
         Aw = s[:, None] * A
         lw = s * l
+    else:
+        Aw, lw = A, l
 
-    col = np.linalg.norm(Aw, axis=0)
-    zero = np.flatnonzero(col == 0)
-    if zero.size:
-        which = ", ".join(names[j] for j in zero)
+    col = np.sqrt(np.einsum("ij,ij->j", Aw, Aw))
+    if not col.all():
+        which = ", ".join(names[j] for j in np.flatnonzero(col == 0))
         raise ValueError(
             f"the observations do not depend on {which} at all (zero column in A): it cannot be determined. "
             "Remove it from the unknowns or add observations that depend on it."
         )
-    Q1, R = np.linalg.qr(Aw / col, mode="reduced")
-    dr = np.abs(np.diag(R))
-    if dr.min() <= RANK_RTOL * dr.max() or np.linalg.cond(R) > 1 / RANK_RTOL:
+    # QR of the column-equilibrated matrix straight from LAPACK (geqrf, orgqr): the same
+    # factorization as numpy.linalg.qr without its per-call overhead
+    qr, tau, _, info = lapack.dgeqrf(Aw / col)
+    mask = _UPPER.get(u)
+    if mask is None:
+        mask = _UPPER.setdefault(u, np.triu(np.ones((u, u))))
+    R = qr[:u] * mask
+    Q1, _, info = lapack.dorgqr(qr, tau)
+    dr = np.abs(R.diagonal())
+    if dr.min() <= max(n, u) * _EPS * 16 * dr.max():
         detail = _inseparable(Aw, names)
         raise ValueError(
             "the design matrix is rank deficient (a singular or critical configuration): the unknowns "
             f"{detail} cannot be separated by these observations. Add or move observations so that they do."
         )
     # x = D^-1 R^-1 Q1^T lw  with D = diag(col)
-    y = sla.solve_triangular(R, Q1.T @ lw, lower=False)
-    x = y / col
-    Rinv = sla.solve_triangular(R, np.eye(u), lower=False)
-    Qxx = (Rinv @ Rinv.T) / np.outer(col, col)
+    Rinv, info = lapack.dtrtri(R, lower=0)
+    cond = float(np.abs(R).sum(axis=0).max() * np.abs(Rinv).sum(axis=0).max())
+    if not cond <= cond_limit:
+        detail = _inseparable(Aw, names, rtol=1.0 / cond_limit)
+        raise ValueError(
+            f"the design matrix is ill-conditioned: condition number {cond:.3g} (of the column-"
+            f"equilibrated, whitened matrix) exceeds cond_limit={cond_limit:g}"
+            + (f"; the nearly dependent unknowns are {detail}" if detail else "")
+            + ". Add or move observations, or raise cond_limit if this many lost digits are acceptable."
+        )
+    if cond > cond_warn:
+        warnings.warn(
+            f"the design matrix is ill-conditioned: condition number {cond:.3g} > cond_warn={cond_warn:g}; "
+            f"about {int(np.log10(cond))} of 16 digits of the unknowns are lost.",
+            IllConditionedWarning,
+            stacklevel=3,
+        )
+    x = (Rinv @ (Q1.T @ lw)) / col
+    Qxx = (Rinv @ Rinv.T) / (col[:, None] * col[None, :])
     Qxx = 0.5 * (Qxx + Qxx.T)
     v = A @ x - l
     r = n - u
@@ -480,9 +564,9 @@ def adjust(A, l, P=None, *, names: Sequence[str] | None = None) -> Adjustment:
             f"the redundancy is zero ({n} observations for {u} unknowns): the residuals are zero and "
             "nothing is checked. Add observations to detect blunders.",
             NothingCheckedWarning,
-            stacklevel=2,
+            stacklevel=3,
         )
     Pstore = Pm if kind != "full" else Pm.copy()
     return Adjustment(
-        A=A.copy(), l=l.copy(), P=Pstore, x=x, v=v, Qxx=Qxx, r=r, names=names, _Q1=Q1, _Rw=Rw
+        A=A.copy(), l=l.copy(), P=Pstore, x=x, v=v, Qxx=Qxx, r=r, names=names, _Q1=Q1, _Rw=Rw, cond=cond
     )

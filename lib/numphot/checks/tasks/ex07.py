@@ -11,7 +11,7 @@ from numphot.checks._core import Expect, Mistake, register
 def data():
     d = st.relor_sample()
     names, left, right, c = d["names"], d["left"], d["right"], d["c"]
-    ro = st.relative_orientation(left, right, c, names=names)
+    ro = st.relative_orientation(left, right, c, names=names, method="molnar")   # the iteration of Tasks 1-2
     return list(names), np.asarray(left, float), np.asarray(right, float), float(c), ro
 
 
