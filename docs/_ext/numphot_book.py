@@ -68,9 +68,16 @@ def _toctree(app):
     return "\n".join(lines)
 
 
+HTML_ANCHOR = re.compile(r'^<a id="([A-Za-z0-9_-]+)"></a>[ \t]*$', re.M)
+
+
 def on_source_read(app, docname, source):
     if docname == app.config.root_doc and MARKER in source[0]:
         source[0] = source[0].replace(MARKER, _toctree(app))
+    if docname.endswith(".md") or app.env.doc2path(docname).suffix == ".md":
+        # `<a id="key"></a>` anchors (the bibliography's) work on GitHub and in JupyterLab;
+        # for MyST they become targets ``(key)=``, so that links like references.md#key resolve
+        source[0] = HTML_ANCHOR.sub(r"(\1)=", source[0])
 
 
 def copy_mathjax(app, exception):
