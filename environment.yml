@@ -10,6 +10,7 @@ dependencies:
   - matplotlib>=3.7
   - ipywidgets>=8,<9
   - ipympl>=0.9
+  - bqplot>=0.12.42
   - jupyterlab>=4,<5
   - sympy>=1.12
   - ipykernel>=6.25

@@ -10,10 +10,14 @@ from __future__ import annotations
 
 import functools
 import html
+import logging
 
 import ipywidgets as w
 
-__all__ = ["ErrorPanel"]
+__all__ = ["ErrorPanel", "log"]
+
+#: Every exception a widget callback raises is logged here as well as shown in the widget.
+log = logging.getLogger("numphot.widgets")
 
 
 class ErrorPanel:
@@ -42,6 +46,7 @@ class ErrorPanel:
     def __init__(self):
         self.widget = w.HTML(value="")
         self.message = ""
+        self.errors = 0
 
     def show(self, text: str, kind: str = "error") -> None:
         """Show ``text``; ``kind`` is 'error' (red) or 'warning' (orange)."""
@@ -70,8 +75,14 @@ class ErrorPanel:
             try:
                 return func(*args, **kwargs)
             except Exception as exc:  # noqa: BLE001 - shown to the student
-                name = "" if isinstance(exc, ValueError) else f"{type(exc).__name__}: "
+                if isinstance(exc, ValueError):
+                    name = ""
+                    log.info("%s: %s", func.__name__, exc)
+                else:   # a defect, not bad input: the traceback goes to the log
+                    name = f"{type(exc).__name__} in {func.__name__}: "
+                    log.exception("callback %s failed", func.__name__)
                 self.show(f"{name}{exc}")
+                self.errors += 1
                 return None
 
         return wrapper

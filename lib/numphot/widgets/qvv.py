@@ -1,50 +1,59 @@
 """Widget: the Q_vv explorer — move orientation points, watch the geometric weights.
 
-The left panel shows the model area with the orientation points of a
-relative orientation in the normal case.  A student drags a point with the
-mouse (ipympl), or picks it in the dropdown and nudges it with the arrow
-buttons, adds a point at a typed position or removes the selected one.
-After every change :func:`numphot.layouts.qvv_summary` computes the cofactor
-matrix of the residuals ``Q_vv`` (Molnár VIII.2, his "geometric weight
-coefficient matrix") and the picture follows at once:
+The left figure shows the model area with the orientation points of a relative
+orientation in the normal case; the right one the heat map of ``Q_vv`` (Molnár
+VIII.2, his "geometric weight coefficient matrix") with its values.  Both are
+bqplot marks, drawn by the browser: a student drags a point with the mouse and
+the browser moves it at once; the kernel only recomputes the numbers
+(:func:`numphot.layouts.qvv_summary`, :func:`numphot.widgets.model.point_reliability`)
+and sends them back.  Drag events are coalesced (:class:`~numphot.widgets.coalesce.Coalescer`):
+the newest position wins, at most one recompute per 40 ms, and the final one
+right at mouse-up.
 
-* open circles at the points with diameters proportional to ``sqrt(q_ii)``,
-  the scheme of Molnár's figures in 2.2.3.1.1 (red: poorly checked or not
-  checked at all);
-* dashed lines joining pairs of points whose 2 x 2 submatrix is nearly
-  singular (a blunder in one cannot be told from one in the other, example D);
-* the heat map of ``Q_vv`` (red positive, blue negative);
-* the readout: ``n``, ``r = n - 5``, ``trace(Q_vv)`` (= r, Molnár 2.21) and
-  ``q_ii``, ``sqrt(q_ii)`` of every point; warnings in orange.
+* open circles at the points, their diameter proportional to ``sqrt(q_ii)``
+  (red: poorly checked or not checked at all), with a legend of sizes;
+* dashed lines join pairs of points whose 2 x 2 submatrix is nearly singular
+  (a blunder in one cannot be told from one in the other, example D);
+* the readout table: per point ``r_i = q_ii``, ``sqrt(q_ii)``, Baarda's minimal
+  detectable blunder (with alpha and beta) and its largest effect on the five
+  elements (external reliability); ``n``, ``r``, ``trace(Q_vv) = r`` (2.21) and
+  the most dependent pair above it.
 
-With fewer than 6 points or a singular configuration the message says so and
-the last good picture stays; the points stay where the student put them.
-Artists are created once and updated (``set_offsets``, ``set_data``), so a
-change costs well under a millisecond of computing for 50 points.
+Bad input (fewer than 6 points, a singular layout, a point outside the model
+area, a field that is not a number) shows a message naming the field; the
+last valid picture stays, marked *stale*, the points stay where the student
+put them, and the picture recovers as soon as the input is valid again.
+Presets (Molnár A-F2, Hallert 6/9/15), undo/redo, a projector size, and
+:meth:`QvvExplorer.send_to` hands the layout to the blunder widget.
 """
 from __future__ import annotations
 
 import html
+import time
 
+import bqplot as bq
 import ipywidgets as w
 import numpy as np
-from matplotlib.collections import LineCollection
-from matplotlib.patches import Rectangle
 
-from numphot.layouts import hallert, molnar, qvv_summary
+from numphot.layouts import qvv_summary
 from numphot.widgets.base import ErrorPanel
+from numphot.widgets.coalesce import Coalescer
+from numphot.widgets.model import (ELEMENT_NAMES, PRESETS, UndoStack, check_number, check_position,
+                                   point_reliability, preset_layout)
 
-__all__ = ["QvvExplorer"]
+__all__ = ["QvvExplorer", "SIZES"]
 
-_CIRCLE_PT = 42.0  # circle diameter in points for sqrt(q_ii) = 1
-
-
-def _is_canvas_widget(canvas):
-    return isinstance(canvas, w.DOMWidget)
+#: Screen sizes: figure width/height (px), circle area (px^2) for q_ii = 1, font size (px).
+SIZES = {
+    "laptop": {"fig_w": 330, "fig_h": 380, "heat_w": 380, "circle": 1600, "dot": 36, "font": 12},
+    "projector": {"fig_w": 470, "fig_h": 540, "heat_w": 540, "circle": 3200, "dot": 70, "font": 18},
+}
+_STALE_BG = {"fill": "#f4f4f4"}
+_OK_BG = {"fill": "white"}
 
 
 class QvvExplorer:
-    """Interactive layout of orientation points and its ``Q_vv``.
+    """Interactive layout of orientation points and its ``Q_vv`` (bqplot, drawn in the browser).
 
     Parameters
     ----------
@@ -53,35 +62,36 @@ class QvvExplorer:
     xy : array_like, shape (n, 2)
         Left image coordinates in mm.
     b, d, c : float
-        Image base, half-width of the model area and principal distance (mm);
-        ``b`` and ``d`` draw the model area, ``b`` and ``c`` enter the design
-        matrix (``Q_vv`` does not depend on them in the normal case).
+        Image base, half-width of the model area and principal distance (mm).
     step : float
         Initial nudge step in mm.
-    pick_radius : float
-        A mouse press within this distance (mm) of a point grabs it.
+    sigma, alpha, beta : float
+        A-priori standard error of a y-parallax (mm), significance level and
+        power of Baarda's test for the minimal detectable blunder.
+    limit : float, optional
+        Points must stay within ``|x|, |y| <= limit`` mm (default ``max(b, d)``, or
+        farther if the starting layout reaches farther: Molnár's D has a point at 90.9 mm).
 
     Attributes
     ----------
-    names : tuple of str
-        Current point names.
-    xy : ndarray (n, 2)
-        Current coordinates (a copy).
+    names, xy
+        Current point names and coordinates in mm (a copy).
     summary : numphot.layouts.QvvSummary
-        The last successful computation (what the picture shows).
+        The last valid computation (what the picture shows).
+    reliability : numphot.widgets.model.Reliability
+    stale : bool
+        True while the input is invalid and the picture is the last valid one.
     readout_text : str
         Plain text of the readout.
     timings : dict
-        Seconds of the last update: ``recompute`` (qvv_summary), ``artists``
-        (updating the artists and the readout), ``draw_idle``.
+        Seconds of the last update: ``recompute`` and ``send``.
+    updates : int
+        Number of pictures sent to the browser.
     panel : ErrorPanel
-        ``panel.message``: the error or warning now shown.
     widget : ipywidgets.Box
-        What the notebook displays.
 
     Examples
     --------
-    >>> import matplotlib; matplotlib.use("Agg")
     >>> ex = QvvExplorer.from_layout("E")
     >>> ex.summary.r, ex.readout_text.splitlines()[0]
     (3, 'n = 8 points, u = 5 unknowns, r = n - u = 3, trace(Qvv) = 3.000')
@@ -90,62 +100,65 @@ class QvvExplorer:
     -79.1
     """
 
-    def __init__(self, names, xy, b=90.0, d=90.0, c=152.0, *, step=5.0, pick_radius=8.0):
-        import matplotlib.pyplot as plt
-
+    def __init__(self, names, xy, b=90.0, d=90.0, c=152.0, *, step=5.0, sigma=0.01, alpha=0.001, beta=0.80,
+                 limit=None):
         self.b, self.d, self.c = float(b), float(d), float(c)
-        self.pick_radius = float(pick_radius)
+        self.sigma, self.alpha, self.beta = float(sigma), float(alpha), float(beta)
         names = [str(n) for n in names]
         xy = np.array(xy, dtype=float).reshape(-1, 2)
+        reach = float(np.abs(xy).max()) if xy.size and np.isfinite(xy).all() else 0.0
+        self.limit = float(limit) if limit is not None else max(self.b, self.d, reach)
         if len(names) != len(xy):
             raise ValueError(f"got {len(names)} names but {len(xy)} positions; give one x, y pair per name.")
-        self._names = names
-        self._xy = xy
+        self._names, self._xy = names, xy
         self._initial = (list(names), xy.copy())
-        self._drag = None
         self._new_count = 0
+        self._syncing = False
+        self._drag_from = None
         self.summary = None
+        self.reliability = None
+        self.stale = False
         self.readout_text = ""
         self.timings = {}
+        self.updates = 0
+        self.history = UndoStack()
         self.panel = ErrorPanel()
+        self.size = "laptop"
 
         # ---- controls
+        lay = w.Layout
+        self.preset = w.Dropdown(options=["(current)"] + list(PRESETS), value="(current)", description="layout",
+                                 layout=lay(width="190px"))
         self.point = w.Dropdown(options=self._names, value=self._names[0] if self._names else None,
-                                description="point", layout=w.Layout(width="170px"))
-        self.step = w.BoundedFloatText(value=float(step), min=0.01, max=1000.0, description="step (mm)",
-                                       layout=w.Layout(width="170px"))
+                                description="point", layout=lay(width="160px"))
+        self.step = w.FloatText(value=float(step), description="step (mm)", layout=lay(width="150px"))
         self.buttons = {}
         for key, icon, tip in (("left", "arrow-left", "move the point -x"), ("right", "arrow-right", "move the point +x"),
                                ("up", "arrow-up", "move the point +y"), ("down", "arrow-down", "move the point -y")):
-            self.buttons[key] = w.Button(icon=icon, tooltip=tip, layout=w.Layout(width="42px"))
+            self.buttons[key] = w.Button(icon=icon, tooltip=tip, layout=lay(width="36px"))
         self.remove_button = w.Button(description="remove", icon="trash", tooltip="remove the selected point",
-                                      layout=w.Layout(width="100px"))
-        self.reset_button = w.Button(description="reset", icon="undo", tooltip="back to the starting layout",
-                                     layout=w.Layout(width="100px"))
-        self.new_name = w.Text(value="", placeholder="name", description="new", layout=w.Layout(width="170px"))
-        self.new_x = w.FloatText(value=round(self.b / 2, 3), description="x (mm)", layout=w.Layout(width="150px"))
-        self.new_y = w.FloatText(value=0.0, description="y (mm)", layout=w.Layout(width="150px"))
+                                      layout=lay(width="90px"))
+        self.undo_button = w.Button(description="undo", icon="undo", tooltip="undo the last change",
+                                    layout=lay(width="80px"))
+        self.redo_button = w.Button(description="redo", icon="repeat", tooltip="redo what undo took back",
+                                    layout=lay(width="80px"))
+        self.reset_button = w.Button(description="reset", icon="refresh", tooltip="back to the starting layout",
+                                     layout=lay(width="80px"))
+        self.new_name = w.Text(value="", placeholder="name", description="new", layout=lay(width="150px"))
+        self.new_x = w.FloatText(value=round(self.b / 2, 3), description="x (mm)", layout=lay(width="140px"))
+        self.new_y = w.FloatText(value=0.0, description="y (mm)", layout=lay(width="140px"))
         self.add_button = w.Button(description="add", icon="plus", tooltip="add a point at (x, y)",
-                                   layout=w.Layout(width="80px"))
-        self.readout = w.HTML()
+                                   layout=lay(width="70px"))
+        self.projector = w.ToggleButton(value=False, description="projector", icon="television",
+                                        tooltip="larger fonts and markers for a 1920x1080 projector",
+                                        layout=lay(width="110px"))
+        for wdg in (self.preset, self.point, self.step, self.new_name, self.new_x, self.new_y):
+            wdg.style.description_width = "58px"
+        self.readout = w.HTML(layout=lay(min_width="270px"))
+        self.legend = w.HTML()
 
-        # ---- figure
-        with plt.ioff():
-            self.fig, (self.ax, self.ax_q) = plt.subplots(1, 2, figsize=(9.6, 4.6),
-                                                          gridspec_kw={"width_ratios": [1.0, 1.1]})
-        self._build_artists()
-        canvas = self.fig.canvas
-        if _is_canvas_widget(canvas):
-            canvas.header_visible = False
-            canvas.toolbar_visible = False
-            figure_box = canvas
-        else:  # e.g. Agg in tests
-            figure_box = w.HTML("<i>(the figure needs the ipympl backend: %matplotlib widget)</i>")
-        self._cids = [
-            canvas.mpl_connect("button_press_event", self.on_press),
-            canvas.mpl_connect("motion_notify_event", self.on_motion),
-            canvas.mpl_connect("button_release_event", self.on_release),
-        ]
+        # ---- figures
+        self._build_figures()
 
         # ---- callbacks (guarded: errors become messages)
         self.update = self.panel.guard(self._update)
@@ -155,22 +168,37 @@ class QvvExplorer:
         self.add_point = self.panel.guard(self._add_point)
         self.remove_point = self.panel.guard(self._remove_point)
         self.reset = self.panel.guard(self._reset)
+        self.undo = self.panel.guard(self._undo)
+        self.redo = self.panel.guard(self._redo)
+        self.load_preset = self.panel.guard(self._load_preset)
+        self._coalescer = Coalescer(self.update)
         self.point.observe(lambda ch: self._highlight(), names="value")
         moves = {"left": (-1, 0), "right": (1, 0), "up": (0, 1), "down": (0, -1)}
         for key, (sx, sy) in moves.items():
-            self.buttons[key].on_click(lambda _b, sx=sx, sy=sy: self.nudge(sx * self.step.value, sy * self.step.value))
+            self.buttons[key].on_click(lambda _b, sx=sx, sy=sy: self._nudge_clicked(sx, sy))
         self.remove_button.on_click(lambda _b: self.remove_point())
         self.reset_button.on_click(lambda _b: self.reset())
+        self.undo_button.on_click(lambda _b: self.undo())
+        self.redo_button.on_click(lambda _b: self.redo())
         self.add_button.on_click(lambda _b: self.add_point(self.new_name.value, self.new_x.value, self.new_y.value))
+        self.preset.observe(self._on_preset, names="value")
+        self.projector.observe(lambda ch: self.set_size("projector" if ch["new"] else "laptop"), names="value")
+        self.dots.observe(self._on_dots_moved, names=["x", "y"])
+        self.dots.on_drag_start(self._on_drag_start)
+        self.dots.on_drag_end(self._on_drag_end)
 
         pad = w.HBox([self.buttons["left"], self.buttons["up"], self.buttons["down"], self.buttons["right"]])
+        wrap = lay(flex_flow="row wrap", align_items="center")
         controls = w.VBox([
-            w.HBox([self.point, self.step, pad, self.remove_button, self.reset_button]),
-            w.HBox([self.new_name, self.new_x, self.new_y, self.add_button]),
+            w.HBox([self.preset, self.point, self.step, pad, self.remove_button], layout=wrap),
+            w.HBox([self.new_name, self.new_x, self.new_y, self.add_button, self.undo_button, self.redo_button,
+                    self.reset_button, self.projector], layout=wrap),
             self.panel.widget,
-            self.readout,
         ])
-        self.widget = w.VBox([figure_box, controls])
+        side = w.VBox([self.readout, self.legend], layout=lay(margin="0 0 0 6px"))
+        self.figures = w.HBox([self.fig, self.heat_fig, side], layout=lay(flex_flow="row wrap"))
+        self.widget = w.VBox([self.figures, controls], layout=lay(max_width="100%"))
+        self.widget.add_class("numphot-qvv-explorer")
         self.update()
 
     # ------------------------------------------------------------------ construction
@@ -180,16 +208,69 @@ class QvvExplorer:
 
         Examples
         --------
-        >>> import matplotlib; matplotlib.use("Agg")
         >>> QvvExplorer.from_layout(9).summary.r
         4
         """
         key = str(name).strip()
-        if key in ("6", "9", "15"):
-            names, xy = hallert(int(key), b, d)
-        else:
-            names, xy = molnar(key, b, d)
+        label = f"Hallert {key}" if key in ("6", "9", "15") else f"Molnár {key}"
+        names, xy = preset_layout(label, b, d)
         return cls(names, xy, b, d, c, **kwargs)
+
+    def _scales(self):
+        """x and y scales of the points figure: equal mm per pixel, the model area with a margin."""
+        sz = SIZES[self.size]
+        m = self._margin
+        pw, ph = sz["fig_w"] - m["left"] - m["right"], sz["fig_h"] - m["top"] - m["bottom"]
+        ylo, yhi = -1.3 * self.d, 1.3 * self.d
+        xspan = (yhi - ylo) * pw / ph
+        xmid = 0.5 * self.b
+        return (xmid - xspan / 2, xmid + xspan / 2), (ylo, yhi)
+
+    def _build_figures(self):
+        sz = SIZES[self.size]
+        self._margin = {"top": 30, "bottom": 40, "left": 50, "right": 10}
+        (x0, x1), (y0, y1) = self._scales()
+        self.sx, self.sy = bq.LinearScale(min=x0, max=x1), bq.LinearScale(min=y0, max=y1)
+        sc = {"x": self.sx, "y": self.sy}
+        b, d = self.b, self.d
+        area = bq.Lines(x=[0, b, b, 0, 0], y=[-d, -d, d, d, -d], scales=sc, colors=["#999"],
+                        line_style="dashed", stroke_width=1)
+        self.pairs = bq.Lines(x=[[0, 0]], y=[[0, 0]], scales=sc, colors=["#b35c00"], line_style="dashed",
+                              stroke_width=2, visible=False)
+        self.circles = bq.Scatter(x=self._xy[:, 0], y=self._xy[:, 1], scales={**sc, "size": bq.LinearScale(min=0, max=1)},
+                                  size=np.ones(len(self._xy)), default_size=sz["circle"], fill=False,
+                                  colors=["#1f77b4"], stroke_width=2, marker="circle")
+        self.selected = bq.Scatter(x=[0.0], y=[0.0], scales=sc, default_size=sz["dot"] * 8, fill=False,
+                                   colors=["#2ca02c"], stroke_width=3, marker="circle")
+        self.dots = bq.Scatter(x=self._xy[:, 0], y=self._xy[:, 1], scales=sc, default_size=sz["dot"],
+                               colors=["#222"], names=list(self._names), display_names=True, names_unique=False,
+                               enable_move=True, update_on_move=True, marker="circle",
+                               tooltip=None)
+        # the circles follow the dragged dot in the browser, before the kernel answers
+        self._links = [w.jsdlink((self.dots, "x"), (self.circles, "x")),
+                       w.jsdlink((self.dots, "y"), (self.circles, "y"))]
+        ax_x = bq.Axis(scale=self.sx, label="x' (mm)", grid_lines="none")
+        ax_y = bq.Axis(scale=self.sy, orientation="vertical", label="y' (mm)", grid_lines="none")
+        self.fig = bq.Figure(marks=[area, self.pairs, self.circles, self.selected, self.dots], axes=[ax_x, ax_y],
+                             fig_margin=dict(self._margin), padding_x=0.0, padding_y=0.0,
+                             title="points; circles: √q_ii", animation_duration=0,
+                             layout=w.Layout(width=f"{sz['fig_w']}px", height=f"{sz['fig_h']}px"))
+        self.fig.add_class("numphot-points")
+        self.row_scale, self.col_scale = bq.OrdinalScale(), bq.OrdinalScale()
+        self.color_scale = bq.ColorScale(min=-1.0, max=1.0, colors=["#2166ac", "#f7f7f7", "#b2182b"])
+        n = len(self._names)
+        self.heat = bq.GridHeatMap(row=list(range(n)), column=list(range(n)), color=np.eye(n),
+                                   scales={"row": self.row_scale, "column": self.col_scale, "color": self.color_scale},
+                                   display_format=".2f", font_style={"font-size": "9px"}, stroke="white")
+        ax_r = bq.Axis(scale=self.row_scale, orientation="vertical", tick_style={"font-size": "10px"})
+        ax_c = bq.Axis(scale=self.col_scale, tick_style={"font-size": "10px"}, tick_rotate=-90)
+        ax_col = bq.ColorAxis(scale=self.color_scale, side="right", orientation="vertical")
+        self.heat_fig = bq.Figure(marks=[self.heat], axes=[ax_r, ax_c, ax_col], title="Q_vv (values in the cells)",
+                                  fig_margin={"top": 30, "bottom": 50, "left": 50, "right": 50},
+                                  padding_x=0.0, padding_y=0.0, animation_duration=0,
+                                  layout=w.Layout(width=f"{sz['heat_w']}px", height=f"{sz['fig_h']}px"))
+        self.heat_fig.add_class("numphot-qvv-heatmap")
+        self._axes_text = [ax_x, ax_y, ax_r, ax_c]
 
     # ------------------------------------------------------------------ state
     @property
@@ -205,20 +286,50 @@ class QvvExplorer:
     def _index(self, name):
         name = str(name)
         if name not in self._names:
-            raise ValueError(f"there is no point {name!r}; choose one of {', '.join(self._names)}.")
+            raise ValueError(f"point: there is no point {name!r}; choose one of {', '.join(self._names)}.")
         return self._names.index(name)
+
+    def _snapshot(self):
+        return (list(self._names), self._xy.copy())
+
+    def _restore(self, state):
+        names, xy = state
+        self._names, self._xy = list(names), np.array(xy, dtype=float).reshape(-1, 2)
+        self._sync_points()
+        self._update()
+
+    def _set_options(self, keep=None):
+        self._syncing = True
+        try:
+            self.point.options = list(self._names)
+            if keep in self._names:
+                self.point.value = keep
+            else:
+                self.point.value = self._names[0] if self._names else None
+        finally:
+            self._syncing = False
 
     def _select(self, name):
         """Make ``name`` the selected point (the one the buttons move or remove)."""
         self._index(name)
         self.point.value = str(name)
 
+    def _nudge_clicked(self, sx, sy):
+        try:
+            step = check_number(self.step.value, "step (mm)", lo=0.001, hi=2 * self.limit)
+        except ValueError as exc:
+            self.panel.show(str(exc))
+            return
+        self.nudge(sx * step, sy * step)
+
     def _nudge(self, dx, dy):
         """Move the selected point by ``(dx, dy)`` mm."""
         if self.point.value is None:
-            raise ValueError("no point selected; pick one in the dropdown first.")
+            raise ValueError("point: no point selected; pick one in the dropdown first.")
         i = self._index(self.point.value)
+        self.history.push(self._snapshot())
         self._xy[i] += (float(dx), float(dy))
+        self._sync_points()
         self._update()
 
     def _move_point(self, name, x, y):
@@ -226,8 +337,10 @@ class QvvExplorer:
         i = self._index(name)
         p = np.array([float(x), float(y)])
         if not np.isfinite(p).all():
-            raise ValueError(f"the new position of {name!r} must be finite numbers in mm; got ({x}, {y}).")
+            raise ValueError(f"point '{name}': the new position must be finite numbers in mm; got ({x}, {y}).")
+        self.history.push(self._snapshot())
         self._xy[i] = p
+        self._sync_points()
         self._update()
 
     def _add_point(self, name, x, y):
@@ -240,172 +353,293 @@ class QvvExplorer:
                 self._new_count += 1
                 name = f"N{self._new_count}"
         if name in self._names:
-            raise ValueError(f"a point {name!r} exists already; type another name or leave it empty.")
-        p = np.array([float(x), float(y)])
-        if not np.isfinite(p).all():
-            raise ValueError(f"the position of the new point must be finite numbers in mm; got ({x}, {y}).")
+            raise ValueError(f"field 'new': a point {name!r} exists already; type another name or leave it empty.")
+        try:
+            px = check_number(x, "x (mm)")
+            py = check_number(y, "y (mm)")
+        except ValueError as exc:
+            raise ValueError(f"{exc} (the position of the new point)") from None
+        check_position(name, px, py, self.limit)
+        self.history.push(self._snapshot())
         self._names.append(name)
-        self._xy = np.vstack([self._xy, p])
-        self.point.options = list(self._names)
-        self.point.value = name
+        self._xy = np.vstack([self._xy, [px, py]])
+        self._set_options(keep=name)
         self.new_name.value = ""
+        self._sync_points()
         self._update()
 
     def _remove_point(self, name=None):
         """Remove point ``name`` (default: the selected one)."""
         name = self.point.value if name is None else str(name)
         if name is None:
-            raise ValueError("no point selected; pick one in the dropdown first.")
+            raise ValueError("point: no point selected; pick one in the dropdown first.")
         i = self._index(name)
+        self.history.push(self._snapshot())
         del self._names[i]
         self._xy = np.delete(self._xy, i, axis=0)
-        self.point.options = list(self._names)
-        self.point.value = self._names[min(i, len(self._names) - 1)] if self._names else None
+        self._set_options(keep=self._names[min(i, len(self._names) - 1)] if self._names else None)
+        self._sync_points()
         self._update()
 
     def _reset(self):
+        self.history.push(self._snapshot())
         names, xy = self._initial
         self._names, self._xy = list(names), xy.copy()
-        self.point.options = list(self._names)
-        self.point.value = self._names[0]
+        self._set_options()
+        self._sync_points()
         self._update()
 
-    # ------------------------------------------------------------------ mouse
-    def _nearest(self, x, y):
-        if not len(self._xy):
-            return None
-        dist = np.hypot(self._xy[:, 0] - x, self._xy[:, 1] - y)
-        i = int(np.argmin(dist))
-        return i if dist[i] <= self.pick_radius else None
+    def _undo(self):
+        state = self.history.undo(self._snapshot())
+        keep = self.point.value
+        self._names, self._xy = list(state[0]), state[1].copy()
+        self._set_options(keep=keep)
+        self._sync_points()
+        self._update()
 
-    def on_press(self, event):
-        """Mouse press: grab the nearest point within ``pick_radius`` mm."""
-        if event.inaxes is not self.ax or event.xdata is None:
+    def _redo(self):
+        state = self.history.redo(self._snapshot())
+        keep = self.point.value
+        self._names, self._xy = list(state[0]), state[1].copy()
+        self._set_options(keep=keep)
+        self._sync_points()
+        self._update()
+
+    def _load_preset(self, label):
+        names, xy = preset_layout(label, self.b, self.d)
+        self.history.push(self._snapshot())
+        self._names, self._xy = list(names), xy
+        self._set_options()
+        self._sync_points()
+        self._update()
+
+    def _on_preset(self, change):
+        if change["new"] == "(current)":
             return
-        i = self._nearest(event.xdata, event.ydata)
-        if i is not None:
-            self._drag = i
-            self.point.value = self._names[i]
+        self.load_preset(change["new"])
+        self._syncing = True
+        try:
+            self.preset.value = "(current)"
+        finally:
+            self._syncing = False
 
-    def on_motion(self, event):
-        """Mouse move: the grabbed point follows."""
-        if self._drag is None or event.inaxes is not self.ax or event.xdata is None:
+    # ------------------------------------------------------------------ mouse (bqplot drag)
+    def _on_drag_start(self, _mark, event):
+        i = int(event.get("index", -1))
+        if 0 <= i < len(self._names):
+            self._drag_from = self._snapshot()
+            self._syncing = True
+            try:
+                self.point.value = self._names[i]
+            finally:
+                self._syncing = False
+
+    def _on_dots_moved(self, change):
+        """The browser moved a dot (during a drag): take the new positions, recompute soon."""
+        if self._syncing:
             return
-        self.move_point(self._names[self._drag], event.xdata, event.ydata)
+        x, y = np.asarray(self.dots.x, dtype=float), np.asarray(self.dots.y, dtype=float)
+        if x.shape != y.shape or len(x) != len(self._names):
+            return      # half of a message, or one from before the points changed: the next one is complete
+        self._xy = np.column_stack([x, y])
+        self._coalescer.request()
 
-    def on_release(self, event):
-        """Mouse release: let the point go."""
-        self._drag = None
+    def _on_drag_end(self, _mark, event):
+        """Mouse-up: the last position, and the final picture at once."""
+        i = int(event.get("index", -1))
+        pt = event.get("point") or {}
+        if 0 <= i < len(self._names) and "x" in pt and "y" in pt:
+            self._xy[i] = (float(pt["x"]), float(pt["y"]))
+            self._coalescer._pending = True
+        if self._drag_from is not None:
+            self.history.push(self._drag_from)
+            self._drag_from = None
+        self._coalescer.flush()
 
     # ------------------------------------------------------------------ drawing
-    def _build_artists(self):
-        ax, axq = self.ax, self.ax_q
-        b, d = self.b, self.d
-        ax.add_patch(Rectangle((0.0, -d), b, 2 * d, fill=False, ls="--", ec="0.6", lw=1.0, zorder=1))
-        self._pairs = LineCollection(
-            [], colors="#b35c00", linestyles="--", linewidths=1.5, zorder=2)
-        ax.add_collection(self._pairs)
-        self._circles = ax.scatter([], [], s=[], facecolors="none", edgecolors="tab:blue", linewidths=1.5, zorder=3)
-        self._dots = ax.scatter([], [], s=14, c="0.15", zorder=4)
-        self._sel = ax.scatter([], [], s=160, facecolors="none", edgecolors="tab:green", linewidths=2.0, zorder=5)
-        self._labels = []
-        self._tick_names = None
-        ax.set_aspect("equal", adjustable="box")
-        ax.set_xlabel("x' (mm)")
-        ax.set_ylabel("y' (mm)")
-        ax.set_title("points; circles: sqrt(q_ii)", fontsize=10)
-        self._image = axq.imshow(np.zeros((1, 1)), cmap="RdBu_r", vmin=-1.0, vmax=1.0, interpolation="nearest")
-        self.fig.colorbar(self._image, ax=axq, fraction=0.046, pad=0.04)
-        axq.set_title("Q_vv", fontsize=10)
-        self.fig.tight_layout()
+    def _sync_points(self):
+        """Send names and positions of the points to the browser (not an echo of a drag)."""
+        self._syncing = True
+        try:
+            with self.dots.hold_sync():
+                self.dots.x, self.dots.y = self._xy[:, 0].copy(), self._xy[:, 1].copy()
+                self.dots.names = self._label_names()
+            self.circles.x, self.circles.y = self._xy[:, 0].copy(), self._xy[:, 1].copy()
+        finally:
+            self._syncing = False
+        self._highlight()
 
-    def _limits(self):
-        lo = np.array([-0.25 * self.b, -1.3 * self.d])
-        hi = np.array([1.25 * self.b, 1.3 * self.d])
-        if len(self._xy):
-            lo = np.minimum(lo, self._xy.min(axis=0) - 0.1 * self.d)
-            hi = np.maximum(hi, self._xy.max(axis=0) + 0.1 * self.d)
-        return lo, hi
-
-    def _highlight(self, draw=True):
-        v = self.point.value
-        off = self._xy[[self._names.index(v)]] if v in self._names else np.empty((0, 2))
-        self._sel.set_offsets(off)
-        if draw:
-            self.fig.canvas.draw_idle()
-
-    def _redraw(self, s):
-        xy = self._xy
-        names = self._names
-        self._dots.set_offsets(xy)
-        self._circles.set_offsets(xy)
-        self._circles.set_sizes((_CIRCLE_PT * s.sqrt_qii) ** 2)
-        bad = set(s.weak) | set(s.uncheckable)
-        self._circles.set_edgecolors(["#b00020" if i in bad else "tab:blue" for i in range(s.n)])
-        self._pairs.set_segments([xy[[i, j]] for i, j, _ in s.dependent_pairs])
-        # labels: reuse Text artists, make or drop only the difference
-        while len(self._labels) < len(names):
-            self._labels.append(self.ax.annotate("", (0, 0), xytext=(4, 4), textcoords="offset points",
-                                                 fontsize=8, zorder=6))
-        while len(self._labels) > len(names):
-            self._labels.pop().remove()
+    def _label_names(self):
+        """Names for the labels; coincident points share one label ('1010, 1020'), so none overprints."""
         seen = {}
-        for t, n, p in zip(self._labels, names, xy):
-            key = (round(p[0], 1), round(p[1], 1))
-            k = seen.get(key, 0)              # stack the names of coincident points
-            seen[key] = k + 1
-            t.set_text(n)
-            t.xy = (p[0], p[1])
-            t.xyann = (4, 4 - 10 * k)
-        lo, hi = self._limits()
-        self.ax.set_xlim(lo[0], hi[0])
-        self.ax.set_ylim(lo[1], hi[1])
-        # heat map
-        n = s.n
-        if self._image.get_array().shape != (n, n):
-            self._image.set_extent((-0.5, n - 0.5, n - 0.5, -0.5))
-        if self._tick_names != tuple(names):
-            # names on the axes only while they are legible (text is the costly part of a draw)
-            ticks = np.arange(n) if n <= 20 else np.arange(0, n, 5)
-            labels = [names[i] for i in ticks] if n <= 20 else [str(i + 1) for i in ticks]
-            self.ax_q.set_xticks(ticks, labels, rotation=90, fontsize=7)
-            self.ax_q.set_yticks(ticks, labels, fontsize=7)
-            self._tick_names = tuple(names)
-        self._image.set_data(s.Qvv)
-        self._highlight(draw=False)
+        for k, p in enumerate(self._xy):
+            seen.setdefault((round(p[0], 1), round(p[1], 1)), []).append(k)
+        labels = list(self._names)
+        for ks in seen.values():
+            if len(ks) > 1:
+                labels[ks[0]] = ", ".join(self._names[k] for k in ks)
+                for k in ks[1:]:
+                    labels[k] = ""
+        return labels
 
-    def _write_readout(self, s):
+    def _highlight(self):
+        v = self.point.value
+        if v in self._names:
+            p = self._xy[self._names.index(v)]
+            self.selected.x, self.selected.y = [float(p[0])], [float(p[1])]
+            self.selected.visible = True
+        else:
+            self.selected.visible = False
+
+    def _mark_stale(self, stale):
+        self.stale = bool(stale)
+        style = _STALE_BG if stale else _OK_BG
+        for fig in (self.fig, self.heat_fig):
+            fig.background_style = dict(style)
+        self.heat_fig.title = ("STALE: last valid Q_vv (fix the input)" if stale else "Q_vv (values in the cells)")
+        if stale:
+            self.widget.add_class("numphot-stale")
+        else:
+            self.widget.remove_class("numphot-stale")
+
+    def _draw(self, s, rel):
+        sz = SIZES[self.size]
+        names = list(s.names)
+        with self.circles.hold_sync():
+            self.circles.x, self.circles.y = self._xy[:, 0].copy(), self._xy[:, 1].copy()
+            self.circles.size = np.clip(s.qii, 1e-4, None)
+            bad = set(s.weak) | set(s.uncheckable)
+            self.circles.colors = ["#b00020" if i in bad else "#1f77b4" for i in range(s.n)]
+        if s.dependent_pairs:
+            xy = self._xy
+            with self.pairs.hold_sync():
+                self.pairs.x = np.array([xy[[i, j], 0] for i, j, _ in s.dependent_pairs])
+                self.pairs.y = np.array([xy[[i, j], 1] for i, j, _ in s.dependent_pairs])
+                self.pairs.visible = True
+        else:
+            self.pairs.visible = False
+        with self.heat.hold_sync(), self.heat.hold_trait_notifications():
+            if list(self.heat.row) != names:
+                self.heat.row, self.heat.column = names, names
+            self.heat.color = s.Qvv.copy()
+            self.heat.display_format = ".2f" if s.n <= 16 else None
+            self.heat.font_style = {"font-size": f"{max(7, min(sz['font'], int(260 / max(s.n, 1) * 0.45)))}px"}
+
+    def _write_readout(self, s, rel):
         lines = [f"n = {s.n} points, u = {s.u} unknowns, r = n - u = {s.r}, trace(Qvv) = {s.trace:.3f}"]
         i_min = int(np.argmin(s.sqrt_qii))
         lines.append(f"average q_ii = r/n = {s.r / s.n:.3f}; smallest sqrt(q_ii) = {s.sqrt_qii[i_min]:.3f} "
                      f"({s.names[i_min]})")
-        lines += [f"{n:>6}  q_ii = {q:.3f}  sqrt(q_ii) = {r:.3f}" for n, q, r in zip(s.names, s.qii, s.sqrt_qii)]
-        self.readout_text = "\n".join(lines)
-        head = html.escape(lines[0]) + "<br>" + html.escape(lines[1])
-        rows = "".join(f"<tr><td>{html.escape(n)}</td><td>{q:.3f}</td><td>{r:.3f}</td></tr>"
-                       for n, q, r in zip(s.names, s.qii, s.sqrt_qii))
+        if rel.pair:
+            lines.append(f"most dependent pair: {rel.pair[0]}-{rel.pair[1]} (rho = {rel.pair[2]:+.2f})")
+        lines.append(f"MDB: Baarda, alpha = {rel.alpha:g}, beta = {rel.beta:g} (delta0 = {rel.delta0:.2f}), "
+                     f"sigma = {self.sigma:g} mm")
+        ext = []
+        for k in range(s.n):
+            e = rel.external[k]
+            if np.all(np.isnan(e)):
+                ext.append(("-", "-"))
+            else:
+                j = int(np.nanargmax(np.abs(e)))
+                ext.append((f"{1e3 * e[j]:+.3f}", ELEMENT_NAMES[j]))
+        rows_txt = []
+        for k, (n, q, r, m) in enumerate(zip(s.names, s.qii, s.sqrt_qii, rel.mdb, strict=True)):
+            mdb = f"{m:.3f}" if np.isfinite(m) else "inf"
+            rows_txt.append(f"{n:>6}  q_ii = {q:.3f}  sqrt(q_ii) = {r:.3f}  MDB = {mdb} mm  "
+                            f"effect = {ext[k][0]} mrad on {ext[k][1]}")
+        self.readout_text = "\n".join(lines + rows_txt)
+        fs = SIZES[self.size]["font"]
+        stale = ("<div style='color:#b00020;font-weight:bold'>STALE: the table shows the last valid layout "
+                 f"(n = {s.n}); now n = {len(self._names)} points</div>" if self.stale else "")
+        head = "<br>".join(html.escape(t) for t in lines[:3])
+        rows = "".join(
+            f"<tr><td>{html.escape(n)}</td><td>{q:.3f}</td><td>{r:.3f}</td>"
+            f"<td>{(f'{m:.3f}' if np.isfinite(m) else 'inf')}</td><td>{ext[k][0]}</td>"
+            f"<td>{html.escape(ext[k][1])}</td></tr>"
+            for k, (n, q, r, m) in enumerate(zip(s.names, s.qii, s.sqrt_qii, rel.mdb, strict=True)))
         self.readout.value = (
-            f"<div style='font-family:monospace'>{head}</div>"
-            "<div style='max-height:180px;overflow-y:auto'><table style='font-family:monospace'>"
-            "<tr><th>point</th><th>q_ii</th><th>sqrt(q_ii)</th></tr>" + rows + "</table></div>"
-        )
+            f"<div class='numphot-readout' style='font-family:monospace;font-size:{fs}px;line-height:1.25'>"
+            f"{stale}<div class='numphot-readout-head'>{head}</div>"
+            "<table class='numphot-qvv-table' style='border-collapse:collapse'>"
+            "<thead><tr><th>point</th><th>r<sub>i</sub>=q<sub>ii</sub></th><th>√q<sub>ii</sub></th>"
+            "<th>MDB mm</th><th>effect mrad</th><th>on</th></tr></thead><tbody>"
+            + rows + "</tbody></table>"
+            f"<div style='font-size:85%'>MDB: Baarda, α = {rel.alpha:g}, β = {rel.beta:g} (δ<sub>0</sub> = "
+            f"{rel.delta0:.2f}), σ = {self.sigma:g} mm; effect: the largest change of an element "
+            "that a blunder of MDB size causes (external reliability)</div></div>")
+
+    def _write_legend(self):
+        sz = SIZES[self.size]
+        items = []
+        for q in (1.0, 0.5, 0.1):
+            dia = np.sqrt(sz["circle"] * q) * 0.8    # bqplot: marker area in px^2; the circle's diameter
+            items.append(f"<svg width='{dia + 4:.0f}' height='{dia + 4:.0f}' style='vertical-align:middle'>"
+                         f"<circle cx='{dia / 2 + 2:.1f}' cy='{dia / 2 + 2:.1f}' r='{dia / 2:.1f}' fill='none' "
+                         f"stroke='#1f77b4' stroke-width='2'/></svg> √q = {np.sqrt(q):.2f}")
+        self.legend.value = ("<div style='font-size:85%'>circle size: " + " &nbsp; ".join(items)
+                             + "<br><span style='color:#b00020'>red</span>: q<sub>ii</sub> &lt; 0.1 (poorly or not "
+                             "checked); <span style='color:#b35c00'>dashed</span>: residuals not separable</div>")
 
     def _update(self, change=None):
-        import time
-
         t0 = time.perf_counter()
-        s = qvv_summary(self._xy, self.b, self.c, names=self._names)   # raises -> message, picture kept
+        try:
+            for name, (x, y) in zip(self._names, self._xy, strict=True):
+                check_position(name, x, y, self.limit)
+            try:
+                s = qvv_summary(self._xy, self.b, self.c, names=self._names)
+            except ValueError as exc:
+                raise ValueError(f"points: {exc}") from None
+            rel = point_reliability(self._xy, self.b, self.c, names=self._names, sigma=self.sigma,
+                                    alpha=self.alpha, beta=self.beta)
+        except Exception:
+            self._mark_stale(True)
+            if self.summary is not None:
+                self._write_readout(self.summary, self.reliability)
+            else:
+                self.readout_text = f"n = {len(self._names)} points (no valid layout yet)"
+                self.readout.value = ("<div style='color:#b00020'>" + html.escape(self.readout_text) + "</div>")
+            self.readout_text = f"STALE: n = {len(self._names)} points now\n" + self.readout_text
+            raise
         t1 = time.perf_counter()
-        self.summary = s
-        self._redraw(s)
-        self._write_readout(s)
+        self.summary, self.reliability = s, rel
+        self._mark_stale(False)
+        self._draw(s, rel)
+        self._write_readout(s, rel)
+        self._write_legend()
         warn = s.warnings()
         if warn:
             self.panel.show(" | ".join(warn), kind="warning")
-        t2 = time.perf_counter()
-        self.fig.canvas.draw_idle()   # ipympl: deferred to the browser; Agg: draws now
-        t3 = time.perf_counter()
-        self.timings = {"recompute": t1 - t0, "artists": t2 - t1, "draw_idle": t3 - t2}
+        self.updates += 1
+        self.timings = {"recompute": t1 - t0, "send": time.perf_counter() - t1}
+
+    # ------------------------------------------------------------------ screen size
+    def set_size(self, size):
+        """``'laptop'`` (fits 1366x768 with the file browser open) or ``'projector'`` (1920x1080)."""
+        if size not in SIZES:
+            raise ValueError(f"size must be one of {', '.join(SIZES)}; got {size!r}.")
+        self.size = size
+        sz = SIZES[size]
+        self.fig.layout.width, self.fig.layout.height = f"{sz['fig_w']}px", f"{sz['fig_h']}px"
+        self.heat_fig.layout.width, self.heat_fig.layout.height = f"{sz['heat_w']}px", f"{sz['fig_h']}px"
+        (x0, x1), (y0, y1) = self._scales()
+        self.sx.min, self.sx.max, self.sy.min, self.sy.max = x0, x1, y0, y1
+        self.circles.default_size = sz["circle"]
+        self.dots.default_size = sz["dot"]
+        self.selected.default_size = sz["dot"] * 8
+        font = {"font-size": f"{sz['font']}px"}
+        for ax in self._axes_text:
+            ax.tick_style = dict(font)
+        self.fig.title_style = dict(font)
+        self.heat_fig.title_style = dict(font)
+        if self.summary is not None:
+            self._draw(self.summary, self.reliability)
+            self._write_readout(self.summary, self.reliability)
+        self._write_legend()
+
+    # ------------------------------------------------------------------ link to the blunder widget
+    def send_to(self, blunder_widget):
+        """Give the current layout to a :class:`numphot.widgets.blunder.BlunderWidget`."""
+        blunder_widget.use_layout(self.names, self.xy, label="from the explorer")
 
     # ------------------------------------------------------------------ display
     def _repr_mimebundle_(self, **kwargs):

@@ -1,0 +1,464 @@
+"""Pure functions and small state objects behind the course widgets (no ipywidgets here).
+
+Everything a widget computes lives in this module or in the numerical library,
+so that it can be tested without a browser:
+
+* :class:`UndoStack` -- undo / redo of layouts (names and positions);
+* :func:`check_position`, :func:`check_number`, :func:`check_seed` -- input checks whose
+  messages name the field and say what to do;
+* :func:`point_reliability` -- per point the redundancy number ``r_i = q_ii``,
+  ``sqrt(q_ii)``, Baarda's minimal detectable blunder and its effect on the five
+  orientation elements (external reliability), and the most dependent pair;
+* :func:`blunder_experiment` -- one simulated normal-case pair with one *or more*
+  blunders and optional excluded points, oriented with Molnár (1.21), with the
+  3-sigma decision (2.13) of :func:`three_sigma_decision`;
+* :func:`monte_carlo_success` -- how often (2.13) flags a blundered point.
+"""
+from __future__ import annotations
+
+import html as _html
+from dataclasses import dataclass
+
+import numpy as np
+
+from numphot import layouts, stereogram
+from numphot.blunders import C_MM, INDICATORS, baarda_delta0, f_test_sigma0, indicate, minimal_detectable_blunder
+
+__all__ = ["UndoStack", "check_position", "check_number", "check_seed", "Reliability", "point_reliability",
+           "Decision", "three_sigma_decision", "BlunderExperiment", "blunder_experiment", "monte_carlo_success",
+           "ELEMENT_NAMES", "PRESETS", "preset_layout"]
+
+#: The unknowns of (1.21), in the order of :func:`numphot.layouts.normal_case_design_matrix`.
+ELEMENT_NAMES = ("domega", "dphi", "dkappa", "tan_tau", "tan_nu")
+
+#: Menu label -> (paper, key) of the layouts the explorer offers.
+PRESETS = {**{f"Molnár {k}": ("molnar", k) for k in ("A", "B", "C", "D", "E", "F1", "F2")},
+           **{f"Hallert {k}": ("hallert", k) for k in (6, 9, 15)}}
+
+
+def preset_layout(label, b=90.0, d=90.0):
+    """Names and positions (mm) of a layout of :data:`PRESETS`.
+
+    Examples
+    --------
+    >>> names, xy = preset_layout("Hallert 6")
+    >>> names, xy.shape
+    (('11', '13', '31', '33', '51', '53'), (6, 2))
+    """
+    if label not in PRESETS:
+        raise ValueError(f"layout: unknown preset {label!r}; choose one of {', '.join(PRESETS)}.")
+    paper, key = PRESETS[label]
+    names, xy = layouts.hallert(key, b, d) if paper == "hallert" else layouts.molnar(key, b, d)
+    return tuple(str(n) for n in names), np.asarray(xy, dtype=float).copy()
+
+
+# ----------------------------------------------------------------------------- undo / redo
+class UndoStack:
+    """Undo and redo of widget states (any object; the explorer keeps ``(names, xy)``).
+
+    ``push(state)`` records the state *before* a change; ``undo(current)`` returns
+    the previous state and keeps ``current`` for ``redo``.  A new push clears the
+    redo list, as in every editor.
+
+    Examples
+    --------
+    >>> s = UndoStack()
+    >>> s.push("A"); s.push("B")
+    >>> s.undo("C"), s.undo("B"), s.can_undo
+    ('B', 'A', False)
+    >>> s.redo("A"), s.can_redo
+    ('B', True)
+    """
+
+    def __init__(self, limit=200):
+        self.limit = int(limit)
+        self._undo, self._redo = [], []
+
+    @property
+    def can_undo(self):
+        return bool(self._undo)
+
+    @property
+    def can_redo(self):
+        return bool(self._redo)
+
+    def push(self, state):
+        """Record ``state`` (the one before a change)."""
+        self._undo.append(state)
+        del self._undo[:-self.limit]
+        self._redo.clear()
+
+    def undo(self, current):
+        """The state before the last change (``current`` goes to the redo list)."""
+        if not self._undo:
+            raise ValueError("undo: nothing to undo.")
+        self._redo.append(current)
+        return self._undo.pop()
+
+    def redo(self, current):
+        """The state the last undo left (``current`` goes back to the undo list)."""
+        if not self._redo:
+            raise ValueError("redo: nothing to redo.")
+        self._undo.append(current)
+        return self._redo.pop()
+
+
+# ----------------------------------------------------------------------------- input checks
+def check_number(value, field, *, lo=None, hi=None, unit=""):
+    """``value`` as a finite float within ``[lo, hi]``, else a ValueError naming ``field``.
+
+    Examples
+    --------
+    >>> check_number(2.5, "d (mm)", lo=0.0, hi=1000.0)
+    2.5
+    >>> check_number(1e9, "d (mm)", lo=0.0, hi=1000.0)
+    Traceback (most recent call last):
+    ...
+    ValueError: field 'd (mm)': 1e+09 is out of range; type a value between 0 and 1000.
+    """
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"field '{field}': {value!r} is not a number; type a number{unit}.") from None
+    if not np.isfinite(v):
+        raise ValueError(f"field '{field}': {value!r} is not a finite number; type a number{unit}.")
+    if (lo is not None and v < lo) or (hi is not None and v > hi):
+        rng = (f"between {lo:g} and {hi:g}" if lo is not None and hi is not None
+               else f"of at least {lo:g}" if lo is not None else f"of at most {hi:g}")
+        raise ValueError(f"field '{field}': {v:g} is out of range; type a value {rng}{unit}.")
+    return v
+
+
+def check_seed(value, field="seed"):
+    """A noise seed: an integer 0 … 2**32 - 1, else a ValueError naming ``field``.
+
+    Examples
+    --------
+    >>> check_seed(-1)
+    Traceback (most recent call last):
+    ...
+    ValueError: field 'seed': -1 is not allowed; type a whole number from 0 to 4294967295.
+    """
+    try:
+        ok = float(value) == int(value)
+        s = int(value)
+    except (TypeError, ValueError, OverflowError):
+        ok, s = False, value
+    if not ok or not 0 <= s <= 2**32 - 1:
+        raise ValueError(f"field '{field}': {value!r} is not allowed; type a whole number from 0 to {2**32 - 1}.")
+    return s
+
+
+def check_position(name, x, y, limit=90.0):
+    """Image coordinates of point ``name`` within the model area ``|x|, |y| <= limit`` (mm).
+
+    Returns ``(x, y)`` as floats; a ValueError names the point and the coordinate.
+
+    Examples
+    --------
+    >>> check_position("1030", 10, -20)
+    (10.0, -20.0)
+    >>> check_position("1030", 10, 259)
+    Traceback (most recent call last):
+    ...
+    ValueError: point '1030': y = 259 mm is outside the model area (|x|, |y| <= 90 mm); move it back inside.
+    """
+    out = []
+    for coord, val in (("x", x), ("y", y)):
+        try:
+            v = float(val)
+        except (TypeError, ValueError):
+            raise ValueError(f"point '{name}': {coord} = {val!r} is not a number; type a position in mm.") from None
+        if not np.isfinite(v):
+            raise ValueError(f"point '{name}': {coord} = {val!r} is not a finite number; type a position in mm.")
+        if abs(v) > limit * (1 + 1e-12):
+            raise ValueError(f"point '{name}': {coord} = {v:g} mm is outside the model area "
+                             f"(|x|, |y| <= {limit:g} mm); move it back inside.")
+        out.append(v)
+    return tuple(out)
+
+
+# ----------------------------------------------------------------------------- reliability
+@dataclass(frozen=True)
+class Reliability:
+    """Internal and external reliability of a layout (result of :func:`point_reliability`).
+
+    Attributes
+    ----------
+    names : tuple of str
+    r : ndarray (n,)
+        Redundancy numbers ``r_i = q_ii`` (unit weights; they add up to ``r``, Molnár 2.21).
+    sqrt_qii : ndarray (n,)
+    mdb : ndarray (n,)
+        Baarda's minimal detectable blunder ``delta0 sigma / sqrt(q_ii)`` (mm), ``inf`` if unchecked.
+    external : ndarray (n, 5)
+        Effect of a blunder of size ``mdb[i]`` in observation ``i`` on the elements
+        ``(domega, dphi, dkappa, tan_tau, tan_nu)``: ``Qxx a_i^T mdb_i`` (radians);
+        ``nan`` where the point cannot be checked.
+    alpha, beta, delta0 : float
+        Significance level, power and the non-centrality ``delta0``.
+    pair : (str, str, float) or None
+        The most dependent pair and its residual correlation ``rho_ij = q_ij / sqrt(q_ii q_jj)``.
+    """
+
+    names: tuple
+    r: np.ndarray
+    sqrt_qii: np.ndarray
+    mdb: np.ndarray
+    external: np.ndarray
+    alpha: float
+    beta: float
+    delta0: float
+    pair: tuple | None
+
+
+def point_reliability(xy, b=90.0, c=152.0, *, names=None, sigma=0.01, alpha=0.001, beta=0.80):
+    """Per point ``r_i``, ``sqrt(q_ii)``, Baarda's MDB and its effect on the elements (normal case, (1.21)).
+
+    ``Qvv = I - A Qxx A^T`` with unit weights, ``r_i = q_ii``; the minimal
+    detectable blunder is (2.14) with Baarda's ``delta0(alpha, beta)`` instead of 3,
+    ``nabla_i = delta0 sigma / sqrt(q_ii)`` (mm, the y-parallax); a blunder of that
+    size left in observation ``i`` shifts the elements by ``Qxx a_i^T nabla_i``
+    (radians for the angles, dimensionless for ``tan_tau``, ``tan_nu``).
+
+    Examples
+    --------
+    >>> names, xy = layouts.molnar("E")
+    >>> rel = point_reliability(xy, names=names)
+    >>> round(float(rel.r.sum()), 6), rel.mdb.round(3)[:2], rel.pair[:2]
+    (3.0, array([0.084, 0.074]), ('1030', '2030'))
+    """
+    s = layouts.qvv_summary(xy, b, c, names=names)
+    A = layouts.normal_case_design_matrix(np.asarray(xy, dtype=float), b, c)
+    Qxx = np.linalg.inv(A.T @ A)
+    k, d0 = baarda_delta0(alpha, beta)
+    mdb = minimal_detectable_blunder(s.Qvv, sigma, alpha=alpha, beta=beta)
+    finite = np.isfinite(mdb)
+    external = np.full((s.n, A.shape[1]), np.nan)
+    external[finite] = (Qxx @ A[finite].T).T * mdb[finite, None]
+    q = np.diag(s.Qvv)
+    pair = None
+    ok = q > layouts.UNCHECKABLE_Q
+    if ok.sum() >= 2:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            R = s.Qvv / np.sqrt(np.outer(np.where(ok, q, 1.0), np.where(ok, q, 1.0)))
+        R[~ok] = 0.0
+        R[:, ~ok] = 0.0
+        np.fill_diagonal(R, 0.0)
+        i, j = sorted(int(t) for t in np.unravel_index(np.argmax(np.abs(R)), R.shape))
+        pair = (s.names[i], s.names[j], float(R[i, j]))
+    return Reliability(s.names, q.copy(), s.sqrt_qii.copy(), mdb, external, float(alpha), float(beta), d0, pair)
+
+
+# ----------------------------------------------------------------------------- blunders
+@dataclass(frozen=True)
+class Decision:
+    """The 3-sigma decision (2.13): is ``max |v_bar|`` beyond ``delta = k sigma``?
+
+    Attributes
+    ----------
+    flagged : str or None
+        The point with the largest ``|v_bar|`` if it exceeds the tolerance.
+    tolerance : float
+        ``delta = k sigma`` (mm).
+    largest : float
+        ``max |v_bar|`` (mm).
+    ties : tuple of str
+        Points whose ``|v_bar|`` equals the largest within ``tie_tol`` (relative): the
+        decision cannot tell them apart.
+    warnings : tuple of str
+    """
+
+    flagged: str | None
+    tolerance: float
+    largest: float
+    ties: tuple
+    warnings: tuple
+
+
+def three_sigma_decision(v_bar, sigma, *, names, r, k=3.0, tie_tol=1e-3):
+    """Flag the point of largest scaled residual if ``|v_bar| > k sigma`` (Molnár (2.13), ``delta = 3 sigma``).
+
+    Warns when ``r = 1`` (every scaled residual is the same: a blunder can be
+    detected but not located) and when two or more points tie for the largest.
+
+    Examples
+    --------
+    >>> d = three_sigma_decision([0.001, -0.05, 0.02], 0.01, names=["a", "b", "c"], r=2)
+    >>> d.flagged, d.tolerance, d.ties
+    ('b', 0.03, ())
+    >>> three_sigma_decision([0.04, -0.04], 0.01, names=["a", "b"], r=1).warnings[0][:5]
+    'r = 1'
+    """
+    vb = np.abs(np.asarray(v_bar, dtype=float))
+    names = tuple(names)
+    tol = float(k) * float(sigma)
+    i = int(np.argmax(vb))
+    big = float(vb[i])
+    close = np.flatnonzero(np.abs(vb - big) <= tie_tol * max(big, 1e-300))
+    ties = tuple(names[j] for j in close) if len(close) > 1 else ()
+    warns = []
+    if r == 1:
+        warns.append("r = 1: all scaled residuals are equal in size; a blunder can be detected but not "
+                     "located. Add points.")
+    elif ties:
+        warns.append(f"tie: {', '.join(ties)} have the same |v̄| = {big:.4f} mm; (2.13) cannot tell them apart.")
+    flagged = names[i] if big > tol else None
+    return Decision(flagged, tol, big, ties, tuple(warns))
+
+
+@dataclass(frozen=True)
+class BlunderExperiment:
+    """One oriented pair with blunders (result of :func:`blunder_experiment`)."""
+
+    names: tuple
+    blunders: dict
+    dropped: tuple
+    v: np.ndarray
+    sqrt_q: np.ndarray
+    v_bar: np.ndarray
+    v_minus: np.ndarray
+    sigma: float
+    sigma0: float
+    r: int
+    f_test: object
+    indicated: dict
+    decision: Decision
+
+    @property
+    def rows(self):
+        """Rows N, v, sqrt_q, v_bar, v_minus, distorted, marks (as :attr:`numphot.blunders.BlunderTable.rows`)."""
+        return [dict(N=nm, v=float(self.v[i]), sqrt_q=float(self.sqrt_q[i]), v_bar=float(self.v_bar[i]),
+                     v_minus=float(self.v_minus[i]), distorted=nm in self.blunders,
+                     marks=[k for k in INDICATORS if self.indicated[k] == nm])
+                for i, nm in enumerate(self.names)]
+
+    def html(self):
+        """The table in the layout of Molnár's tables 2.2-2.8, plus the (2.13) decision."""
+        head = ("<tr><th></th><th>N</th><th>v</th><th>√q<sub>ii</sub></th><th>v̄</th><th>v⁻</th>"
+                "<th></th></tr>")
+        keys = {"v": "max_abs_v", "v_bar": "max_abs_scaled", "v_minus": "max_abs_loo"}
+        label = {"max_abs_v": "v", "max_abs_scaled": "v̄", "max_abs_loo": "v⁻"}
+        body = []
+        for row in self.rows:
+            cells = [f"<b>{row[k]:.3f}</b>" if m in row["marks"] else f"{row[k]:.3f}" for k, m in keys.items()]
+            note = ("&lt;-- max abs " + ", ".join(label[m] for m in row["marks"])) if row["marks"] else ""
+            flag = " style='background:#fde2e2'" if row["N"] == self.decision.flagged else ""
+            body.append(f"<tr{flag}><td>{'xxx' if row['distorted'] else ''}</td><td>{row['N']}</td>"
+                        f"<td>{cells[0]}</td><td>{row['sqrt_q']:.3f}</td><td>{cells[1]}</td><td>{cells[2]}</td>"
+                        f"<td>{note}</td></tr>")
+        what = ", ".join(f"{k} by {v:.3f} mm" for k, v in self.blunders.items()) or "no point"
+        dropped = f"; excluded: {', '.join(self.dropped)}" if self.dropped else ""
+        d = self.decision
+        verdict = (f"(2.13): max |v̄| = {d.largest:.3f} mm &gt; δ = 3σ = {d.tolerance:.3f} mm: "
+                   f"<b>flag {d.flagged}</b>" if d.flagged else
+                   f"(2.13): max |v̄| = {d.largest:.3f} mm ≤ δ = 3σ = {d.tolerance:.3f} mm: nothing flagged")
+        return (f"<p>right side y distorted: {_html.escape(what)}{_html.escape(dropped)} (r = {self.r})</p>"
+                f"<table style='font-family:monospace'>{head}{''.join(body)}</table>"
+                f"<p>σ<sub>0</sub> = ±{self.sigma0:.3f} mm; {_html.escape(str(self.f_test))}: "
+                f"{'rejected' if self.f_test.rejected else 'not rejected'}<br>{verdict}</p>")
+
+
+def _noisy_pair(names, xy, b, sigma, seed, blunders):
+    """Right image of the normal case with normal y'' errors and blunders, as numphot.blunders.normal_case_pair."""
+    rng = np.random.default_rng(seed)
+    right = xy - np.array([b, 0.0])
+    right[:, 1] += rng.normal(0.0, 1.0, len(names)) * sigma
+    for nm, size in blunders.items():
+        if nm not in names:
+            raise ValueError(f"blunder point: '{nm}' is not in the layout; its points are {', '.join(names)}.")
+        right[names.index(nm), 1] += float(size)
+    return right
+
+
+def blunder_experiment(names, xy, blunders, *, sigma=0.01, seed=0, drop=(), b=90.0, c=C_MM):
+    """Orient a simulated normal-case pair whose ``y''`` carry ``blunders`` (Molnár 1.21, 2.2.3.1.2).
+
+    The noise is drawn as in :func:`numphot.blunders.normal_case_pair` (one normal
+    error of ``sigma`` per point from ``default_rng(seed)``), so with one blunder
+    and nothing dropped the numbers are those of
+    :func:`numphot.blunders.blunder_table`.  ``drop`` leaves points out (error and
+    trial: remove the flagged point and re-adjust).
+
+    Parameters
+    ----------
+    names : sequence of str
+    xy : array_like (n, 2)
+        Left image coordinates (mm).
+    blunders : dict
+        Point name -> blunder in mm (added to its ``y''``).
+    sigma : float
+        Standard error of ``y''`` (mm).
+    seed : int
+    drop : sequence of str
+    b, c : float
+        Image base and principal distance (mm).
+
+    Returns
+    -------
+    BlunderExperiment
+
+    Examples
+    --------
+    >>> names, xy = layouts.molnar("E")
+    >>> e = blunder_experiment(names, xy, {"2010": 0.05}, sigma=0.01, seed=1)
+    >>> e.decision.flagged, e.indicated["max_abs_v"]
+    ('2010', '1011')
+    """
+    names = tuple(str(n) for n in names)
+    xy = np.asarray(xy, dtype=float)
+    blunders = {str(k): float(v) for k, v in dict(blunders).items()}
+    right = _noisy_pair(names, xy, b, sigma, seed, blunders)
+    for nm in drop:
+        if nm not in names:
+            raise ValueError(f"excluded point: '{nm}' is not in the layout.")
+    keep = np.array([nm not in drop for nm in names])
+    kept = tuple(nm for nm in names if nm not in drop)
+    if keep.sum() < 6:
+        raise ValueError(f"excluded points: only {int(keep.sum())} points are left; relative orientation needs "
+                         "at least 6 to check anything. Take a point back.")
+    adj = stereogram.relative_orientation(xy[keep], right[keep], c).adjustment
+    idx = indicate(adj)
+    dec = three_sigma_decision(adj.scaled_residuals, sigma, names=kept, r=adj.r)
+    return BlunderExperiment(kept, {k: v for k, v in blunders.items() if k in kept}, tuple(drop), adj.v.copy(),
+                             np.sqrt(np.clip(np.diag(adj.Qvv), 0, None)), adj.scaled_residuals.copy(),
+                             adj.leave_one_out_residuals(), float(sigma), float(adj.sigma0), int(adj.r),
+                             f_test_sigma0(adj.sigma0, sigma, adj.r), {k: kept[i] for k, i in idx.items()}, dec)
+
+
+def monte_carlo_success(names, xy, blunders, *, sigma=0.01, trials=1000, seed=0, k=3.0, b=90.0, c=C_MM):
+    """Share of ``trials`` noise samples in which (2.13) flags one of the blundered points.
+
+    Linear model (1.21) at the normal case: ``v = -Qvv e`` for the errors ``e`` of the
+    y-parallaxes (noise plus blunders); success when ``max |v_bar| > k sigma`` and
+    that point carries a blunder.
+
+    Returns
+    -------
+    float
+        The success rate; with ``blunders == {}`` the share of samples in which nothing is flagged.
+
+    Examples
+    --------
+    >>> names, xy = layouts.molnar("B")
+    >>> rate = monte_carlo_success(names, xy, {"1041": 0.10}, trials=2000)
+    >>> 0.8 < rate <= 1.0
+    True
+    """
+    names = tuple(str(n) for n in names)
+    Q = layouts.qvv_summary(xy, b, c, names=names).Qvv
+    q = np.sqrt(np.clip(np.diag(Q), 1e-300, None))
+    rng = np.random.default_rng(seed)
+    e = rng.normal(0.0, float(sigma), (int(trials), len(names)))
+    hit = np.zeros(len(names), dtype=bool)
+    for nm, size in dict(blunders).items():
+        if nm not in names:
+            raise ValueError(f"blunder point: '{nm}' is not in the layout.")
+        e[:, names.index(nm)] += float(size)
+        hit[names.index(nm)] = True
+    vb = np.abs(e @ Q.T) / q
+    i = np.argmax(vb, axis=1)
+    flagged = vb[np.arange(len(i)), i] > k * sigma
+    if hit.any():
+        return float(np.mean(flagged & hit[i]))
+    return float(np.mean(~flagged))
