@@ -26,6 +26,9 @@ E2E_ARTIFACTS
     printed at the start and at the end of the run).
 E2E_TIMEOUT
     Scale factor for every wait (default 1; e.g. 3 on a slow machine).
+E2E_RESULTS
+    JSON file the measured widget figures (``widget.*`` keys) are merged into
+    (default ``benchmarks/results.json``; other keys in it are kept).
 """
 from __future__ import annotations
 
@@ -234,7 +237,39 @@ def pytest_report_header(config):
             f"numphot e2e: tested with {tested}"]
 
 
+#: Widget figures measured in this run (``widget.<case>.<figure>`` -> number), see :func:`record_bench`.
+BENCH = {}
+
+
+def record_bench(case, figures):
+    """Keep the figures of one measured case (e.g. ``explorer_lab``) for ``benchmarks/results.json``."""
+    for key, value in figures.items():
+        BENCH[f"widget.{case}.{key}"] = round(float(value), 2)
+
+
+def results_path():
+    return Path(os.environ.get("E2E_RESULTS") or REPO / "benchmarks" / "results.json")
+
+
+def pytest_sessionfinish(session, exitstatus):
+    """Merge this run's widget figures into the results file by key (other keys stay as they are)."""
+    if not BENCH:
+        return
+    path = results_path()
+    try:
+        data = json.loads(path.read_text()) if path.exists() else {}
+    except (OSError, ValueError):
+        data = {}
+    data.update(BENCH)
+    data["widget.measured_at"] = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
+    path.write_text(json.dumps(dict(sorted(data.items())), indent=2) + "\n")
+
+
 def pytest_terminal_summary(terminalreporter, exitstatus, config):
+    if BENCH:
+        terminalreporter.write_line(f"numphot e2e: widget figures of this run merged into {results_path()}:")
+        for key, value in sorted(BENCH.items()):
+            terminalreporter.write_line(f"  {key} = {value}")
     terminalreporter.write_line(f"numphot e2e: screenshots, server logs and console errors are in {artifacts_dir()}")
 
 

@@ -239,3 +239,142 @@ def wait_canvas_redrawn(canvas, before_png, what, timeout=15):
     """Wait until the ipympl canvas shows another image than ``before_png`` (bytes of a screenshot)."""
     wait_until(f"{what}: the ipympl figure to redraw", lambda: canvas.screenshot() != before_png, seconds(timeout),
                describe=lambda: "the canvas still shows the image from before the change")
+
+
+# ---------------------------------------------------------------------------- bqplot figures and drag meters
+def parse_qvv_table(text):
+    """The explorer's readout (head lines + table) -> dict(n, u, r, trace, rows {name: (q_ii, sqrt)}).
+
+    The table rows are ``point  r_i  sqrt(q_ii)  MDB  effect  element`` separated by tabs
+    (``inner_text`` of an HTML table); only the first three columns are compared here.
+    """
+    m = _QVV_HEAD.search(text)
+    if not m:
+        raise E2EError(f"the Q_vv readout has no 'n = ..., trace(Qvv) = ...' line; shown:\n{text}")
+    rows = {}
+    for line in text.splitlines():
+        cells = [c.strip() for c in line.split("\t")]
+        if len(cells) >= 3 and re.fullmatch(r"-?\d+\.\d{3}", cells[1]) and re.fullmatch(r"-?\d+\.\d{3}", cells[2]):
+            rows[cells[0]] = (cells[1], cells[2])
+    return {"n": int(m.group(1)), "u": int(m.group(2)), "r": int(m.group(3)), "trace": m.group(4), "rows": rows}
+
+
+def plot_area(locator):
+    """Client box (x, y, width, height) of a bqplot figure's plot area (its ``rect.plotarea_background``)."""
+    box = find(locator.locator("rect.plotarea_background"), "the plot area of a bqplot figure").first.bounding_box()
+    if not box or box["width"] < 50:
+        raise E2EError(f"the bqplot plot area has no size yet: {box}")
+    return box
+
+
+def mm_to_client(box, scales, p):
+    """Client pixel of the point ``p`` (mm) in a bqplot figure with linear scales ``((x0, x1), (y0, y1))``."""
+    (x0, x1), (y0, y1) = scales
+    return (box["x"] + (p[0] - x0) / (x1 - x0) * box["width"],
+            box["y"] + (y1 - p[1]) / (y1 - y0) * box["height"])
+
+
+# Installed in the page before a drag: mouse moves the browser delivered, mouse-up time, and the
+# times at which the watched figure changed (DOM mutations of a bqplot SVG, or drawImage calls on
+# an ipympl canvas), grouped per animation frame.
+_METERS_JS = """(sel) => {
+    const m = {moves: [], ups: [], updates: [], sel: sel};
+    window.__numphotMeters = m;
+    const now = () => performance.now();
+    window.addEventListener('mousemove', e => { if (e.buttons) m.moves.push(now()); }, true);
+    window.addEventListener('mouseup', () => m.ups.push(now()), true);
+    let last = -1;
+    const mark = () => { const t = now(); if (t - last > 4) { m.updates.push(t); last = t; } };
+    const target = document.querySelector(sel);
+    if (!target) return 'no element ' + sel;
+    if (target.querySelector('canvas') && !target.querySelector('svg')) {
+        const proto = CanvasRenderingContext2D.prototype, orig = proto.drawImage;
+        proto.drawImage = function (...args) {
+            if (target.contains(this.canvas)) mark();
+            return orig.apply(this, args);
+        };
+    } else {
+        new MutationObserver(mark).observe(target, {subtree: true, childList: true, attributes: true,
+                                                   characterData: true});
+    }
+    m.t0 = now();
+    return 'ok';
+}"""
+
+
+def install_meters(page, selector):
+    """Start counting mouse moves, mouse-ups and figure updates of the element ``selector``."""
+    res = page.evaluate(_METERS_JS, selector)
+    if res != "ok":
+        raise E2EError(f"could not watch the figure: {res}")
+
+
+def read_meters(page):
+    """What the meters counted: lists of times (ms, performance.now()) of moves, ups and updates."""
+    return page.evaluate("() => { const m = window.__numphotMeters; "
+                         "return {moves: m.moves, ups: m.ups, updates: m.updates, now: performance.now()}; }")
+
+
+def drag_figures(meters, t_down, t_up_expected=None):
+    """Moves and updates per second during the drag, and the last update after mouse-up (ms)."""
+    up = meters["ups"][-1]
+    moves = [t for t in meters["moves"] if t_down <= t <= up]
+    during = [t for t in meters["updates"] if t_down <= t <= up]
+    after = [t for t in meters["updates"] if t > up]
+    dur = max((up - t_down) / 1000.0, 1e-6)
+    return {"drag_moves_per_s": len(moves) / dur, "drag_updates_per_s": len(during) / dur,
+            "release_to_figure_ms": (after[-1] - up) if after else 0.0, "drag_s": dur,
+            "moves": len(moves), "updates": len(during)}
+
+
+def mouse_path(page, start, end, *, seconds_=3.0, rate=12.0, meters=True):
+    """Press at ``start``, move to ``end`` in ``seconds_ * rate`` steps at ``rate`` per s, release there.
+
+    Returns ``performance.now()`` of the press (for :func:`drag_figures`).
+    """
+    page.mouse.move(*start)
+    t_down = page.evaluate("() => performance.now()") if meters else None
+    page.mouse.down()
+    steps = max(2, int(seconds_ * rate))
+    dt = 1000.0 / rate
+    for k in range(1, steps + 1):
+        f = k / steps
+        page.mouse.move(start[0] + f * (end[0] - start[0]), start[1] + f * (end[1] - start[1]))
+        page.wait_for_timeout(dt)
+    page.mouse.up()
+    return t_down
+
+
+def dot_center(fig, index):
+    """Client centre of the ``index``-th point of the draggable bqplot Scatter in ``fig``."""
+    c = fig.evaluate("""(f, i) => {
+        const groups = Array.from(f.querySelectorAll('.object_grp')).filter(
+            g => (g.__on || []).some(o => o.type === 'mousedown'));
+        if (i >= groups.length) return null;
+        const r = groups[i].querySelector('path.dot').getBoundingClientRect();
+        return [r.x + r.width / 2, r.y + r.height / 2, groups.length];
+    }""", index)
+    if c is None:
+        raise E2EError(f"the figure has no draggable point number {index}")
+    return c[0], c[1]
+
+
+def dot_centers(fig):
+    """Client centres of all points of the draggable bqplot Scatter in ``fig`` (list of (x, y))."""
+    return fig.evaluate("""f => Array.from(f.querySelectorAll('.object_grp'))
+        .filter(g => (g.__on || []).some(o => o.type === 'mousedown'))
+        .map(g => { const r = g.querySelector('path.dot').getBoundingClientRect();
+                    return [r.x + r.width / 2, r.y + r.height / 2]; })""")
+
+
+def screen_mapping(fig, xy):
+    """mm -> client px of a bqplot figure, fitted to where its points (``xy``, mm) are drawn."""
+    import numpy as np
+
+    c = np.array(dot_centers(fig), dtype=float)
+    xy = np.asarray(xy, dtype=float)
+    if c.shape != xy.shape:
+        raise E2EError(f"the figure draws {len(c)} draggable points, the kernel holds {len(xy)}")
+    ax, bx = np.polyfit(xy[:, 0], c[:, 0], 1)
+    ay, by = np.polyfit(xy[:, 1], c[:, 1], 1)
+    return (lambda p: (bx + ax * p[0], by + ay * p[1])), abs(1.0 / ax)

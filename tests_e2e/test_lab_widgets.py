@@ -30,14 +30,17 @@ from __future__ import annotations
 
 import hashlib
 import json
+import re
 import time
 
 import numpy as np
 import pytest
 
 from conftest import REPO
-from helpers import (E2EError, E2ETimeout, diff_readouts, expected_qvv_readout, find, kernel_probe, lab_command,
-                     lab_state, open_notebook, parse_parallax_readout, parse_qvv_readout, run_all_cells, seconds,
+from conftest import record_bench
+from helpers import (E2EError, E2ETimeout, diff_readouts, drag_figures, expected_qvv_readout, find, install_meters,
+                     kernel_probe, lab_command, lab_state, mouse_path, open_notebook,
+                     parse_parallax_readout, parse_qvv_table, plot_area, read_meters, run_all_cells, screen_mapping, seconds,
                      wait_canvas_redrawn, wait_until)
 
 CH11 = "notebooks/11-geometric-weights.ipynb"
@@ -70,10 +73,75 @@ def _shot(page, artifacts, tag, step):
     page.screenshot(path=str(artifacts / f"{tag}-{step}.png"))
 
 
+def _heat_cells(heat):
+    """The numbers written in the heat-map cells (d3's minus sign and '-0.00' normalized)."""
+    texts = heat.locator("text").all_inner_texts()
+    vals = [t.strip().replace("\u2212", "-") for t in texts]
+    return sorted(("0.00" if v == "-0.00" else v) for v in vals if re.fullmatch(r"-?\d\.\d\d", v))
+
+
+def _expected_cells(names, xy, b=90.0, c=152.0):
+    from numphot.layouts import qvv_summary
+
+    Q = qvv_summary(xy, b, c, names=names).Qvv
+    return sorted(("0.00" if f"{v:.2f}" == "-0.00" else f"{v:.2f}") for v in Q.ravel())
+
+
+def explorer_parts(page, root=None):
+    """Locators of the explorer on the page: output, points figure, heat map, readout."""
+    root = root or page
+    out = root.locator(".numphot-qvv-explorer").first
+    wait_until("the Q_vv explorer (bqplot figures + readout) to render",
+               lambda: out.count() == 1 and out.locator(".numphot-readout").count() == 1
+               and out.locator("rect.plotarea_background").count() >= 2, seconds(40),
+               describe=lambda: f"{root.locator('.numphot-qvv-explorer').count()} explorers")
+    return (out, find(out.locator(".numphot-points"), "the explorer's points figure").first,
+            find(out.locator(".numphot-qvv-heatmap"), "the explorer's Q_vv heat map").first,
+            find(out.locator(".numphot-readout"), "the explorer's readout table").first)
+
+
+def measured_drag(page, probe, out, fig, heat, readout, point, target, *, step_name, rate=12.0, seconds_=3.0):
+    """Drag ``point`` to ``target`` (mm) with the mouse; wait for the final numbers; return (xy, figures)."""
+    names = probe.value("list(explorer.names)")
+    xy0 = np.array(probe.value("explorer.xy.tolist()"))
+    i = names.index(point)
+    to_client, mm_per_px = screen_mapping(fig, xy0)
+    install_meters(page, ".numphot-qvv-heatmap")
+    src, dst = to_client(xy0[i]), to_client(target)
+    before = readout.inner_text()
+    t_down = mouse_path(page, src, dst, seconds_=seconds_, rate=rate)
+    tol = 2 * mm_per_px + 1e-9
+
+    def landed():
+        xy = np.array(probe.value("explorer.xy.tolist()"))
+        ok = (np.all(np.abs(xy[i] - np.asarray(target)) <= tol)
+              and np.array_equal(np.delete(xy, i, 0), np.delete(xy0, i, 0)))
+        return (xy,) if ok else None
+
+    def where():
+        xy = np.array(probe.value("explorer.xy.tolist()"))
+        return (f"the point is at {xy[i].round(3).tolist()} mm, the mouse went to {list(target)} mm "
+                f"(1 px = {mm_per_px:.3f} mm); readout changed: {readout.inner_text() != before}")
+
+    (xy1,) = wait_until(f"step '{step_name}': the point to arrive under the mouse", landed, seconds(15),
+                        describe=where)
+    exp = expected_qvv_readout(names, xy1)
+    shown = lambda: parse_qvv_table(readout.inner_text())  # noqa: E731
+    wait_until(f"step '{step_name}': the readout to show qvv_summary of the new layout",
+               lambda: diff_readouts(shown(), exp) == "", seconds(15),
+               describe=lambda: diff_readouts(shown(), exp) + "\n--- widget text ---\n" + out.inner_text()[:1500])
+    cells = _expected_cells(names, xy1)
+    wait_until(f"step '{step_name}': the heat map to show Q_vv of the new layout", lambda: _heat_cells(heat) == cells,
+               seconds(15), describe=lambda: f"shown {_heat_cells(heat)[:12]}..., library {cells[:12]}...")
+    page.wait_for_timeout(800)            # a backlog would go on changing the figure now
+    figures = drag_figures(read_meters(page), t_down)
+    return xy1, figures
+
+
 def qvv_scenario(page, server, relpath, artifacts, tag, point="1030", target=(25.0, 40.0)):
     """Drag ``point`` to ``target`` (mm), press +y, press remove; check the readout after each step.
 
-    Returns a dict of timings.  Raises E2EError naming the failed step.
+    Returns a dict of timings and the drag figures.  Raises E2EError naming the failed step.
     """
     timings = {}
     t0 = time.monotonic()
@@ -81,96 +149,34 @@ def qvv_scenario(page, server, relpath, artifacts, tag, point="1030", target=(25
     timings["open"] = time.monotonic() - t0
     timings["run_all"] = run_all_cells(page, relpath)
     kid = lab_state(page)["kernel_id"]
-
-    out = page.locator(".jp-OutputArea-output").filter(has=page.locator(".jupyter-matplotlib")).filter(
-        has_text="trace(Qvv)")
-    wait_until("the Q_vv explorer (ipympl canvas + readout) to render", lambda: out.count() == 1, seconds(30),
-               describe=lambda: f"{out.count()} matching outputs")
-    canvas = find(out.locator(".jupyter-matplotlib-canvas-div canvas"), "the explorer's ipympl canvas").last
-    readout = find(out.locator(".widget-html").filter(has_text="trace(Qvv)"), "the explorer's readout").first
-    canvas.scroll_into_view_if_needed()
-    wait_until("the ipympl canvas to get its size", lambda: (canvas.bounding_box() or {}).get("width", 0) > 100,
-               seconds(20))
-
-    def shown():
-        return parse_qvv_readout(readout.inner_text())
-
-    def what_is_shown():
-        return out.inner_text()[:1500]
+    out, fig, heat, readout = explorer_parts(page)
+    fig.scroll_into_view_if_needed()
+    shown = lambda: parse_qvv_table(readout.inner_text())  # noqa: E731
 
     def expect(step, names, xy):
         exp = expected_qvv_readout(names, xy)
         wait_until(f"step '{step}': the readout to show qvv_summary of the new layout",
                    lambda: diff_readouts(shown(), exp) == "", seconds(15),
-                   describe=lambda: diff_readouts(shown(), exp) + "\n--- widget text ---\n" + what_is_shown())
+                   describe=lambda: diff_readouts(shown(), exp) + "\n--- widget text ---\n" + out.inner_text()[:1500])
         return exp
 
     probe = kernel_probe(server, kid)
     try:
         names = probe.value("list(explorer.names)")
         xy0 = np.array(probe.value("explorer.xy.tolist()"))
-        fig_w, fig_h = probe.value("tuple(map(float, explorer.fig.bbox.size))")
         if point not in names:
             raise E2EError(f"the explorer of {relpath} has no point {point!r}: {names}")
         i = names.index(point)
-        # pixel of the point and of the target, from the kernel's own axes transform (origin bottom left)
-        src_px, dst_px = probe.value(
-            f"explorer.ax.transData.transform([{xy0[i].tolist()}, {list(target)}]).tolist()")
-        inv = f"explorer.ax.transData.inverted().transform([[{{}}, {{}}]])[0].tolist()"
-        before = shown()
-        # the page shows the starting layout as the library computes it
-        d0 = diff_readouts(before, expected_qvv_readout(names, xy0))
+        d0 = diff_readouts(shown(), expected_qvv_readout(names, xy0))
         if d0:
             raise E2EError(f"after Run All the readout does not match the layout in the kernel: {d0}")
         _shot(page, artifacts, tag, "1-start")
-        png_start = canvas.screenshot()
 
         # ---- step 1: drag the point with the mouse
-        box = canvas.bounding_box()
-        sx, sy = box["width"] / fig_w, box["height"] / fig_h   # CSS px per figure px
-        to_client = lambda p: (box["x"] + p[0] * sx, box["y"] + (fig_h - p[1]) * sy)  # noqa: E731
-        (x0, y0), (x1, y1) = to_client(src_px), to_client(dst_px)
         t1 = time.monotonic()
-        page.mouse.move(x0, y0)
-        page.mouse.down()
-        # ipympl throttles mousemove (pan_zoom_throttle, 33 ms): move in steps slower than that, and
-        # end with a pause and one more move onto the target, as a hand does before letting go
-        for k in range(1, 9):
-            f = k / 8
-            page.mouse.move(x0 + f * (x1 - x0), y0 + f * (y1 - y0))
-            page.wait_for_timeout(60)
-        page.wait_for_timeout(150)
-        page.mouse.move(x1 + 1, y1)
-        page.wait_for_timeout(60)
-        page.mouse.move(x1, y1)
-        page.wait_for_timeout(150)
-        page.mouse.up()
-        wait_until(f"step 'drag {point}': the readout to change", lambda: shown() != before, seconds(15),
-                   describe=lambda: "unchanged; widget text:\n" + what_is_shown())
-        # where the kernel put the point: within 2 px of the pixel the mouse went to (motion events may
-        # still be on their way when the readout first changes, so poll)
-        mm_per_px = np.abs(np.array(probe.value(inv.format(dst_px[0] + 1, dst_px[1] + 1)))
-                           - np.array(probe.value(inv.format(*dst_px)))) / min(sx, sy)
-        tol = 2 * mm_per_px + 1e-9
-
-        def landed():
-            xy = np.array(probe.value("explorer.xy.tolist()"))
-            ok = np.all(np.abs(xy[i] - np.asarray(target)) <= tol) and np.array_equal(np.delete(xy, i, 0),
-                                                                                      np.delete(xy0, i, 0))
-            return (xy,) if ok else None   # a tuple: truthy however the array looks
-
-        def where():
-            xy = np.array(probe.value("explorer.xy.tolist()"))
-            return (f"the point is at {xy[i].round(3).tolist()} mm, the mouse went to {list(target)} mm "
-                    f"(1 px = {mm_per_px.round(3).tolist()} mm); other points moved: "
-                    f"{not np.array_equal(np.delete(xy, i, 0), np.delete(xy0, i, 0))}")
-
-        (xy1,) = wait_until(f"step 'drag {point}': the point to arrive under the mouse", landed, seconds(15),
-                            describe=where)
-        expect(f"drag {point}", names, xy1)
-        wait_canvas_redrawn(canvas, png_start, f"step 'drag {point}'")
+        xy1, figures = measured_drag(page, probe, out, fig, heat, readout, point, target, step_name=f"drag {point}")
         timings["drag"] = time.monotonic() - t1
-        sel = find(out.locator("select"), "the explorer's point dropdown").first.input_value()
+        sel = find(out.locator("select"), "the explorer's dropdowns").nth(1).input_value()
         if sel != point:
             raise E2EError(f"step 'drag {point}': the dropdown shows {sel!r}, the dragged point is {point!r}")
         _shot(page, artifacts, tag, "2-dragged")
@@ -194,28 +200,162 @@ def qvv_scenario(page, server, relpath, artifacts, tag, point="1030", target=(25
         exp3 = expect(f"remove {point}", names3, xy3)
         timings["remove"] = time.monotonic() - t3
         _shot(page, artifacts, tag, "4-removed")
-        # the kernel agrees with the test's prediction of the two button presses
         xy_k = np.array(probe.value("explorer.xy.tolist()"))
         if probe.value("list(explorer.names)") != names3 or not np.array_equal(xy_k, xy3):
             raise E2EError("after +y and remove the kernel holds another layout than the buttons should give")
         timings["n_before"], timings["r_after"] = len(names), exp3["r"]
     finally:
         probe.close()
-    return timings
+    return timings, figures
+
+
+def check_targets(case, f):
+    """The targets of the course: the figure keeps up with the hand, the final picture follows mouse-up."""
+    problems = []
+    if f["drag_updates_per_s"] < 8:
+        problems.append(f"{f['drag_updates_per_s']:.1f} figure updates per s during the drag (target >= 8)")
+    if f["drag_updates_per_s"] < 0.8 * f["drag_moves_per_s"]:
+        problems.append(f"{f['drag_updates_per_s']:.1f} updates per s for {f['drag_moves_per_s']:.1f} moves per s "
+                        "(target >= 0.8 x moves)")
+    if f["release_to_figure_ms"] > 200:
+        problems.append(f"final figure {f['release_to_figure_ms']:.0f} ms after mouse-up (target <= 200 ms)")
+    return problems
 
 
 def test_qvv_explorer_in_lab(lab_server, page, artifacts, untouched, record_property):
-    t = qvv_scenario(page, lab_server, CH11, artifacts, "lab-qvv")
+    t, figures = qvv_scenario(page, lab_server, CH11, artifacts, "lab-qvv")
     n, r = t.pop("n_before"), t.pop("r_after")
     assert r == n - 1 - 5, (n, r)          # one point removed, 5 unknowns
+    record_bench("explorer_lab", {k: figures[k] for k in BENCH_KEYS})
     record_property("timings", json.dumps({k: round(v, 2) for k, v in t.items()}))
-    print("timings (s):", {k: round(v, 2) for k, v in t.items()})
+    print("timings (s):", {k: round(v, 2) for k, v in t.items()}, "drag:", figures)
+    problems = check_targets("explorer_lab", figures)
+    assert not problems, "; ".join(problems)
+
+
+BENCH_KEYS = ("drag_moves_per_s", "drag_updates_per_s", "release_to_figure_ms")
+
+
+def test_no_stuck_drag_in_lab(lab_server, page, artifacts, untouched):
+    """A release outside the figure, or a double click on a point, leaves no drag active: moving the
+    bare mouse over the figure afterwards moves no point, in the browser or in the kernel."""
+    open_notebook(page, lab_server, CH11)
+    run_all_cells(page, CH11)
+    kid = lab_state(page)["kernel_id"]
+    out, fig, heat, readout = explorer_parts(page)
+    fig.scroll_into_view_if_needed()
+    probe = kernel_probe(lab_server, kid)
+    try:
+        names = probe.value("list(explorer.names)")
+
+        def hover_across():
+            box = plot_area(fig)
+            for k in range(12):
+                page.mouse.move(box["x"] + box["width"] * (0.1 + 0.07 * k), box["y"] + box["height"] * (0.2 + 0.05 * k))
+                page.wait_for_timeout(40)
+            page.wait_for_timeout(700)
+
+        # ---- release outside the figure (over the readout, far right of the canvas)
+        xy0 = np.array(probe.value("explorer.xy.tolist()"))
+        i = names.index("2030")
+        src = screen_mapping(fig, xy0)[0](xy0[i])
+        page.mouse.move(*src)
+        page.mouse.down()
+        for k in range(1, 9):
+            page.mouse.move(src[0] + 30 * k, src[1] - 12 * k)
+            page.wait_for_timeout(50)
+        rbox = readout.bounding_box()
+        page.mouse.move(rbox["x"] + rbox["width"] / 2, rbox["y"] + 10, steps=5)
+        page.mouse.up()
+        page.wait_for_timeout(700)
+        xy_released = np.array(probe.value("explorer.xy.tolist()"))
+        hover_across()
+        xy_after = np.array(probe.value("explorer.xy.tolist()"))
+        if not np.array_equal(xy_after, xy_released):
+            raise E2EError("after a release outside the figure the point still follows the mouse: "
+                           f"{np.abs(xy_after - xy_released).max():.1f} mm moved without a button")
+        _shot(page, artifacts, "lab-stuck", "1-released-outside")
+
+        # ---- double click on a point, then move the bare mouse
+        probe.value("explorer.reset() or 0")
+        page.wait_for_timeout(500)
+        xy0 = np.array(probe.value("explorer.xy.tolist()"))
+        src = screen_mapping(fig, xy0)[0](xy0[names.index("1010")])
+        page.mouse.dblclick(*src)
+        page.wait_for_timeout(300)
+        xy_clicked = np.array(probe.value("explorer.xy.tolist()"))
+        hover_across()
+        xy_after = np.array(probe.value("explorer.xy.tolist()"))
+        if not np.array_equal(xy_after, xy_clicked):
+            raise E2EError("after a double click the point follows the bare mouse: "
+                           f"{np.abs(xy_after - xy_clicked).max():.1f} mm moved without a button")
+        msg = probe.value("explorer.panel.message")
+        assert "Error" not in msg, msg
+        _shot(page, artifacts, "lab-stuck", "2-double-click")
+    finally:
+        probe.close()
+
+
+# ------------------------------------------------------------------------------------------ ipympl baseline
+IPYMPL_CELL = ("%matplotlib widget\n"
+               "from numphot.widgets.qvv_ipympl import QvvExplorerIpympl\n"
+               "explorer = QvvExplorerIpympl.from_layout('D', b=b, d=d, c=c)\n"
+               "explorer")
+
+
+def test_ipympl_baseline_in_lab(lab_server, page, artifacts, repo_work_dir, record_property):
+    """The first (ipympl) explorer dragged the same way, for the benchmark: no target asserted."""
+    src = json.loads((REPO / CH11).read_text())
+    for cell in src["cells"]:
+        if cell["cell_type"] == "code" and "QvvExplorer.from_layout" in "".join(cell["source"]):
+            cell["source"] = IPYMPL_CELL
+    src["cells"] = [c for c in src["cells"]
+                    if not (c["cell_type"] == "code" and "explorer." in "".join(c["source"])
+                            and "QvvExplorerIpympl" not in "".join(c["source"]))]
+    path = repo_work_dir / "11-ipympl-baseline.ipynb"
+    path.write_text(json.dumps(src, indent=1))
+    rel = str(path.relative_to(REPO))
+    try:
+        open_notebook(page, lab_server, rel)
+        run_all_cells(page, rel)
+        kid = lab_state(page)["kernel_id"]
+        out = page.locator(".jp-OutputArea-output").filter(has=page.locator(".jupyter-matplotlib")).filter(
+            has_text="trace(Qvv)")
+        wait_until("the ipympl explorer to render", lambda: out.count() == 1, seconds(30))
+        out.evaluate("e => e.classList.add('numphot-ipympl-baseline')")
+        canvas = find(out.locator(".jupyter-matplotlib-canvas-div canvas"), "the ipympl canvas").last
+        canvas.scroll_into_view_if_needed()
+        wait_until("the ipympl canvas to get its size", lambda: (canvas.bounding_box() or {}).get("width", 0) > 100,
+                   seconds(20))
+        probe = kernel_probe(lab_server, kid)
+        try:
+            names = probe.value("list(explorer.names)")
+            xy0 = np.array(probe.value("explorer.xy.tolist()"))
+            fig_w, fig_h = probe.value("tuple(map(float, explorer.fig.bbox.size))")
+            i = names.index("1030")
+            src_px, dst_px = probe.value(
+                f"explorer.ax.transData.transform([{xy0[i].tolist()}, [25.0, 40.0]]).tolist()")
+            box = canvas.bounding_box()
+            sx, sy = box["width"] / fig_w, box["height"] / fig_h
+            to_client = lambda p: (box["x"] + p[0] * sx, box["y"] + (fig_h - p[1]) * sy)  # noqa: E731
+            install_meters(page, ".numphot-ipympl-baseline")
+            t_down = mouse_path(page, to_client(src_px), to_client(dst_px), seconds_=3.0, rate=12.0)
+            wait_until("the ipympl explorer to settle (no more redraws for 1.5 s)",
+                       lambda: read_meters(page)["now"] - max(read_meters(page)["updates"] or [0]) > 1500,
+                       seconds(60))
+            figures = drag_figures(read_meters(page), t_down)
+        finally:
+            probe.close()
+        record_bench("ipympl_explorer_lab", {k: figures[k] for k in BENCH_KEYS})
+        print("ipympl baseline drag:", figures)
+    finally:
+        path.unlink(missing_ok=True)
 
 
 # ------------------------------------------------------------------------------------------ negative control
 _BREAK = {
     # the callback raises: the ErrorPanel shows the message, the readout stays
-    "raises": "QvvExplorer._update = lambda self, change=None: 1 / 0\n",
+    "raises": "import numphot.widgets.qvv as _q\n_q.qvv_summary = lambda *a, **k: 1 / 0\n",
     # the callback lags one step: it draws the layout as it was before the last change
     "one-step-behind": (
         "import numphot.widgets.qvv as _q\n"
@@ -260,7 +400,7 @@ def test_negative_control(lab_server, page, artifacts, broken_copy, kind):
     (artifacts / f"negative-{kind}.txt").write_text(msg)
     print(f"--- negative control {kind!r}: the scenario failed as it must ---\n{msg[:1500]}")
     # raises: nothing changes on the page; one step behind: the page shows other numbers than the library
-    expected = {"raises": "the readout to change", "one-step-behind": "the readout to show qvv_summary"}[kind]
+    expected = {"raises": "the readout to show qvv_summary", "one-step-behind": "the readout to show qvv_summary"}[kind]
     assert expected in msg, msg
 
 

@@ -49,6 +49,9 @@ SIZES = {
     "projector": {"fig_w": 470, "fig_h": 540, "heat_w": 540, "circle": 3200, "dot": 70, "font": 18},
 }
 _STALE_BG = {"fill": "#f4f4f4"}
+# The rings (sqrt(q_ii) circles, the selection) lie over the draggable dots; only the dots may catch the mouse.
+_CSS = ("<style>.numphot-points path.dot[style*='fill: none'] {pointer-events: none;}"
+        ".numphot-qvv-explorer .widget-html-content {line-height: 1.25;}</style>")
 _OK_BG = {"fill": "white"}
 
 
@@ -197,7 +200,7 @@ class QvvExplorer:
         ])
         side = w.VBox([self.readout, self.legend], layout=lay(margin="0 0 0 6px"))
         self.figures = w.HBox([self.fig, self.heat_fig, side], layout=lay(flex_flow="row wrap"))
-        self.widget = w.VBox([self.figures, controls], layout=lay(max_width="100%"))
+        self.widget = w.VBox([w.HTML(_CSS), self.figures, controls], layout=lay(max_width="100%"))
         self.widget.add_class("numphot-qvv-explorer")
         self.update()
 
