@@ -294,8 +294,12 @@ _METERS_JS = """(sel) => {
             return orig.apply(this, args);
         };
     } else {
-        new MutationObserver(mark).observe(target, {subtree: true, childList: true, attributes: true,
-                                                   characterData: true});
+        // a figure update = another picture: the colours or the numbers drawn in the figure changed
+        const picture = () => Array.from(target.querySelectorAll('rect, path'), e => e.style.fill + (e.getAttribute('d')
+            || '')).join('|') + target.textContent;
+        let sig = picture();
+        new MutationObserver(() => { const s = picture(); if (s !== sig) { sig = s; m.updates.push(now()); } })
+            .observe(target, {subtree: true, childList: true, attributes: true, characterData: true});
     }
     m.t0 = now();
     return 'ok';
@@ -336,11 +340,13 @@ def mouse_path(page, start, end, *, seconds_=3.0, rate=12.0, meters=True):
     t_down = page.evaluate("() => performance.now()") if meters else None
     page.mouse.down()
     steps = max(2, int(seconds_ * rate))
-    dt = 1000.0 / rate
+    t0 = time.monotonic()
     for k in range(1, steps + 1):
         f = k / steps
         page.mouse.move(start[0] + f * (end[0] - start[0]), start[1] + f * (end[1] - start[1]))
-        page.wait_for_timeout(dt)
+        rest = t0 + k / rate - time.monotonic()       # keep the pace of a hand, whatever a move costs
+        if rest > 0:
+            page.wait_for_timeout(rest * 1000.0)
     page.mouse.up()
     return t_down
 

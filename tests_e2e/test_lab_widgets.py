@@ -75,7 +75,7 @@ def _shot(page, artifacts, tag, step):
 
 def _heat_cells(heat):
     """The numbers written in the heat-map cells (d3's minus sign and '-0.00' normalized)."""
-    texts = heat.locator("text").all_inner_texts()
+    texts = heat.evaluate("f => Array.from(f.querySelectorAll('text')).map(t => t.textContent || '')")
     vals = [t.strip().replace("\u2212", "-") for t in texts]
     return sorted(("0.00" if v == "-0.00" else v) for v in vals if re.fullmatch(r"-?\d\.\d\d", v))
 

@@ -52,14 +52,15 @@ class ErrorPanel:
         """Show ``text``; ``kind`` is 'error' (red) or 'warning' (orange)."""
         color = {"error": "#b00020", "warning": "#b35c00"}.get(kind, "#333")
         self.message = str(text)
-        self.widget.value = (
-            f'<span style="color:{color}">{html.escape(self.message)}</span>'
-        )
+        value = f'<span style="color:{color}">{html.escape(self.message)}</span>'
+        if self.widget.value != value:      # the same message again sends nothing to the browser
+            self.widget.value = value
 
     def clear(self) -> None:
         """Remove the message."""
         self.message = ""
-        self.widget.value = ""
+        if self.widget.value:
+            self.widget.value = ""
 
     def guard(self, func):
         """Decorate a callback so that exceptions become messages.
@@ -71,9 +72,12 @@ class ErrorPanel:
 
         @functools.wraps(func)
         def wrapper(*args, **kwargs):
-            self.clear()
+            self.message = ""            # the widget keeps its text until the call has decided
             try:
-                return func(*args, **kwargs)
+                out = func(*args, **kwargs)
+                if not self.message:
+                    self.clear()
+                return out
             except Exception as exc:  # noqa: BLE001 - shown to the student
                 if isinstance(exc, ValueError):
                     name = ""

@@ -118,6 +118,9 @@ class QvvExplorer:
         self._new_count = 0
         self._syncing = False
         self._drag_from = None
+        self._dragging = False
+        self._last_full = 0
+        self._last_readout = 0.0
         self.summary = None
         self.reliability = None
         self.stale = False
@@ -445,6 +448,7 @@ class QvvExplorer:
         if x.shape != y.shape or len(x) != len(self._names):
             return      # half of a message, or one from before the points changed: the next one is complete
         self._xy = np.column_stack([x, y])
+        self._dragging = True
         self._coalescer.request()
 
     def _on_drag_end(self, _mark, event):
@@ -457,7 +461,10 @@ class QvvExplorer:
         if self._drag_from is not None:
             self.history.push(self._drag_from)
             self._drag_from = None
+        self._dragging = False
         self._coalescer.flush()
+        if not self._coalescer.runs or self._last_full < self.updates:
+            self.update()           # the readout in full (during the drag it follows at a lower rate)
 
     # ------------------------------------------------------------------ drawing
     def _sync_points(self):
@@ -509,7 +516,8 @@ class QvvExplorer:
         sz = SIZES[self.size]
         names = list(s.names)
         with self.circles.hold_sync():
-            self.circles.x, self.circles.y = self._xy[:, 0].copy(), self._xy[:, 1].copy()
+            if not self._dragging:      # during a drag the browser moves the circles with the dots itself
+                self.circles.x, self.circles.y = self._xy[:, 0].copy(), self._xy[:, 1].copy()
             self.circles.size = np.clip(s.qii, 1e-4, None)
             bad = set(s.weak) | set(s.uncheckable)
             self.circles.colors = ["#b00020" if i in bad else "#1f77b4" for i in range(s.n)]
@@ -607,12 +615,16 @@ class QvvExplorer:
         self.summary, self.reliability = s, rel
         self._mark_stale(False)
         self._draw(s, rel)
-        self._write_readout(s, rel)
-        self._write_legend()
+        self.updates += 1
+        now = time.monotonic()
+        if not self._dragging or now - self._last_readout > 0.25:   # text is the costly part for the browser
+            self._write_readout(s, rel)
+            self._last_readout, self._last_full = now, self.updates
+        if self.legend.value == "":
+            self._write_legend()
         warn = s.warnings()
         if warn:
             self.panel.show(" | ".join(warn), kind="warning")
-        self.updates += 1
         self.timings = {"recompute": t1 - t0, "send": time.perf_counter() - t1}
 
     # ------------------------------------------------------------------ screen size
