@@ -1,13 +1,11 @@
 """Drive the blunder widget from Python: controls in, displayed numbers out."""
-import matplotlib
+import numpy as np
+import pytest
 
-matplotlib.use("Agg")
-
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
-
-from numphot import blunders as B  # noqa: E402
-from numphot.widgets.blunder import BlunderWidget  # noqa: E402
+from numphot import blunders as B
+from numphot.layouts import molnar
+from numphot.widgets.blunder import BlunderWidget
+from numphot.widgets.model import blunder_experiment, monte_carlo_success, three_sigma_decision
 
 
 @pytest.fixture
@@ -41,7 +39,7 @@ def test_point_unit_and_seed_controls(wdg):
     np.testing.assert_allclose([r["v"] for r in wdg.table], v_mm)
     wdg.seed.value = 3
     assert not np.allclose([r["v"] for r in wdg.table], v_mm)
-    assert wdg.result.blunder == pytest.approx(0.10)
+    assert wdg.result.blunders == {"2030": pytest.approx(0.10)}
 
 
 def test_large_blunder_is_indicated_by_scaled_residual(wdg):
@@ -63,15 +61,13 @@ def test_layout_change_keeps_or_resets_the_point(wdg):
     assert wdg.panel.message == ""
 
 
-def test_figure_artists_are_updated_not_replotted(wdg):
-    n_coll = len(wdg.ax.collections)
+def test_figure_marks_are_updated_not_replaced(wdg):
     scatter = wdg._scatter
     wdg.layout.value = "B"
-    assert wdg._scatter is scatter and len(wdg.ax.collections) == n_coll
-    assert wdg._scatter.get_offsets().shape == (15, 2)
-    assert sum(t.get_visible() for t in wdg._labels) == 15
+    assert wdg._scatter is scatter and len(wdg.fig.marks) == 3
+    assert len(wdg._scatter.x) == 15 and list(wdg._scatter.names)[0] == "1010"
     wdg.layout.value = "E"
-    assert sum(t.get_visible() for t in wdg._labels) == 8
+    assert len(wdg._scatter.x) == 8
 
 
 def test_errors_go_to_the_panel_and_keep_the_last_table(wdg):
@@ -88,3 +84,84 @@ def test_f_test_shown(wdg):
     wdg.blunder.value = 0.0
     assert wdg.result.f_test.r == 5
     assert "F_{0.05, 5, inf}" in wdg.html.value
+
+
+# ---------------------------------------------------------------- defects of the first version, each with a test
+def test_negative_seed_names_the_field_and_the_widget_recovers(wdg):
+    before = list(wdg.table)
+    wdg.seed.value = -1
+    assert wdg.panel.message.startswith("field 'seed'") and wdg.stale
+    assert wdg.table == before and wdg.seed.value == -1          # last valid table; what was typed stays
+    wdg.point.value = "2030"                                      # another control while the seed is bad
+    assert "field 'seed'" in wdg.panel.message
+    wdg.seed.value = 4                                            # valid again: every control works
+    assert not wdg.stale and wdg.panel.message == ""
+    assert [r["N"] for r in wdg.table if r["distorted"]] == ["2030"]
+    wdg.blunder.value = 0.2
+    assert wdg.result.blunders == {"2030": pytest.approx(0.2)}
+
+
+def test_huge_blunder_and_bad_sigma_name_their_field(wdg):
+    wdg.blunder.value = 1e6
+    assert wdg.panel.message.startswith("field 'blunder'") and "out of range" in wdg.panel.message
+    wdg.blunder.value = 0.1
+    wdg.sigma.value = 0.0
+    assert wdg.panel.message.startswith("field 'σ (mm)'")
+    wdg.sigma.value = 0.01
+    assert wdg.panel.message == "" and not wdg.stale
+
+
+def test_single_blunder_equals_blunder_table():
+    names, xy = molnar("E")
+    e = blunder_experiment(names, xy, {"2010": 0.05}, sigma=0.01, seed=1)
+    ref = B.blunder_table("E", "2010", 0.05, sigma=0.01, seed=1)
+    np.testing.assert_allclose(e.v, ref.v, atol=1e-12)
+    np.testing.assert_allclose(e.v_minus, ref.v_minus, atol=1e-12)
+    assert e.indicated == ref.indicated
+
+
+def test_three_sigma_decision_ties_and_r_equal_one():
+    d = three_sigma_decision([0.05, -0.05, 0.01], 0.01, names=["a", "b", "c"], r=2)
+    assert d.ties == ("a", "b") and "tie" in d.warnings[0]
+    wdg = BlunderWidget(layout="A", point="1010", blunder=0.1, seed=0)
+    assert wdg.result.r == 1 and "r = 1" in wdg.panel.message
+
+
+def test_remove_flagged_point_and_readjust():
+    wdg = BlunderWidget(layout="C", point="2030", blunder=0.15, seed=3)
+    assert wdg.result.decision.flagged == "2030"
+    wdg.exclude_button.click()
+    assert wdg.excluded == ["2030"] and "2030" not in wdg.result.names and wdg.result.r == 4
+    assert wdg.result.decision.flagged is None                   # the blunder is gone with its point
+    wdg.exclude_button.click()                                   # nothing flagged: a message, nothing lost
+    assert "flags no point" in wdg.panel.message and wdg.excluded == ["2030"]
+    wdg.restore_button.click()
+    assert wdg.excluded == [] and wdg.result.r == 5
+
+
+def test_two_blunders_and_monte_carlo():
+    wdg = BlunderWidget(layout="B", point="1041", blunder=0.10, seed=0)
+    wdg.point2.value = "2020"
+    wdg.blunder2.value = 0.08
+    assert set(wdg.result.blunders) == {"1041", "2020"}
+    assert sum(r["distorted"] for r in wdg.table) == 2
+    wdg.point2.value = "1041"
+    assert "field '2nd point'" in wdg.panel.message
+    wdg.point2.value = "(none)"
+    wdg.trials.value = 2000
+    rate = wdg.monte_carlo()
+    names, xy = molnar("B")
+    assert rate == monte_carlo_success(names, xy, {"1041": 0.10}, trials=2000, seed=0)
+    assert 0.5 < rate <= 1.0 and "%" in wdg.mc_out.value
+
+
+def test_layout_from_the_explorer():
+    from numphot.widgets.qvv import QvvExplorer
+
+    ex = QvvExplorer.from_layout("E")
+    ex.move_point("1030", 20.0, 5.0)
+    wdg = BlunderWidget(layout="E", point="1030", blunder=0.05, seed=1)
+    ex.send_to(wdg)
+    assert wdg.layout.value == "explorer" and wdg.point.value == "1030"
+    e = blunder_experiment(ex.names, ex.xy, {"1030": 0.05}, sigma=0.01, seed=1)
+    np.testing.assert_allclose([r["v"] for r in wdg.table], e.v)

@@ -1,40 +1,51 @@
-"""Blunder widget: one blunder in a relative orientation, seen through three indicators.
+"""Blunder widget: blunders in a relative orientation, seen through three indicators and (2.13).
 
-Pick a point distribution of Molnár 2.2.3.1.1, a point, a blunder size (mm or
-units of sigma) and a noise seed: the right-image ``y''`` of the point is
-distorted, the pair oriented (Molnár 1.21) and the residuals ``v``, the
-geometric weight coefficients ``sqrt(q_ii)``, the scaled residuals ``v_bar``
-(2.4) and the leave-one-out residuals ``v_minus`` (2.6) are shown side by side
-with the point each indicator -- max|v_bar| (2.13), max|v_minus| (2.16),
-max|v| (2.15) -- points at, like Molnár's tables 2.2-2.5, 2.7 and 2.8, with
-``sigma0`` and its F test.  The computation is
-:func:`numphot.blunders.blunder_table`.
+Pick a point distribution of Molnár 2.2.3.1.1 (or the layout of the Q_vv
+explorer, :meth:`numphot.widgets.qvv.QvvExplorer.send_to`), a point, a blunder
+size (mm or units of sigma), optionally a second blundered point, and a noise
+seed: the right-image ``y''`` of the points are distorted, the pair oriented
+(Molnár 1.21) and the residuals ``v``, the geometric weight coefficients
+``sqrt(q_ii)``, the scaled residuals ``v_bar`` (2.4) and the leave-one-out
+residuals ``v_minus`` (2.6) are shown side by side with the point each
+indicator -- max|v_bar| (2.13), max|v_minus| (2.16), max|v| (2.15) -- points at,
+like Molnár's tables 2.2-2.5, 2.7 and 2.8, with ``sigma0`` and its F test.
+
+The 3-sigma decision of (2.13) flags the point of largest ``|v_bar|`` if it
+exceeds ``delta = 3 sigma``; ties and ``r = 1`` are warned about.  *Remove the
+flagged point and re-adjust* is Molnár's error-and-trial step; *Monte Carlo*
+says how often (2.13) finds a blundered point over many noise samples.  The
+computations are :func:`numphot.widgets.model.blunder_experiment` and
+:func:`numphot.widgets.model.monte_carlo_success`.
 
 Examples
 --------
->>> import matplotlib
->>> matplotlib.use("Agg")
 >>> wdg = BlunderWidget(layout="E", point="2010", blunder=0.05, seed=1)
 >>> sorted(wdg.indicated)
 ['max_abs_loo', 'max_abs_scaled', 'max_abs_v']
->>> len(wdg.table)
-8
+>>> len(wdg.table), wdg.result.decision.flagged
+(8, '2010')
 """
 from __future__ import annotations
 
+import html
+
+import bqplot as bq
 import ipywidgets as w
 import numpy as np
 
 from numphot import blunders
 from numphot.widgets.base import ErrorPanel
+from numphot.widgets.model import blunder_experiment, check_number, check_seed, monte_carlo_success
 
-__all__ = ["BlunderWidget"]
+__all__ = ["BlunderWidget", "LAYOUTS"]
 
 LAYOUTS = ("A", "B", "C", "D", "E", "F1", "F2")
+_NONE = "(none)"
+_MAX_BLUNDER_MM = 5.0      # 500 sigma of 0.01 mm; beyond that the linearization of (1.21) is meaningless
 
 
 class BlunderWidget:
-    """Interactive Molnár table: layout, point, blunder, seed -> v, sqrt(q_ii), v_bar, v_minus.
+    """Interactive Molnár table: layout, points, blunders, seed -> v, sqrt(q_ii), v_bar, v_minus, (2.13).
 
     Parameters
     ----------
@@ -54,65 +65,133 @@ class BlunderWidget:
     ----------
     widget : ipywidgets.VBox
         Display this.
-    result : numphot.blunders.BlunderTable or None
-        The last successful computation.
+    result : numphot.widgets.model.BlunderExperiment or None
+        The last valid computation.
     table : list of dict
         Its rows (N, v, sqrt_q, v_bar, v_minus, distorted, marks).
     indicated : dict
         indicator name -> name of the point it indicates.
+    excluded : list of str
+        Points taken out by *remove the flagged point and re-adjust*.
+    stale : bool
+        True while a field is invalid (the table is the last valid one).
     html : ipywidgets.HTML
         The displayed table.
     panel : numphot.widgets.base.ErrorPanel
     """
 
     def __init__(self, layout="E", point=None, blunder=0.05, unit="mm", seed=0, sigma=0.01):
-        import matplotlib.pyplot as plt
-
         self.panel = ErrorPanel()
         self._recompute = self.panel.guard(self._recompute_unguarded)
         self.result = None
         self.table = []
         self.indicated = {}
-        names = self._names(layout)
-        self.layout = w.Dropdown(options=LAYOUTS, value=layout, description="layout")
-        self.point = w.Dropdown(options=names, value=point if point is not None else names[0], description="point")
-        self.blunder = w.FloatText(value=float(blunder), description="blunder", step=0.01)
-        self.unit = w.ToggleButtons(options=[("mm", "mm"), ("σ", "sigma")], value=unit, description="unit")
-        self.seed = w.IntText(value=int(seed), description="seed")
-        self.sigma = w.BoundedFloatText(value=float(sigma), min=1e-4, max=1.0, step=0.001, description="σ (mm)")
-        self.html = w.HTML()
-        with plt.ioff():
-            self.fig, self.ax = plt.subplots(figsize=(4.2, 3.6))
-        self._scatter = None
-        self._marks = {}
-        self._labels = []
+        self.excluded = []
+        self.stale = False
+        self.mc_rate = None
+        self._custom = None           # (names, xy) sent by the explorer
         self._busy = False
-        for ctrl in (self.point, self.blunder, self.unit, self.seed, self.sigma):
+        names = self._names(layout)
+        lay = w.Layout
+        self.layout = w.Dropdown(options=list(LAYOUTS), value=layout, description="layout", layout=lay(width="210px"))
+        self.point = w.Dropdown(options=names, value=point if point is not None else names[0], description="point",
+                                layout=lay(width="210px"))
+        self.blunder = w.FloatText(value=float(blunder), description="blunder", step=0.01, layout=lay(width="210px"))
+        self.unit = w.ToggleButtons(options=[("mm", "mm"), ("σ", "sigma")], value=unit, description="unit",
+                                    style={"button_width": "48px"})
+        self.point2 = w.Dropdown(options=[_NONE] + names, value=_NONE, description="2nd point",
+                                 layout=lay(width="210px"))
+        self.blunder2 = w.FloatText(value=0.0, description="2nd blunder", step=0.01, layout=lay(width="210px"))
+        self.seed = w.IntText(value=int(seed), description="seed", layout=lay(width="210px"))
+        self.sigma = w.FloatText(value=float(sigma), step=0.001, description="σ (mm)", layout=lay(width="210px"))
+        self.exclude_button = w.Button(description="remove flagged point, re-adjust", icon="scissors",
+                                       layout=lay(width="250px"),
+                                       tooltip="error and trial: leave out the point (2.13) flags and orient again")
+        self.restore_button = w.Button(description="take all points back", icon="undo", layout=lay(width="250px"))
+        self.trials = w.IntText(value=1000, description="trials", layout=lay(width="210px"))
+        self.mc_button = w.Button(description="Monte-Carlo success rate", icon="random", layout=lay(width="250px"))
+        self.mc_out = w.HTML()
+        self.status = w.HTML()
+        for ctrl in (self.layout, self.point, self.blunder, self.unit, self.seed, self.sigma, self.point2,
+                     self.blunder2):
+            ctrl.style.description_width = "80px"
+        self.html = w.HTML()
+        self._build_figure()
+        for ctrl in (self.point, self.blunder, self.unit, self.seed, self.sigma, self.point2, self.blunder2):
             ctrl.observe(self._update, names="value")
         self.layout.observe(self._on_layout, names="value")
-        controls = w.VBox([self.layout, self.point, self.blunder, self.unit, self.seed, self.sigma])
-        row = [controls, self.html]
-        if isinstance(self.fig.canvas, w.DOMWidget):
-            row.append(self.fig.canvas)
-        self.widget = w.VBox([w.HBox(row), self.panel.widget])
+        self.exclude_button.on_click(lambda _b: self.exclude_flagged())
+        self.restore_button.on_click(lambda _b: self.restore())
+        self.mc_button.on_click(lambda _b: self.monte_carlo())
+        self.exclude_flagged = self.panel.guard(self._exclude_flagged)
+        self.monte_carlo = self.panel.guard(self._monte_carlo)
+        controls = w.VBox([self.layout, self.point, self.blunder, self.unit, self.point2, self.blunder2, self.seed,
+                           self.sigma, self.exclude_button, self.restore_button, self.trials, self.mc_button,
+                           self.mc_out])
+        self.widget = w.VBox([w.HBox([controls, w.VBox([self.status, self.html]), self.fig],
+                                     layout=lay(flex_flow="row wrap")), self.panel.widget])
+        self.widget.add_class("numphot-blunder-widget")
         self._update()
 
-    @staticmethod
-    def _names(layout):
+    # ---------------------------------------------------------------- layout
+    def _names(self, layout):
+        if layout == "explorer" and self._custom is not None:
+            return list(self._custom[0])
         names, _ = blunders._layout(layout)
         return list(names)
 
+    def _layout_xy(self):
+        if self.layout.value == "explorer" and self._custom is not None:
+            return self._custom
+        return blunders._layout(self.layout.value)
+
+    def use_layout(self, names, xy, label="from the explorer"):
+        """Take a layout (names, left image coordinates in mm), e.g. from the Q_vv explorer."""
+        self._custom = (tuple(str(n) for n in names), np.asarray(xy, dtype=float).copy())
+        opts = [o for o in self.layout.options if (o[1] if isinstance(o, tuple) else o) != "explorer"]
+        opts = [(o, o) if not isinstance(o, tuple) else o for o in opts] + [(label, "explorer")]
+        self._busy = True
+        try:
+            self.layout.options = opts
+        finally:
+            self._busy = False
+        if self.layout.value == "explorer":
+            self._on_layout()
+        else:
+            self.layout.value = "explorer"
+
     def _on_layout(self, change=None):
-        """New layout: new point list (keep the point if it exists there), then recompute."""
+        """New layout: new point lists (keep the points that exist there), then recompute."""
+        if self._busy:
+            return
         self._busy = True
         try:
             names = self._names(self.layout.value)
             keep = self.point.value if self.point.value in names else names[0]
+            keep2 = self.point2.value if self.point2.value in names else _NONE
             self.point.options = names
             self.point.value = keep
+            self.point2.options = [_NONE] + names
+            self.point2.value = keep2
+            self.excluded = []
         finally:
             self._busy = False
         self._update()
+
+    # ---------------------------------------------------------------- inputs
+    def _inputs(self):
+        """The fields, checked; a ValueError names the field that is wrong and says what to type."""
+        sigma = check_number(self.sigma.value, "σ (mm)", lo=1e-4, hi=1.0, unit=" in mm")
+        seed = check_seed(self.seed.value, "seed")
+        f = sigma if self.unit.value == "sigma" else 1.0
+        lim = _MAX_BLUNDER_MM / f
+        size1 = check_number(self.blunder.value, "blunder", lo=-lim, hi=lim) * f
+        bl = {self.point.value: size1}
+        if self.point2.value != _NONE:
+            if self.point2.value == self.point.value:
+                raise ValueError("field '2nd point': it is the same point as 'point'; choose another one or (none).")
+            bl[self.point2.value] = check_number(self.blunder2.value, "2nd blunder", lo=-lim, hi=lim) * f
+        return sigma, seed, bl
 
     def _update(self, change=None):
         """Callback of every control: recompute, errors go to the panel."""
@@ -121,54 +200,103 @@ class BlunderWidget:
         self._recompute()
 
     def _compute(self):
-        return blunders.blunder_table(
-            self.layout.value, self.point.value, self.blunder.value,
-            sigma=self.sigma.value, seed=self.seed.value, unit=self.unit.value,
-        )
+        sigma, seed, bl = self._inputs()
+        names, xy = self._layout_xy()
+        return blunder_experiment(names, xy, bl, sigma=sigma, seed=seed, drop=tuple(self.excluded))
 
     def _recompute_unguarded(self):
-        res = self._compute()
+        try:
+            res = self._compute()
+        except Exception:
+            self._set_stale(True)
+            raise
+        self._set_stale(False)
         self.result = res
         self.table = res.rows
         self.indicated = dict(res.indicated)
         self.html.value = res.html()
+        warn = list(res.decision.warnings)
+        if self.excluded:
+            warn.append(f"excluded so far (error and trial): {', '.join(self.excluded)}")
+        if warn:
+            self.panel.show(" | ".join(warn), kind="warning")
         self._draw(res)
 
+    def _set_stale(self, stale):
+        self.stale = bool(stale)
+        self.status.value = ("<div style='color:#b00020;font-weight:bold'>STALE: the table is the last valid one; "
+                             "fix the field named below</div>" if stale else "")
+        self.fig.background_style = {"fill": "#f4f4f4" if stale else "white"}
+
+    # ---------------------------------------------------------------- error and trial, Monte Carlo
+    def _exclude_flagged(self):
+        """Leave out the point (2.13) flagged and orient again (Molnár's error and trial)."""
+        if self.result is None or self.result.decision.flagged is None:
+            raise ValueError("remove flagged point: (2.13) flags no point now (max |v̄| <= 3σ); nothing to remove.")
+        self.excluded.append(self.result.decision.flagged)
+        try:
+            self._recompute_unguarded()
+        except ValueError:
+            self.excluded.pop()
+            self._recompute_unguarded()
+            raise
+
+    def restore(self):
+        """Take every excluded point back."""
+        self.excluded = []
+        self._update()
+
+    def _monte_carlo(self):
+        sigma, seed, bl = self._inputs()
+        trials = int(check_number(self.trials.value, "trials", lo=10, hi=100000))
+        names, xy = self._layout_xy()
+        self.mc_rate = monte_carlo_success(names, xy, bl, sigma=sigma, trials=trials, seed=seed)
+        what = ", ".join(f"{k} {v:+.3f} mm" for k, v in bl.items())
+        self.mc_out.value = (f"<div>(2.13) flags a blundered point in <b>{100 * self.mc_rate:.1f} %</b> of "
+                             f"{trials} noise samples ({html.escape(what)}, σ = {sigma:g} mm, linear model)</div>")
+        return self.mc_rate
+
+    # ---------------------------------------------------------------- figure (bqplot, drawn in the browser)
+    def _build_figure(self):
+        self._sx, self._sy = bq.LinearScale(min=-25, max=115), bq.LinearScale(min=-115, max=115)
+        sc = {"x": self._sx, "y": self._sy}
+        self._cs = bq.ColorScale(min=-4, max=4, colors=["#3b4cc0", "#dddddd", "#b40426"])
+        self._scatter = bq.Scatter(x=[0.0], y=[0.0], color=[0.0], size=[1.0], names=[""], display_names=True,
+                                   scales={**sc, "color": self._cs, "size": bq.LinearScale(min=0, max=5)},
+                                   default_size=600, stroke="black")
+        self._marks = {
+            "blunder": bq.Scatter(x=[0.0], y=[0.0], scales=sc, marker="cross", colors=["black"], default_size=120),
+            "flagged": bq.Scatter(x=[0.0], y=[0.0], scales=sc, marker="circle", fill=False, colors=["#b00020"],
+                                  default_size=900, stroke_width=3),
+        }
+        axes = [bq.Axis(scale=self._sx, label="x' (mm)"), bq.Axis(scale=self._sy, orientation="vertical",
+                                                                   label="y' (mm)"),
+                bq.ColorAxis(scale=self._cs, label="v̄ / σ", side="right")]
+        self.fig = bq.Figure(marks=[self._scatter, self._marks["blunder"], self._marks["flagged"]], axes=axes,
+                             fig_margin={"top": 30, "bottom": 40, "left": 50, "right": 60}, animation_duration=0,
+                             padding_x=0, padding_y=0, title="v̄/σ; x: distorted; ring: flagged by (2.13)",
+                             layout=w.Layout(width="330px", height="380px"))
+        self.fig.add_class("numphot-blunder-figure")
+
     def _draw(self, res):
-        names, xy = blunders._layout(res.layout)
-        keep = [names.index(nm) for nm in res.names]
-        xy = xy[keep]
+        names, xy = self._layout_xy()
+        keep = [list(names).index(nm) for nm in res.names]
+        xy = np.asarray(xy)[keep]
         vb = res.v_bar / res.sigma
-        sizes = 40 + 120 * np.abs(vb)
-        j = res.names.index(res.point)
-        k = res.names.index(res.indicated["max_abs_scaled"])
-        if self._scatter is None:
-            ax = self.ax
-            self._scatter = ax.scatter(xy[:, 0], xy[:, 1], s=sizes, c=vb, cmap="coolwarm", vmin=-4, vmax=4)
-            (self._marks["blunder"],) = ax.plot([xy[j, 0]], [xy[j, 1]], "kx", ms=12, label="distorted")
-            (self._marks["indicated"],) = ax.plot([xy[k, 0]], [xy[k, 1]], "o", mfc="none", mec="k", ms=18,
-                                                  label="max|v̄|")
-            ax.set_xlim(-25, 115)
-            ax.set_ylim(-115, 115)
-            ax.set_aspect("equal")
-            ax.set_xlabel("x' (mm)")
-            ax.set_ylabel("y' (mm)")
-            ax.legend(loc="upper center", fontsize=7, ncol=2)
-            self.fig.colorbar(self._scatter, ax=ax, label="v̄ / σ")
+        with self._scatter.hold_sync():
+            self._scatter.x, self._scatter.y = xy[:, 0], xy[:, 1]
+            self._scatter.color = vb
+            self._scatter.size = np.clip(np.abs(vb), 0.3, 5.0)
+            self._scatter.names = list(res.names)
+        dist = [k for k, nm in enumerate(res.names) if nm in res.blunders]
+        m = self._marks["blunder"]
+        m.x, m.y = (xy[dist, 0], xy[dist, 1]) if dist else ([0.0], [0.0])
+        m.visible = bool(dist)
+        f = self._marks["flagged"]
+        if res.decision.flagged is not None:
+            k = res.names.index(res.decision.flagged)
+            f.x, f.y, f.visible = [float(xy[k, 0])], [float(xy[k, 1])], True
         else:
-            self._scatter.set_offsets(xy)
-            self._scatter.set_sizes(sizes)
-            self._scatter.set_array(vb)
-            self._marks["blunder"].set_data([xy[j, 0]], [xy[j, 1]])
-            self._marks["indicated"].set_data([xy[k, 0]], [xy[k, 1]])
-        while len(self._labels) < len(res.names):  # a pool of labels, reused on every update
-            self._labels.append(self.ax.annotate("", (0, 0), fontsize=6, xytext=(3, 3), textcoords="offset points"))
-        for i, t in enumerate(self._labels):
-            if i < len(res.names):
-                t.set_text(res.names[i])
-                t.xy = tuple(xy[i])
-                t.set_visible(True)
-            else:
-                t.set_visible(False)
-        self.ax.set_title(f'"{res.layout}": {res.point} + {res.blunder:.3f} mm', fontsize=9)
-        self.fig.canvas.draw_idle()
+            f.visible = False
+        what = ", ".join(f"{k} {v:+.3f}" for k, v in res.blunders.items()) or "no blunder"
+        self.fig.title = f"{self.layout.value}: {what} mm; ring: flagged by (2.13)"

@@ -205,6 +205,7 @@ class QvvExplorer:
         self.figures = w.HBox([self.fig, self.heat_fig, side], layout=lay(flex_flow="row wrap"))
         self.widget = w.VBox([w.HTML(_CSS), self.figures, controls], layout=lay(max_width="100%"))
         self.widget.add_class("numphot-qvv-explorer")
+        self._sync_points()
         self.update()
 
     # ------------------------------------------------------------------ construction
@@ -445,8 +446,11 @@ class QvvExplorer:
         if self._syncing:
             return
         x, y = np.asarray(self.dots.x, dtype=float), np.asarray(self.dots.y, dtype=float)
-        if x.shape != y.shape or len(x) != len(self._names):
-            return      # half of a message, or one from before the points changed: the next one is complete
+        if x.shape != y.shape:
+            return      # half of a message: the other half follows at once
+        if len(x) != len(self._names):
+            self._sync_points()     # a message from before the points changed: the browser gets the real ones
+            return
         self._xy = np.column_stack([x, y])
         self._dragging = True
         self._coalescer.request()
