@@ -82,7 +82,7 @@ $(E2E_STAMP): pyproject.toml | $(STAMP)
 	@touch $@
 
 app: $(APP_STAMP)
-	$(BIN)/voila app/classroom.ipynb --Voila.ip=127.0.0.1 --port=$(APP_PORT) --no-browser --theme=light
+	JUPYTER_PATH=$(CURDIR)/app/share $(BIN)/voila app/classroom.ipynb --Voila.ip=127.0.0.1 --port=$(APP_PORT) --no-browser --theme=light --template=classroom
 
 e2e: $(E2E_STAMP)
 	$(BIN)/python -m pytest tests_e2e -v $(E2E_ARGS)

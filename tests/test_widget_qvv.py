@@ -246,7 +246,7 @@ def test_projector_size():
     assert ex.fig.layout.width == "470px" and ex.circles.default_size == 3200
     assert "font-size:18px" in ex.readout.value
     ex.projector.value = False
-    assert ex.fig.layout.width == "330px"
+    assert ex.fig.layout.width == "300px"
     shown_matches_library(ex)
 
 

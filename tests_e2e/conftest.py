@@ -383,7 +383,7 @@ def page(browser, request, artifacts):
 def voila_command(notebook, port, token=None):
     """The Voilà command line of the classroom app (``make app`` runs the same with a fixed port)."""
     cmd = [str(BIN / "voila"), str(notebook), f"--port={port}", "--no-browser", "--Voila.ip=127.0.0.1",
-           "--Voila.port_retries=0", "--theme=light"]
+           "--Voila.port_retries=0", "--theme=light", "--template=classroom"]
     if token:
         cmd.append(f"--Voila.token={token}")
     return cmd
@@ -396,6 +396,7 @@ def voila_server(artifacts, tmp_path_factory):
         pytest.fail(f"voila is not installed in {BIN.parent}; pip install -e '.[e2e]'")
     tmp = tmp_path_factory.mktemp("voila")
     env = jupyter_env(tmp)
+    env["JUPYTER_PATH"] = str(REPO / "app" / "share")     # the classroom template (no CDN stylesheets)
     port, token = free_port(), secrets.token_hex(24)
     server = Server("Voila", voila_command(REPO / "app" / "classroom.ipynb", port, token), env, REPO, port,
                     token, artifacts / "voila.log")

@@ -1,25 +1,32 @@
 """The classroom app (app/classroom.ipynb served by Voilà, ``make app``) in headless Chromium.
 
 test_classroom_app
-    Voilà runs the notebook and shows only the widgets.  In the Q_vv explorer
-    the point 1011 is picked in the dropdown and moved with the *+y* button;
-    the readout must equal :func:`numphot.layouts.qvv_summary` of layout E with
-    1011 moved by the step shown.  In the blunder widget the distorted point is
-    changed to 1011 in its dropdown; the table must equal
+    Voilà runs the notebook and shows only the widgets; the first widget must be
+    on the page within 8 s of the request (measured; ``E2E_TIMEOUT`` scales it),
+    and the page may make no request off 127.0.0.1 at all (the classroom
+    template drops the Font Awesome CDN stylesheets of Voilà's lab template).
+    In the Q_vv explorer the point 1030 is dragged with the mouse (the drag is
+    measured like the one in Lab) and the point 1011 is picked in the dropdown
+    and moved with the *+y* button; after each step the readout must equal
+    :func:`numphot.layouts.qvv_summary` of the layout.  In the blunder widget the
+    distorted point is changed to 1011; the table must equal
     :func:`numphot.blunders.blunder_table` for that point (every number as
     printed, the ``xxx`` mark on 1011) and the indicated points must follow.
-    No code cell may be visible (Voilà strips the inputs), no cell may
-    have failed, and the page may fetch nothing from outside the server
-    but the Font Awesome CSS Voilà asks a CDN for (the app must work in a
-    classroom without internet).
+    *Send layout to the blunder widget* must hand the explorer's layout over.
+    No code cell may be visible, no cell may have failed.
 """
 from __future__ import annotations
 
 import json
 import time
 
-from helpers import (E2EError, diff_readouts, expected_qvv_readout, parse_qvv_readout, seconds,
-                     wait_canvas_redrawn, wait_until)
+import numpy as np
+
+from conftest import record_bench
+from helpers import (E2EError, diff_readouts, drag_figures, expected_qvv_readout, find, install_meters, kernel_probe,
+                     mouse_path, parse_qvv_table, read_meters, screen_mapping, seconds, wait_until)
+
+FIRST_WIDGET_S = 8.0
 
 
 def _blunder_rows(out):
@@ -37,9 +44,21 @@ def _expected_blunder_rows(layout, point, blunder, sigma, seed):
              f"{r['v_minus']:.3f}"] for r in res.rows], res
 
 
-# The only outside requests Voilà 0.5 makes: Font Awesome CSS from a CDN.  The icons come from the
-# ipywidgets bundle anyway, so the app works offline (checked here: nothing else may be fetched).
-KNOWN_OUTSIDE = ("https://cdn.jsdelivr.net/npm/@fortawesome/fontawesome-free@",)
+def _voila_probe(server):
+    """A second client of the kernel that runs the app (Voilà writes its connection file like Lab)."""
+    files = sorted(server.runtime_dir.glob("kernel-*.json"), key=lambda p: p.stat().st_mtime)
+    if not files:
+        raise E2EError(f"no kernel connection file in {server.runtime_dir}")
+    last = None
+    for path in reversed(files):           # a pre-heated spare kernel may be there too: take the one with the app
+        probe = kernel_probe(server, path.stem[len("kernel-"):])
+        try:
+            if probe.value("'qvv' in globals()", timeout=10):
+                return probe
+        except E2EError as exc:
+            last = exc
+        probe.close()
+    raise E2EError(f"no kernel runs the classroom app ({last})")
 
 
 def test_classroom_app(voila_server, page, artifacts, record_property):
@@ -50,63 +69,98 @@ def test_classroom_app(voila_server, page, artifacts, record_property):
         ("http://127.0.0.1", "data:", "blob:")) else None)
     t0 = time.monotonic()
     page.goto(voila_server.url("/"), wait_until="domcontentloaded", timeout=seconds(60) * 1000)
-    qvv = page.locator(".jp-OutputArea-output").filter(has=page.locator(".jupyter-matplotlib")).filter(
-        has_text="trace(Qvv)")
-    blu = page.locator(".jp-OutputArea-output").filter(has_text="distorted by")
-    wait_until("Voilà to render both widgets", lambda: qvv.count() == 1 and blu.count() == 1, seconds(90),
-               describe=lambda: page.locator("body").inner_text()[:1500])
+    qvv = page.locator(".numphot-qvv-explorer")
+    blu = page.locator(".numphot-blunder-widget")
+    wait_until("Voilà to show the first widget", lambda: qvv.locator("rect.plotarea_background").count() >= 2,
+               seconds(90), describe=lambda: page.locator("body").inner_text()[:1500])
+    t_first = time.monotonic() - t0
+    wait_until("Voilà to render both widgets", lambda: blu.count() == 1 and blu.locator("table").count() == 1,
+               seconds(60), describe=lambda: page.locator("body").inner_text()[:1500])
     t_render = time.monotonic() - t0
     body = page.locator("body").inner_text()
     assert "QvvExplorer.from_layout" not in body, "Voilà shows code cells; it must show only outputs"
     assert "Traceback" not in body, f"a cell of the app failed:\n{body[:3000]}"
     page.screenshot(path=str(artifacts / "voila-1-start.png"), full_page=True)
+    assert t_first <= seconds(FIRST_WIDGET_S), f"the first widget took {t_first:.1f} s (target {FIRST_WIDGET_S} s)"
 
-    # ---- Q_vv explorer: pick 1011, press +y
-    readout = qvv.locator(".widget-html").filter(has_text="trace(Qvv)").first
+    # ---- Q_vv explorer: the starting readout, then a drag with the mouse
+    readout = find(qvv.locator(".numphot-readout"), "the explorer's readout").first
+    fig = find(qvv.locator(".numphot-points"), "the explorer's points figure").first
+    shown = lambda: parse_qvv_table(readout.inner_text())  # noqa: E731
     names, xy = molnar("E")
-    shown = lambda: parse_qvv_readout(readout.inner_text())  # noqa: E731
     d0 = diff_readouts(shown(), expected_qvv_readout(names, xy))
     if d0:
         raise E2EError(f"the app's starting readout is not qvv_summary of layout E: {d0}")
-    canvas = qvv.locator(".jupyter-matplotlib-canvas-div canvas").last
-    wait_until("the ipympl canvas to get its size", lambda: (canvas.bounding_box() or {}).get("width", 0) > 100,
-               seconds(20))
-    png_start = canvas.screenshot()
-    t1 = time.monotonic()
-    qvv.locator("select").first.select_option("1011")
-    step = float(qvv.locator(".widget-text", has_text="step (mm)").locator("input").input_value())
-    qvv.locator("button[title='move the point +y']").click()
-    xy2 = xy.copy()
-    xy2[list(names).index("1011"), 1] += step
-    exp = expected_qvv_readout(names, xy2)
-    wait_until("the Q_vv readout to show qvv_summary after moving 1011 by +y",
-               lambda: diff_readouts(shown(), exp) == "", seconds(15),
-               describe=lambda: diff_readouts(shown(), exp) + "\n" + readout.inner_text())
-    wait_canvas_redrawn(canvas, png_start, "+y on 1011")
-    t_qvv = time.monotonic() - t1
-    qvv.screenshot(path=str(artifacts / "voila-2-qvv-after.png"))
+    probe = _voila_probe(voila_server)
+    try:
+        fig.scroll_into_view_if_needed()
+        xy0 = np.array(probe.value("qvv.xy.tolist()"))
+        to_client, mm_per_px = screen_mapping(fig, xy0)
+        i = list(names).index("1030")
+        install_meters(page, ".numphot-qvv-heatmap")
+        t_down = mouse_path(page, to_client(xy0[i]), to_client((20.0, -30.0)), seconds_=3.0, rate=12.0)
 
-    # ---- blunder widget: distort 1011 instead of 2010
-    before = _blunder_rows(blu)
-    exp_before, _ = _expected_blunder_rows("E", "2010", 0.05, 0.01, 1)
-    if [r[:6] for r in before] != exp_before:
-        raise E2EError(f"the blunder table at the start is not blunder_table('E', '2010', ...):\nshown {before}\n"
-                       f"library {exp_before}")
-    t2 = time.monotonic()
-    blu.locator(".widget-dropdown", has_text="point").locator("select").select_option("1011")
-    exp_rows, res = _expected_blunder_rows("E", "1011", 0.05, 0.01, 1)
-    wait_until("the blunder table to show blunder_table('E', '1011', 0.05 mm, seed 1)",
-               lambda: [r[:6] for r in _blunder_rows(blu)] == exp_rows, seconds(15),
-               describe=lambda: f"shown {_blunder_rows(blu)}\nlibrary {exp_rows}")
-    t_blunder = time.monotonic() - t2
-    rows = _blunder_rows(blu)
-    bold = blu.locator("table b").all_inner_texts()
-    marked = {r[1] for r in rows if r[6].startswith("<-- max abs")}
-    assert marked == set(res.indicated.values()), (marked, res.indicated)
-    assert len(bold) == 3, bold              # one bold number per indicator
-    blu.screenshot(path=str(artifacts / "voila-3-blunder-after.png"))
-    unexpected = [u for u in outside if not u.startswith(KNOWN_OUTSIDE)]
-    assert not unexpected, f"the classroom app fetched from outside the server (offline it would break): {unexpected}"
-    timings = {"load+render": round(t_render, 2), "qvv_click": round(t_qvv, 2), "blunder_select": round(t_blunder, 2)}
+        def landed():
+            xyk = np.array(probe.value("qvv.xy.tolist()"))
+            return (xyk,) if np.all(np.abs(xyk[i] - (20.0, -30.0)) <= 2 * mm_per_px + 1e-9) else None
+
+        (xy1,) = wait_until("drag 1030: the point to arrive under the mouse", landed, seconds(15),
+                            describe=lambda: str(probe.value("qvv.xy.tolist()")[i]))
+        exp = expected_qvv_readout(names, xy1)
+        wait_until("drag 1030: the readout to show qvv_summary of the new layout",
+                   lambda: diff_readouts(shown(), exp) == "", seconds(15),
+                   describe=lambda: diff_readouts(shown(), exp) + "\n" + readout.inner_text())
+        page.wait_for_timeout(800)
+        figures = drag_figures(read_meters(page), t_down)
+        record_bench("explorer_voila", {k: figures[k] for k in ("drag_moves_per_s", "drag_updates_per_s",
+                                                                "release_to_figure_ms")})
+        record_bench("explorer_voila", {"first_widget_s": t_first})
+        print("voila drag:", figures)
+
+        # ---- pick 1011, press +y
+        t1 = time.monotonic()
+        qvv.locator("select").nth(1).select_option("1011")
+        step = float(qvv.locator(".widget-text", has_text="step (mm)").locator("input").input_value())
+        qvv.locator("button[title='move the point +y']").click()
+        xy2 = xy1.copy()
+        xy2[list(names).index("1011"), 1] += step
+        exp = expected_qvv_readout(names, xy2)
+        wait_until("the Q_vv readout to show qvv_summary after moving 1011 by +y",
+                   lambda: diff_readouts(shown(), exp) == "", seconds(15),
+                   describe=lambda: diff_readouts(shown(), exp) + "\n" + readout.inner_text())
+        t_qvv = time.monotonic() - t1
+        qvv.screenshot(path=str(artifacts / "voila-2-qvv-after.png"))
+
+        # ---- blunder widget: distort 1011 instead of 2010
+        before = _blunder_rows(blu)
+        exp_before, _ = _expected_blunder_rows("E", "2010", 0.05, 0.01, 1)
+        if [r[:6] for r in before] != exp_before:
+            raise E2EError(f"the blunder table at the start is not blunder_table('E', '2010', ...):\n"
+                           f"shown {before}\nlibrary {exp_before}")
+        t2 = time.monotonic()
+        blu.locator(".widget-dropdown", has_text="point").first.locator("select").select_option("1011")
+        exp_rows, res = _expected_blunder_rows("E", "1011", 0.05, 0.01, 1)
+        wait_until("the blunder table to show blunder_table('E', '1011', 0.05 mm, seed 1)",
+                   lambda: [r[:6] for r in _blunder_rows(blu)] == exp_rows, seconds(15),
+                   describe=lambda: f"shown {_blunder_rows(blu)}\nlibrary {exp_rows}")
+        t_blunder = time.monotonic() - t2
+        rows = _blunder_rows(blu)
+        bold = blu.locator("table b").all_inner_texts()
+        marked = {r[1] for r in rows if r[6].startswith("<-- max abs")}
+        assert marked == set(res.indicated.values()), (marked, res.indicated)
+        assert len(bold) == 3, bold              # one bold number per indicator
+        blu.screenshot(path=str(artifacts / "voila-3-blunder-after.png"))
+
+        # ---- the explorer's layout goes to the blunder widget
+        find(page.locator("button", has_text="send layout to the blunder widget"), "the send button").first.click()
+        wait_until("the blunder widget to take the explorer's layout",
+                   lambda: probe.value("blunder.layout.value") == "explorer", seconds(15))
+        got = np.array(probe.value("blunder._custom[1].tolist()"))
+        assert np.allclose(got, xy2), "the blunder widget got another layout than the explorer shows"
+    finally:
+        probe.close()
+    assert not outside, f"the classroom app fetched from outside the server (offline it would break): {outside}"
+    timings = {"first_widget": round(t_first, 2), "load+render": round(t_render, 2), "qvv_click": round(t_qvv, 2),
+               "blunder_select": round(t_blunder, 2)}
     record_property("timings", json.dumps(timings))
     print("timings (s):", timings)

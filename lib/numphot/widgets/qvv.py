@@ -45,7 +45,7 @@ __all__ = ["QvvExplorer", "SIZES"]
 
 #: Screen sizes: figure width/height (px), circle area (px^2) for q_ii = 1, font size (px).
 SIZES = {
-    "laptop": {"fig_w": 330, "fig_h": 380, "heat_w": 380, "circle": 1600, "dot": 36, "font": 12},
+    "laptop": {"fig_w": 300, "fig_h": 360, "heat_w": 370, "circle": 1600, "dot": 36, "font": 12},
     "projector": {"fig_w": 470, "fig_h": 540, "heat_w": 540, "circle": 3200, "dot": 70, "font": 18},
 }
 _STALE_BG = {"fill": "#f4f4f4"}
@@ -160,7 +160,7 @@ class QvvExplorer:
                                         layout=lay(width="110px"))
         for wdg in (self.preset, self.point, self.step, self.new_name, self.new_x, self.new_y):
             wdg.style.description_width = "58px"
-        self.readout = w.HTML(layout=lay(min_width="270px"))
+        self.readout = w.HTML()
         self.legend = w.HTML()
 
         # ---- figures
@@ -201,7 +201,7 @@ class QvvExplorer:
                     self.reset_button, self.projector], layout=wrap),
             self.panel.widget,
         ])
-        side = w.VBox([self.readout, self.legend], layout=lay(margin="0 0 0 6px"))
+        side = w.VBox([self.readout, self.legend], layout=lay(margin="0 0 0 6px", width="310px"))
         self.figures = w.HBox([self.fig, self.heat_fig, side], layout=lay(flex_flow="row wrap"))
         self.widget = w.VBox([w.HTML(_CSS), self.figures, controls], layout=lay(max_width="100%"))
         self.widget.add_class("numphot-qvv-explorer")
@@ -263,17 +263,17 @@ class QvvExplorer:
                              title="points; circles: √q_ii", animation_duration=0,
                              layout=w.Layout(width=f"{sz['fig_w']}px", height=f"{sz['fig_h']}px"))
         self.fig.add_class("numphot-points")
-        self.row_scale, self.col_scale = bq.OrdinalScale(), bq.OrdinalScale()
+        self.row_scale, self.col_scale = bq.OrdinalScale(reverse=True), bq.OrdinalScale()
         self.color_scale = bq.ColorScale(min=-1.0, max=1.0, colors=["#2166ac", "#f7f7f7", "#b2182b"])
         n = len(self._names)
         self.heat = bq.GridHeatMap(row=list(range(n)), column=list(range(n)), color=np.eye(n),
                                    scales={"row": self.row_scale, "column": self.col_scale, "color": self.color_scale},
                                    display_format=".2f", font_style={"font-size": "9px"}, stroke="white")
         ax_r = bq.Axis(scale=self.row_scale, orientation="vertical", tick_style={"font-size": "10px"})
-        ax_c = bq.Axis(scale=self.col_scale, tick_style={"font-size": "10px"}, tick_rotate=-90)
+        ax_c = bq.Axis(scale=self.col_scale, tick_style={"font-size": "10px"}, tick_rotate=-45)
         ax_col = bq.ColorAxis(scale=self.color_scale, side="right", orientation="vertical")
         self.heat_fig = bq.Figure(marks=[self.heat], axes=[ax_r, ax_c, ax_col], title="Q_vv (values in the cells)",
-                                  fig_margin={"top": 30, "bottom": 50, "left": 50, "right": 50},
+                                  fig_margin={"top": 30, "bottom": 45, "left": 45, "right": 62},
                                   padding_x=0.0, padding_y=0.0, animation_duration=0,
                                   layout=w.Layout(width=f"{sz['heat_w']}px", height=f"{sz['fig_h']}px"))
         self.heat_fig.add_class("numphot-qvv-heatmap")
@@ -658,7 +658,16 @@ class QvvExplorer:
     # ------------------------------------------------------------------ link to the blunder widget
     def send_to(self, blunder_widget):
         """Give the current layout to a :class:`numphot.widgets.blunder.BlunderWidget`."""
+        if self.stale:
+            raise ValueError("send: the layout is not valid now; fix it first (see the message above).")
         blunder_widget.use_layout(self.names, self.xy, label="from the explorer")
+
+    def send_button(self, blunder_widget):
+        """A button that sends the current layout to ``blunder_widget`` (errors go to this explorer's panel)."""
+        button = w.Button(description="send layout to the blunder widget", icon="share",
+                          layout=w.Layout(width="260px"))
+        button.on_click(lambda _b: self.panel.guard(self.send_to)(blunder_widget))
+        return button
 
     # ------------------------------------------------------------------ display
     def _repr_mimebundle_(self, **kwargs):
