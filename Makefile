@@ -82,7 +82,8 @@ $(E2E_STAMP): pyproject.toml | $(STAMP)
 	@touch $@
 
 app: $(APP_STAMP)
-	JUPYTER_PATH=$(CURDIR)/app/share $(BIN)/voila app/classroom.ipynb --Voila.ip=127.0.0.1 --port=$(APP_PORT) --no-browser --theme=light --template=classroom
+	JUPYTER_PATH=$(CURDIR)/app/share $(BIN)/voila app/classroom.ipynb --Voila.ip=127.0.0.1 --port=$(APP_PORT) --no-browser --theme=light --template=classroom \
+		--VoilaConfiguration.preheat_kernel=True
 
 e2e: $(E2E_STAMP)
 	$(BIN)/python -m pytest tests_e2e -v $(E2E_ARGS)

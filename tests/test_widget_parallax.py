@@ -58,7 +58,7 @@ def test_displayed_parallaxes_equal_design_matrix_times_values(wdg, seed):
     np.testing.assert_allclose(wdg._field.artist.V, expected, atol=1e-15)
     assert [t.get_text() for t in wdg._field.values] == [format_value(v) for v in expected]
     # and so does the readout table
-    for name, val in zip(POINTS15, expected):
+    for name, val in zip(POINTS15, expected, strict=True):
         assert f"{name}: {format_value(val)}" in wdg.readout_text
 
 
@@ -81,7 +81,7 @@ def test_slider_moves_update_artists_in_place(wdg):
 def test_unaffected_points_are_shown_and_ringed(wdg, elem, untouched):
     wdg.sliders[elem].value = 2.0
     assert set(wdg.unaffected_points()[elem]) == untouched
-    ringed = {n for n, s in zip(POINTS15, wdg._points.highlight.get_sizes()) if s > 0}
+    ringed = {n for n, s in zip(POINTS15, wdg._points.highlight.get_sizes(), strict=True) if s > 0}
     assert ringed == untouched
     line = [ln for ln in wdg.readout_text.splitlines() if ln.strip().startswith(f"{elem}:")][0]
     assert all(n in line for n in untouched)

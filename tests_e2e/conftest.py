@@ -383,7 +383,8 @@ def page(browser, request, artifacts):
 def voila_command(notebook, port, token=None):
     """The Voilà command line of the classroom app (``make app`` runs the same with a fixed port)."""
     cmd = [str(BIN / "voila"), str(notebook), f"--port={port}", "--no-browser", "--Voila.ip=127.0.0.1",
-           "--Voila.port_retries=0", "--theme=light", "--template=classroom"]
+           "--Voila.port_retries=0", "--theme=light", "--template=classroom",
+           "--VoilaConfiguration.preheat_kernel=True"]
     if token:
         cmd.append(f"--Voila.token={token}")
     return cmd
@@ -404,6 +405,29 @@ def voila_server(artifacts, tmp_path_factory):
     try:
         # without the token "/" redirects to the login page: an answer that starts no kernel
         server.wait_http("/", seconds(60), with_token=False)
+        # the pre-heated kernel runs the app before the first visitor comes, as before a class
+        import re
+
+        from helpers import KernelProbe, wait_until
+
+        wait_until("Voilà to pre-heat a kernel for the app", lambda: "is filled with" in server.log_tail(200),
+                   seconds(60), describe=server.log_tail)
+        m = re.search(r"Storing connection files in (\S+?)\.?$", server.log_tail(200), re.M)
+        server.connection_dir = Path(m.group(1)) if m else server.runtime_dir
+
+        def app_ran():
+            for path in server.connection_dir.glob("kernel-*.json"):
+                probe = KernelProbe(path)
+                try:
+                    if probe.value("'blunder' in globals()", timeout=5):
+                        return path
+                except Exception:  # noqa: BLE001 - still starting
+                    pass
+                finally:
+                    probe.close()
+            return None
+
+        server.app_kernel = wait_until("the pre-heated kernel to run the app", app_ran, seconds(90))
         yield server
     finally:
         server.stop()

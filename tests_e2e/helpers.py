@@ -208,7 +208,7 @@ def expected_qvv_readout(names, xy, b=90.0, c=152.0):
 
     s = qvv_summary(xy, b, c, names=names)
     return {"n": s.n, "u": s.u, "r": s.r, "trace": f"{s.trace:.3f}",
-            "rows": {n: (f"{q:.3f}", f"{r:.3f}") for n, q, r in zip(s.names, s.qii, s.sqrt_qii)}}
+            "rows": {n: (f"{q:.3f}", f"{r:.3f}") for n, q, r in zip(s.names, s.qii, s.sqrt_qii, strict=True)}}
 
 
 def diff_readouts(shown, expected):
@@ -384,3 +384,16 @@ def screen_mapping(fig, xy):
     ax, bx = np.polyfit(xy[:, 0], c[:, 0], 1)
     ay, by = np.polyfit(xy[:, 1], c[:, 1], 1)
     return (lambda p: (bx + ax * p[0], by + ay * p[1])), abs(1.0 / ax)
+
+
+def check_targets(case, f):
+    """The targets of the course: the figure keeps up with the hand, the final picture follows mouse-up."""
+    problems = []
+    if f["drag_updates_per_s"] < 8:
+        problems.append(f"{f['drag_updates_per_s']:.1f} figure updates per s during the drag (target >= 8)")
+    if f["drag_updates_per_s"] < 0.8 * f["drag_moves_per_s"]:
+        problems.append(f"{f['drag_updates_per_s']:.1f} updates per s for {f['drag_moves_per_s']:.1f} moves per s "
+                        "(target >= 0.8 x moves)")
+    if f["release_to_figure_ms"] > 200:
+        problems.append(f"final figure {f['release_to_figure_ms']:.0f} ms after mouse-up (target <= 200 ms)")
+    return problems

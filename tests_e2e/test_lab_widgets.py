@@ -38,7 +38,7 @@ import pytest
 
 from conftest import REPO
 from conftest import record_bench
-from helpers import (E2EError, E2ETimeout, diff_readouts, drag_figures, expected_qvv_readout, find, install_meters,
+from helpers import (E2EError, E2ETimeout, check_targets, diff_readouts, drag_figures, expected_qvv_readout, find, install_meters,
                      kernel_probe, lab_command, lab_state, mouse_path, open_notebook,
                      parse_parallax_readout, parse_qvv_table, plot_area, read_meters, run_all_cells, screen_mapping, seconds,
                      wait_canvas_redrawn, wait_until)
@@ -207,19 +207,6 @@ def qvv_scenario(page, server, relpath, artifacts, tag, point="1030", target=(25
     finally:
         probe.close()
     return timings, figures
-
-
-def check_targets(case, f):
-    """The targets of the course: the figure keeps up with the hand, the final picture follows mouse-up."""
-    problems = []
-    if f["drag_updates_per_s"] < 8:
-        problems.append(f"{f['drag_updates_per_s']:.1f} figure updates per s during the drag (target >= 8)")
-    if f["drag_updates_per_s"] < 0.8 * f["drag_moves_per_s"]:
-        problems.append(f"{f['drag_updates_per_s']:.1f} updates per s for {f['drag_moves_per_s']:.1f} moves per s "
-                        "(target >= 0.8 x moves)")
-    if f["release_to_figure_ms"] > 200:
-        problems.append(f"final figure {f['release_to_figure_ms']:.0f} ms after mouse-up (target <= 200 ms)")
-    return problems
 
 
 def test_qvv_explorer_in_lab(lab_server, page, artifacts, untouched, record_property):
@@ -457,7 +444,7 @@ def test_parallax_sliders_in_lab(lab_server, page, artifacts, untouched, record_
     def expected():
         vals, g = readout_values()
         A = design_matrix(list(POINTS15), g["b"], g["d"], g["h"])
-        return dict(zip(POINTS15, A @ np.array([vals[e] for e in ELEMENTS])))
+        return dict(zip(POINTS15, A @ np.array([vals[e] for e in ELEMENTS]), strict=True))
 
     def mismatch():
         got, exp = shown_parallaxes(), expected()

@@ -7,7 +7,7 @@ test_classroom_app
     template drops the Font Awesome CDN stylesheets of Voilà's lab template).
     In the Q_vv explorer the point 1030 is dragged with the mouse (the drag is
     measured like the one in Lab) and the point 1011 is picked in the dropdown
-    and moved with the *+y* button; after each step the readout must equal
+    and moved with the *-y* button; after each step the readout must equal
     :func:`numphot.layouts.qvv_summary` of the layout.  In the blunder widget the
     distorted point is changed to 1011; the table must equal
     :func:`numphot.blunders.blunder_table` for that point (every number as
@@ -23,7 +23,7 @@ import time
 import numpy as np
 
 from conftest import record_bench
-from helpers import (E2EError, diff_readouts, drag_figures, expected_qvv_readout, find, install_meters, kernel_probe,
+from helpers import (E2EError, check_targets, diff_readouts, drag_figures, expected_qvv_readout, find, install_meters,
                      mouse_path, parse_qvv_table, read_meters, screen_mapping, seconds, wait_until)
 
 FIRST_WIDGET_S = 8.0
@@ -45,20 +45,10 @@ def _expected_blunder_rows(layout, point, blunder, sigma, seed):
 
 
 def _voila_probe(server):
-    """A second client of the kernel that runs the app (Voilà writes its connection file like Lab)."""
-    files = sorted(server.runtime_dir.glob("kernel-*.json"), key=lambda p: p.stat().st_mtime)
-    if not files:
-        raise E2EError(f"no kernel connection file in {server.runtime_dir}")
-    last = None
-    for path in reversed(files):           # a pre-heated spare kernel may be there too: take the one with the app
-        probe = kernel_probe(server, path.stem[len("kernel-"):])
-        try:
-            if probe.value("'qvv' in globals()", timeout=10):
-                return probe
-        except E2EError as exc:
-            last = exc
-        probe.close()
-    raise E2EError(f"no kernel runs the classroom app ({last})")
+    """A second client of the kernel that runs the app (its connection file is in Voilà's folder)."""
+    from helpers import KernelProbe
+
+    return KernelProbe(server.app_kernel)
 
 
 def test_classroom_app(voila_server, page, artifacts, record_property):
@@ -116,16 +106,18 @@ def test_classroom_app(voila_server, page, artifacts, record_property):
                                                                 "release_to_figure_ms")})
         record_bench("explorer_voila", {"first_widget_s": t_first})
         print("voila drag:", figures)
+        problems = check_targets("explorer_voila", figures)
+        assert not problems, "; ".join(problems)
 
-        # ---- pick 1011, press +y
+        # ---- pick 1011, press -y (1011 lies on the upper edge of the model area: +y would leave it)
         t1 = time.monotonic()
         qvv.locator("select").nth(1).select_option("1011")
         step = float(qvv.locator(".widget-text", has_text="step (mm)").locator("input").input_value())
-        qvv.locator("button[title='move the point +y']").click()
+        qvv.locator("button[title='move the point -y']").click()
         xy2 = xy1.copy()
-        xy2[list(names).index("1011"), 1] += step
+        xy2[list(names).index("1011"), 1] -= step
         exp = expected_qvv_readout(names, xy2)
-        wait_until("the Q_vv readout to show qvv_summary after moving 1011 by +y",
+        wait_until("the Q_vv readout to show qvv_summary after moving 1011 by -y",
                    lambda: diff_readouts(shown(), exp) == "", seconds(15),
                    describe=lambda: diff_readouts(shown(), exp) + "\n" + readout.inner_text())
         t_qvv = time.monotonic() - t1

@@ -214,7 +214,7 @@ class ParallaxFieldWidget:
             self._draw_axes(b, d, h, design_matrix(list(self.names), b, d, h))
         p = self._A @ self._x()
         self._field.update(p)
-        self.parallaxes = dict(zip(self.names, p.tolist()))
+        self.parallaxes = dict(zip(self.names, p.tolist(), strict=True))
         unaffected = self.unaffected_points()
         if self.last_element is not None:
             self._points.set_highlight([n in unaffected[self.last_element] for n in self.names])
@@ -234,7 +234,7 @@ class ParallaxFieldWidget:
         """
         A = self._A
         tol = 1e-12 * np.abs(A).max(axis=0)
-        return {e: tuple(n for n, a in zip(self.names, A[:, j]) if abs(a) <= tol[j])
+        return {e: tuple(n for n, a in zip(self.names, A[:, j], strict=True) if abs(a) <= tol[j])
                 for j, e in enumerate(ELEMENTS)}
 
     def _write_readout(self, unaffected):
@@ -244,10 +244,10 @@ class ParallaxFieldWidget:
         cells = []
         for r in rows:
             vals = [self.parallaxes[f"{r}{c}"] for c in cols]
-            lines.append("  ".join(f"{r}{c}: {format_value(v)}" for c, v in zip(cols, vals)))
+            lines.append("  ".join(f"{r}{c}: {format_value(v)}" for c, v in zip(cols, vals, strict=True)))
             cells.append("<tr>" + "".join(
                 f"<td style='padding:1px 8px'><b>{r}{c}</b> {format_value(v)}</td>"
-                for c, v in zip(cols, vals)) + "</tr>")
+                for c, v in zip(cols, vals, strict=True)) + "</tr>")
         lines.append("points an element does not affect:")
         items = []
         for e in ELEMENTS:

@@ -354,7 +354,7 @@ class QvvExplorerIpympl:
         while len(self._labels) > len(names):
             self._labels.pop().remove()
         seen = {}
-        for t, n, p in zip(self._labels, names, xy):
+        for t, n, p in zip(self._labels, names, xy, strict=True):
             key = (round(p[0], 1), round(p[1], 1))
             k = seen.get(key, 0)              # stack the names of coincident points
             seen[key] = k + 1
@@ -383,11 +383,11 @@ class QvvExplorerIpympl:
         i_min = int(np.argmin(s.sqrt_qii))
         lines.append(f"average q_ii = r/n = {s.r / s.n:.3f}; smallest sqrt(q_ii) = {s.sqrt_qii[i_min]:.3f} "
                      f"({s.names[i_min]})")
-        lines += [f"{n:>6}  q_ii = {q:.3f}  sqrt(q_ii) = {r:.3f}" for n, q, r in zip(s.names, s.qii, s.sqrt_qii)]
+        lines += [f"{n:>6}  q_ii = {q:.3f}  sqrt(q_ii) = {r:.3f}" for n, q, r in zip(s.names, s.qii, s.sqrt_qii, strict=True)]
         self.readout_text = "\n".join(lines)
         head = html.escape(lines[0]) + "<br>" + html.escape(lines[1])
         rows = "".join(f"<tr><td>{html.escape(n)}</td><td>{q:.3f}</td><td>{r:.3f}</td></tr>"
-                       for n, q, r in zip(s.names, s.qii, s.sqrt_qii))
+                       for n, q, r in zip(s.names, s.qii, s.sqrt_qii, strict=True))
         self.readout.value = (
             f"<div style='font-family:monospace'>{head}</div>"
             "<div style='max-height:180px;overflow-y:auto'><table style='font-family:monospace'>"
