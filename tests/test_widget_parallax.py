@@ -1,24 +1,17 @@
 """Drive ParallaxFieldWidget from Python: the numbers it shows, its errors, its state."""
-import matplotlib
+import numpy as np
+import pytest
 
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
-
-from numphot.parallax import POINTS15, design_matrix, point_xy  # noqa: E402
-from numphot.plotting import format_value  # noqa: E402
-from numphot.widgets.parallax import ELEMENTS, SLIDER_UNITS, ParallaxFieldWidget  # noqa: E402
+from numphot.parallax import POINTS6, POINTS15, design_matrix, point_xy
+from numphot.plotting import format_value
+from numphot.widgets.parallax import ELEMENTS, SLIDER_UNITS, ParallaxFieldWidget, arrow_scale
 
 B, D, H = 100.0, 100.0, 150.0
 
 
 @pytest.fixture
 def wdg():
-    widget = ParallaxFieldWidget(b=B, d=D, h=H)
-    yield widget
-    plt.close(widget.fig)
+    return ParallaxFieldWidget(b=B, d=D, h=H)
 
 
 def set_sliders(widget, slider_values):
@@ -55,20 +48,60 @@ def test_displayed_parallaxes_equal_design_matrix_times_values(wdg, seed):
     expected = design_matrix(list(POINTS15), B, D, H) @ x
     np.testing.assert_allclose(shown(wdg), expected, rtol=1e-12, atol=1e-15)
     # the arrows and the numbers on the figure show the same values
-    np.testing.assert_allclose(wdg._field.artist.V, expected, atol=1e-15)
-    assert [t.get_text() for t in wdg._field.values] == [format_value(v) for v in expected]
+    tips = np.asarray(wdg.arrows.y, dtype=float)[:, 1] - np.asarray(wdg.points_mark.y, dtype=float)
+    np.testing.assert_allclose(tips / wdg.arrow_scale, expected, atol=1e-12)
+    assert list(wdg.values_label.text) == [format_value(v) for v in expected]
     # and so does the readout table
     for name, val in zip(POINTS15, expected, strict=True):
         assert f"{name}: {format_value(val)}" in wdg.readout_text
 
 
-def test_slider_moves_update_artists_in_place(wdg):
-    artist = wdg._field.artist
-    n_children = len(wdg.ax.get_children())
+def test_slider_moves_update_marks_in_place(wdg):
+    arrows, marks = wdg.arrows, list(wdg.fig.marks)
     wdg.sliders["dphi"].value = 4.0
     wdg.sliders["dbz"].value = -0.5
-    assert wdg._field.artist is artist
-    assert len(wdg.ax.get_children()) == n_children
+    assert wdg.arrows is arrows and list(wdg.fig.marks) == marks
+
+
+def test_arrows_autoscale_with_a_key(wdg):
+    """Defect 5: at domega = 10 mrad the fixed-scale arrows ran off the axes."""
+    wdg.sliders["domega"].value = 10.0
+    p = np.array([wdg.parallaxes[n] for n in POINTS15])
+    tips = np.asarray(wdg.arrows.y, dtype=float)[:, 1]
+    assert np.abs(tips - np.asarray(wdg.points_mark.y)).max() == pytest.approx(D / 2)
+    assert np.all(np.abs(tips) <= wdg.sy.max)                  # inside the axes
+    assert wdg.key == arrow_scale(p, D)[1] and f"key: {wdg.key:g} mm" in wdg.key_label.text[0]
+    wdg.sliders["domega"].value = 0.1
+    assert np.abs(np.asarray(wdg.arrows.y)[:, 1] - np.asarray(wdg.points_mark.y)).max() == pytest.approx(D / 2)
+
+
+def test_huge_d_names_the_field_and_recovers(wdg):
+    """Defect 4: d = 1e9 was accepted silently."""
+    before = dict(wdg.parallaxes)
+    wdg.geometry["d"].value = 1e9
+    assert wdg.panel.message.startswith("d must be at most 1000 mm") and "'d (mm)'" in wdg.panel.message
+    assert wdg.stale and wdg.parallaxes == before and wdg.fig.title.startswith("STALE")
+    wdg.geometry["d"].value = 90.0
+    assert not wdg.stale and wdg.panel.message == ""
+
+
+def test_noise_and_blunder_on_the_six_points_r_equals_one(wdg):
+    set_sliders(wdg, {"dkappa": 2.0, "domega": -1.0})
+    wdg.blunder_point.value = "31"
+    wdg.blunder.value = 0.05
+    wdg.orient_button.click()
+    res = wdg.orientation
+    assert res.vv > 1e-5 and "cannot be told" in wdg.orientation_text
+    v = np.array([res.residuals[n] for n in POINTS6])
+    # r = 1: the residuals are one number times fixed factors, whichever point has the blunder
+    wdg.blunder_point.value = "53"
+    v2 = np.array([wdg.orientation.residuals[n] for n in POINTS6])
+    np.testing.assert_allclose(v / np.abs(v).max(), np.sign(v[0] * v2[0]) * v2 / np.abs(v2).max(), atol=1e-9)
+    wdg.seed.value = -1
+    assert wdg.panel.message.startswith("field 'seed'")
+    wdg.seed.value = 0
+    wdg.noise.value = 0.01
+    assert wdg.orientation is not None and wdg.panel.message == ""
 
 
 @pytest.mark.parametrize("elem, untouched", [
@@ -81,8 +114,9 @@ def test_slider_moves_update_artists_in_place(wdg):
 def test_unaffected_points_are_shown_and_ringed(wdg, elem, untouched):
     wdg.sliders[elem].value = 2.0
     assert set(wdg.unaffected_points()[elem]) == untouched
-    ringed = {n for n, s in zip(POINTS15, wdg._points.highlight.get_sizes(), strict=True) if s > 0}
-    assert ringed == untouched
+    assert set(wdg._ringed) == untouched
+    if untouched:
+        assert wdg.rings.visible and len(wdg.rings.x) == len(untouched)
     line = [ln for ln in wdg.readout_text.splitlines() if ln.strip().startswith(f"{elem}:")][0]
     assert all(n in line for n in untouched)
     # and those points really show no y-parallax
@@ -123,7 +157,7 @@ def test_bad_geometry_shows_message_and_keeps_everything(wdg, key, bad):
 
 def test_new_base_moves_the_points(wdg):
     wdg.geometry["b"].value = 80.0
-    np.testing.assert_allclose(wdg._points.points.get_offsets(),
+    np.testing.assert_allclose(np.column_stack([wdg.points_mark.x, wdg.points_mark.y]),
                                point_xy(list(POINTS15), 80.0, D))
 
 
@@ -148,12 +182,9 @@ def test_displaying_the_object_gives_the_widget(wdg):
 
 def test_bad_geometry_at_start_is_a_message_not_an_exception():
     widget = ParallaxFieldWidget(b=100.0, d=-90.0, h=150.0)
-    try:
-        assert widget.panel.message.startswith("d must be positive")
-        assert widget.parallaxes == {}
-        widget.sliders["dby"].value = 0.5          # moving a slider is safe, too
-        widget.geometry["d"].value = 90.0          # repaired: the field appears
-        assert widget.panel.message == ""
-        assert widget.parallaxes["11"] == pytest.approx(-0.5)  # dby alone: p = -dby everywhere
-    finally:
-        plt.close(widget.fig)
+    assert widget.panel.message.startswith("d must be positive")
+    assert widget.parallaxes == {}
+    widget.sliders["dby"].value = 0.5          # moving a slider is safe, too
+    widget.geometry["d"].value = 90.0          # repaired: the field appears
+    assert widget.panel.message == ""
+    assert widget.parallaxes["11"] == pytest.approx(-0.5)  # dby alone: p = -dby everywhere

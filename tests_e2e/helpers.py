@@ -298,7 +298,10 @@ _METERS_JS = """(sel) => {
         const picture = () => Array.from(target.querySelectorAll('rect, path'), e => e.style.fill + (e.getAttribute('d')
             || '')).join('|') + target.textContent;
         let sig = picture();
-        new MutationObserver(() => { const s = picture(); if (s !== sig) { sig = s; m.updates.push(now()); } })
+        // the marks of one kernel update arrive as a few messages within milliseconds: one picture
+        const push = t => { const n = m.updates.length;
+                            if (n && t - m.updates[n - 1] < 20) m.updates[n - 1] = t; else m.updates.push(t); };
+        new MutationObserver(() => { const s = picture(); if (s !== sig) { sig = s; push(now()); } })
             .observe(target, {subtree: true, childList: true, attributes: true, characterData: true});
     }
     m.t0 = now();

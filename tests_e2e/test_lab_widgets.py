@@ -41,7 +41,7 @@ from conftest import record_bench
 from helpers import (E2EError, E2ETimeout, check_targets, diff_readouts, drag_figures, expected_qvv_readout, find, install_meters,
                      kernel_probe, lab_command, lab_state, mouse_path, open_notebook,
                      parse_parallax_readout, parse_qvv_table, plot_area, read_meters, run_all_cells, screen_mapping, seconds,
-                     wait_canvas_redrawn, wait_until)
+                     wait_until)
 
 CH11 = "notebooks/11-geometric-weights.ipynb"
 CH02 = "notebooks/02-y-parallax-and-relative-orientation.ipynb"
@@ -400,9 +400,9 @@ def test_parallax_sliders_in_lab(lab_server, page, artifacts, untouched, record_
     open_notebook(page, lab_server, CH02)
     t_run = run_all_cells(page, CH02)
     kid = lab_state(page)["kernel_id"]
-    out = page.locator(".jp-OutputArea-output").filter(has_text="Elements of the right photograph")
-    wait_until("the parallax widget to render", lambda: out.count() == 1, seconds(30),
-               describe=lambda: f"{out.count()} matching outputs")
+    out = page.locator(".numphot-parallax-widget")
+    wait_until("the parallax widget to render", lambda: out.count() == 1 and out.locator("path").count() > 5,
+               seconds(30), describe=lambda: f"{out.count()} parallax widgets")
     out.scroll_into_view_if_needed()
 
     def slider(elem):
@@ -420,26 +420,11 @@ def test_parallax_sliders_in_lab(lab_server, page, artifacts, untouched, record_
 
     table = find(out.locator(".widget-html").filter(has_text="Points an element does not affect"),
                  "the parallax widget's y-parallax table").first
+    labels = lambda: out.locator(".numphot-parallax-figure").first.evaluate(  # noqa: E731
+        "f => Array.from(f.querySelectorAll('text')).map(t => t.textContent)")
 
     def shown_parallaxes():
         return parse_parallax_readout(table.inner_text())
-
-    before = shown_parallaxes()
-    vals0, _ = readout_values()
-    page.screenshot(path=str(artifacts / "lab-parallax-1-start.png"))
-
-    canvas = find(out.locator(".jupyter-matplotlib-canvas-div canvas"), "the parallax widget's ipympl canvas").last
-    png_start = canvas.screenshot()
-    presses = 5
-    handle = find(slider("dphi").locator(".noUi-handle"), "the handle of the dphi slider").first
-    t1 = time.monotonic()
-    handle.focus()
-    for _ in range(presses):
-        page.keyboard.press("ArrowRight")
-    target = vals0["dphi"] + presses * 0.1e-3          # step 0.1 mrad
-    wait_until("the dphi slider readout to show the new value",
-               lambda: abs(readout_values()[0]["dphi"] - target) < 1e-9, seconds(15),
-               describe=lambda: slider("dphi").inner_text())
 
     def expected():
         vals, g = readout_values()
@@ -451,12 +436,42 @@ def test_parallax_sliders_in_lab(lab_server, page, artifacts, untouched, record_
         bad = {n: (got[n], round(exp[n], 6)) for n in POINTS15 if abs(got[n] - exp[n]) > 0.0005 + 1e-12}
         return "; ".join(f"{n}: shown {a:+.3f}, design_matrix @ values {e:+.6f}" for n, (a, e) in bad.items())
 
+    before = shown_parallaxes()
+    vals0, _ = readout_values()
+    labels0 = labels()
+    page.screenshot(path=str(artifacts / "lab-parallax-1-start.png"))
+
+    presses = 5
+    handle = find(slider("dphi").locator(".noUi-handle"), "the handle of the dphi slider").first
+    t1 = time.monotonic()
+    handle.focus()
+    for _ in range(presses):
+        page.keyboard.press("ArrowRight")
+    target = vals0["dphi"] + presses * 0.1e-3          # step 0.1 mrad
+    wait_until("the dphi slider readout to show the new value",
+               lambda: abs(readout_values()[0]["dphi"] - target) < 1e-9, seconds(15),
+               describe=lambda: slider("dphi").inner_text())
     wait_until("the y-parallax table to equal design_matrix @ slider values", lambda: mismatch() == "",
                seconds(15), describe=lambda: mismatch() + "\n" + table.inner_text())
     assert shown_parallaxes() != before, "the table did not change"
-    wait_canvas_redrawn(canvas, png_start, "dphi slider")
+    wait_until("the figure to show the new values", lambda: labels() != labels0, seconds(15))
     t_move = time.monotonic() - t1
     page.screenshot(path=str(artifacts / "lab-parallax-2-moved.png"))
+
+    # ---- drag the domega handle with the mouse: the arrows follow, measured
+    handle = find(slider("domega").locator(".noUi-handle"), "the handle of the domega slider").first
+    track = find(slider("domega").locator(".noUi-base"), "the track of the domega slider").first.bounding_box()
+    hb = handle.bounding_box()
+    start = (hb["x"] + hb["width"] / 2, hb["y"] + hb["height"] / 2)
+    end = (track["x"] + 0.9 * track["width"], start[1])
+    install_meters(page, ".numphot-parallax-figure")
+    t_down = mouse_path(page, start, end, seconds_=3.0, rate=12.0)
+    wait_until("after the drag: the table to equal design_matrix @ slider values", lambda: mismatch() == "",
+               seconds(15), describe=lambda: mismatch() + "\n" + table.inner_text())
+    page.wait_for_timeout(800)
+    figures = drag_figures(read_meters(page), t_down)
+    record_bench("parallax_lab", {k: figures[k] for k in BENCH_KEYS})
+    print("parallax drag:", figures)
     probe = kernel_probe(lab_server, kid)
     try:
         kernel_vals = probe.value("dict(explorer.values)")
@@ -468,6 +483,8 @@ def test_parallax_sliders_in_lab(lab_server, page, artifacts, untouched, record_
                "keys+update": round(t_move, 2)}
     record_property("timings", json.dumps(timings))
     print("timings (s):", timings)
+    problems = check_targets("parallax_lab", figures)
+    assert not problems, "; ".join(problems)
 
 
 # ------------------------------------------------------------------------------------------ the helpers themselves

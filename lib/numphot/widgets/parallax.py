@@ -4,28 +4,33 @@ One slider per element of the right photograph (``dby``, ``dbz`` in mm;
 ``dkappa``, ``dphi``, ``domega`` in milliradians on the sliders, radians in
 the library) draws the y-parallax it causes over Hallert's 15 points,
 ``p = A x`` with ``A`` from :func:`numphot.parallax.design_matrix` (Hallert
-1-5).  A table shows the numbers, the points the element last moved does not
-affect are ringed, and the button *orient from the 6 points* runs
-:func:`numphot.parallax.relative_orientation` on von Gruber's six points to
-show that they give back the five slider values (six points, five unknowns:
-one redundancy).
+1-5).  The arrows are bqplot marks drawn by the browser; they autoscale (the
+longest is a quarter of the model width) and a key arrow gives their scale in
+mm of y-parallax.  A table shows the numbers, the points the element last
+moved does not affect are ringed, and *orient from the 6 points* runs
+:func:`numphot.parallax.relative_orientation` on von Gruber's six points,
+measured with the noise and the blunder set below the sliders: six points,
+five unknowns, one redundancy -- with r = 1 a blunder is seen in ``[vv]`` but
+all six residuals are proportional, so it cannot be located.
 
-The figure is drawn once; moving a slider only changes the arrows
-(:meth:`numphot.plotting.ParallaxField.update`).  Changing ``b``, ``d`` or
-``h`` moves the points, so then the axes are drawn again.
+Slider moves from the browser are coalesced (the newest value wins, at most one
+recompute per 40 ms); values set from Python take effect at once.
 """
 from __future__ import annotations
 
 import html
 
+import bqplot as bq
 import ipywidgets as w
 import numpy as np
 
-from numphot.parallax import ELEMENTS, POINTS6, POINTS15, design_matrix, relative_orientation
-from numphot.plotting import draw_layout_hallert, draw_parallax_field, format_value
+from numphot.parallax import ELEMENTS, POINTS6, POINTS15, design_matrix, point_xy, relative_orientation
+from numphot.plotting import format_value
 from numphot.widgets.base import ErrorPanel
+from numphot.widgets.coalesce import Coalescer
+from numphot.widgets.model import check_number, check_seed
 
-__all__ = ["ParallaxFieldWidget", "ELEMENTS", "SLIDER_UNITS"]
+__all__ = ["ParallaxFieldWidget", "ELEMENTS", "SLIDER_UNITS", "arrow_scale"]
 
 #: Slider unit and factor to the library unit (mm, rad) for each element.
 SLIDER_UNITS = {
@@ -40,23 +45,52 @@ _RANGES = {"dby": (-1.0, 1.0, 0.01), "dbz": (-2.0, 2.0, 0.01),
            "domega": (-10.0, 10.0, 0.1)}
 _SYMBOL = {"dby": "d b<sub>y</sub>", "dbz": "d b<sub>z</sub>", "dkappa": "dκ",
            "dphi": "dφ", "domega": "dω"}
+_MAX_LENGTH = 1000.0     # mm: b, d, h beyond a metre are typing errors
 
 
-def _is_canvas_widget(canvas):
-    return isinstance(canvas, w.DOMWidget)
+def arrow_scale(p, d):
+    """Plot mm per mm of y-parallax so that the longest arrow is ``d / 2`` long, and a round key value.
+
+    Returns ``(scale, key)``: ``key`` (mm of y-parallax) is a 1-2-5 number near
+    half the largest ``|p|``.
+
+    Examples
+    --------
+    >>> arrow_scale([0.2, -0.9, 0.1], 100.0)
+    (55.55555555555556, 0.5)
+    >>> arrow_scale([0.0, 0.0], 100.0)
+    (500.0, 0.1)
+    """
+    big = float(np.max(np.abs(p))) if len(p) else 0.0
+    if not np.isfinite(big) or big <= 1e-12:
+        return 0.5 * d / 0.1, 0.1
+    target = big / 2
+    e = np.floor(np.log10(target))
+    key = min((m * 10**e for m in (1, 2, 5, 10)), key=lambda v: abs(np.log(v / target)))
+    return 0.5 * d / big, float(f"{key:.3g}")
+
+
+def _arrow_paths(xy, p, scale):
+    """Shaft and head of a vertical arrow of ``scale * p`` at each point: (n, 5) x and y for bqplot Lines."""
+    x0, y0 = xy[:, 0], xy[:, 1]
+    tip = y0 + scale * p
+    head = np.clip(0.25 * np.abs(scale * p), 0.0, 6.0) * np.sign(p)
+    half = 0.5 * np.abs(head)
+    xs = np.column_stack([x0, x0, x0 - half, x0, x0 + half])
+    ys = np.column_stack([y0, tip, tip - head, tip, tip - head])
+    return xs, ys
 
 
 class ParallaxFieldWidget:
-    """Sliders for the five elements and the y-parallax field they cause.
+    """Sliders for the five elements and the y-parallax field they cause (bqplot).
 
     Parameters
     ----------
     b, d, h : float
         Base, half model width and projection distance in mm (the text fields
-        start with these values; they must stay positive).
+        start with these values; they must be positive and at most 1000 mm).
     scale : float, optional
-        Plot mm per mm of y-parallax (default ``d``: 1 mm of y-parallax is
-        drawn as long as half the model width).
+        Fixed plot mm per mm of y-parallax (default: autoscale, see :func:`arrow_scale`).
 
     Attributes
     ----------
@@ -64,19 +98,22 @@ class ParallaxFieldWidget:
         ``dby``, ``dbz`` in mm, ``dkappa``, ``dphi``, ``domega`` in mrad.
     geometry : dict of ipywidgets.FloatText
         ``b``, ``d``, ``h`` in mm.
+    noise, seed, blunder_point, blunder : ipywidgets
+        The measurement of the six points used by *orient*: noise sigma (mm),
+        its seed, and a blunder (mm) on one point.
     values : dict
         Element values in the library's units (mm, radians).
     parallaxes : dict
-        Point name -> displayed y-parallax in mm.
+        Point name -> displayed y-parallax in mm (``A x``, no noise).
+    arrow_scale, key : float
+        Plot mm per mm of y-parallax now, and the key arrow's value (mm).
     readout_text : str
-        The text of the readout (the table and the unaffected points).
     orientation : result of :func:`numphot.parallax.relative_orientation` or None
-        The last result of *orient from the 6 points*.
     orientation_text : str
+    stale : bool
+        True while a field is invalid (the picture is the last valid one).
     panel : ErrorPanel
-        ``panel.message`` is the error now shown ('' if none).
-    widget : ipywidgets.VBox
-        What the notebook displays (displaying the object shows it, too).
+    widget : ipywidgets.Box
 
     Examples
     --------
@@ -90,8 +127,6 @@ class ParallaxFieldWidget:
     """
 
     def __init__(self, b=100.0, d=100.0, h=150.0, *, scale=None):
-        import matplotlib.pyplot as plt
-
         self.names = tuple(POINTS15)
         self.panel = ErrorPanel()
         self.last_element = None
@@ -99,9 +134,13 @@ class ParallaxFieldWidget:
         self.orientation_text = ""
         self.parallaxes = {}
         self.readout_text = ""
-        self._scale = scale
-        self._geom = None  # (b, d, h) now drawn
+        self.stale = False
+        self.updates = 0
+        self._fixed_scale = scale
+        self.arrow_scale, self.key = (scale or 1.0), 0.1
+        self._geom = None
         self._A = None
+        self._xy = None
         self.sliders = {}
         for elem in ELEMENTS:
             lo, hi, step = _RANGES[elem]
@@ -109,36 +148,39 @@ class ParallaxFieldWidget:
             self.sliders[elem] = w.FloatSlider(
                 value=0.0, min=lo, max=hi, step=step, description=f"{elem} ({unit})",
                 continuous_update=True, readout_format=".2f",
-                style={"description_width": "110px"}, layout=w.Layout(width="380px"))
+                style={"description_width": "100px"}, layout=w.Layout(width="360px"))
         self.geometry = {
-            key: w.FloatText(value=float(val), description=f"{key} (mm)",
-                             layout=w.Layout(width="170px"))
+            key: w.FloatText(value=float(val), description=f"{key} (mm)", layout=w.Layout(width="150px"),
+                             style={"description_width": "50px"})
             for key, val in (("b", b), ("d", d), ("h", h))
         }
-        self.reset_button = w.Button(description="reset", icon="undo",
-                                     tooltip="set all five elements to zero")
-        self.orient_button = w.Button(description="orient from the 6 points",
-                                      layout=w.Layout(width="220px"),
+        self.noise = w.FloatText(value=0.0, step=0.001, description="noise σ (mm)", layout=w.Layout(width="190px"),
+                                 style={"description_width": "100px"})
+        self.seed = w.IntText(value=0, description="seed", layout=w.Layout(width="130px"),
+                              style={"description_width": "40px"})
+        self.blunder_point = w.Dropdown(options=["(none)", *POINTS6], value="(none)", description="blunder at",
+                                        layout=w.Layout(width="190px"), style={"description_width": "80px"})
+        self.blunder = w.FloatText(value=0.05, step=0.01, description="size (mm)", layout=w.Layout(width="170px"),
+                                   style={"description_width": "70px"})
+        self.reset_button = w.Button(description="reset", icon="undo", tooltip="set all five elements to zero")
+        self.orient_button = w.Button(description="orient from the 6 points", layout=w.Layout(width="220px"),
                                       tooltip="relative orientation from 11, 13, 31, 33, 51, 53")
         self.readout = w.HTML()
         self.orient_out = w.HTML()
-        with plt.ioff():
-            self.fig, self.ax = plt.subplots(figsize=(5.2, 5.6))
-        canvas = self.fig.canvas
-        if _is_canvas_widget(canvas):
-            canvas.header_visible = False
-            canvas.toolbar_visible = False
-            figure_box = canvas
-        else:  # e.g. Agg in tests: nothing to show in the layout
-            figure_box = w.HTML("<i>(figure needs the ipympl backend: %matplotlib widget)</i>")
-        self._reset_update = False  # True while reset changes several sliders
+        self._build_figure(float(b) if np.isfinite(b) and b > 0 else 100.0,
+                           float(d) if np.isfinite(d) and d > 0 else 100.0)
+        self._reset_update = False
+        self._orient_wanted = False
 
         self.update = self.panel.guard(self._update)
         self.orient = self.panel.guard(self._orient)
+        self._coalescer = Coalescer(self.update)
         for elem, s in self.sliders.items():
             s.observe(self._on_slider(elem), names="value")
         for t in self.geometry.values():
             t.observe(self.update, names="value")
+        for t in (self.noise, self.seed, self.blunder_point, self.blunder):
+            t.observe(self._on_measurement, names="value")
         self.reset_button.on_click(lambda _b: self.reset())
         self.orient_button.on_click(lambda _b: self.orient())
 
@@ -147,13 +189,72 @@ class ParallaxFieldWidget:
                    "(angles in milliradians: 1 mrad = 0.001 rad ≈ 63.7 mgon)"),
             *self.sliders.values(),
             w.HBox([self.reset_button, self.orient_button]),
-            w.HBox(list(self.geometry.values())),
+            w.HBox(list(self.geometry.values()), layout=w.Layout(flex_flow="row wrap")),
+            w.HTML("<b>Measuring the six points</b> (for <i>orient</i>; r = 1)"),
+            w.HBox([self.noise, self.seed], layout=w.Layout(flex_flow="row wrap")),
+            w.HBox([self.blunder_point, self.blunder], layout=w.Layout(flex_flow="row wrap")),
             self.panel.widget,
             self.readout,
             self.orient_out,
-        ])
-        self.widget = w.HBox([figure_box, controls])
+        ], layout=w.Layout(min_width="370px"))
+        self.widget = w.HBox([self.fig, controls], layout=w.Layout(flex_flow="row wrap"))
+        self.widget.add_class("numphot-parallax-widget")
         self.update()
+
+    # -- figure --------------------------------------------------------------------
+    def _build_figure(self, b, d):
+        self.sx, self.sy = bq.LinearScale(), bq.LinearScale()
+        sc = {"x": self.sx, "y": self.sy}
+        self.points_mark = bq.Scatter(x=[0.0], y=[0.0], scales=sc, colors=["#222"], default_size=30,
+                                      names=[""], display_names=True)
+        self.rings = bq.Scatter(x=[0.0], y=[0.0], scales=sc, fill=False, colors=["#b00020"], default_size=300,
+                                stroke_width=2, visible=False)
+        self.arrows = bq.Lines(x=[[0.0, 0.0]], y=[[0.0, 0.0]], scales=sc, colors=["#1f4e9a"], stroke_width=2)
+        self.values_label = bq.Label(x=[0.0], y=[0.0], scales=sc, text=[""], font_size="11px", x_offset=6,
+                                     y_offset=12, colors=["#1f4e9a"])
+        self.key_arrow = bq.Lines(x=[0.0, 0.0], y=[0.0, 1.0], scales=sc, colors=["black"], stroke_width=2)
+        self.key_label = bq.Label(x=[0.0], y=[0.0], scales=sc, text=[""], font_size="11px", x_offset=4)
+        self.area = bq.Lines(x=[0.0], y=[0.0], scales=sc, colors=["#999"], line_style="dashed", stroke_width=1)
+        axes = [bq.Axis(scale=self.sx, label="x (mm)", grid_lines="none"),
+                bq.Axis(scale=self.sy, orientation="vertical", label="y (mm)", grid_lines="none")]
+        self.fig = bq.Figure(marks=[self.area, self.arrows, self.rings, self.points_mark, self.values_label,
+                                    self.key_arrow, self.key_label], axes=axes, animation_duration=0,
+                             title="y-parallax p = A x (arrows; numbers in mm)", padding_x=0, padding_y=0,
+                             fig_margin={"top": 30, "bottom": 40, "left": 50, "right": 10},
+                             layout=w.Layout(width="340px", height="440px"))
+        self.fig.add_class("numphot-parallax-figure")
+
+    def _draw_geometry(self, b, d, h, A):
+        xy = np.asarray(point_xy(list(self.names), b, d), dtype=float)
+        with self.sx.hold_sync(), self.sy.hold_sync():
+            self.sx.min, self.sx.max = -0.35 * b, 1.55 * b
+            self.sy.min, self.sy.max = -1.6 * d, 1.6 * d
+        with self.points_mark.hold_sync():
+            self.points_mark.x, self.points_mark.y = xy[:, 0], xy[:, 1]
+            self.points_mark.names = list(self.names)
+        self.area.x, self.area.y = [0, b, b, 0, 0], [-d, -d, d, d, -d]
+        self._geom, self._A, self._xy = (b, d, h), A, xy
+
+    def _draw_field(self, p):
+        b, d, _ = self._geom
+        if self._fixed_scale is not None:
+            scale, key = float(self._fixed_scale), arrow_scale(p, d)[1]
+        else:
+            scale, key = arrow_scale(p, d)
+        self.arrow_scale, self.key = scale, key
+        xs, ys = _arrow_paths(self._xy, np.asarray(p, dtype=float), scale)
+        with self.arrows.hold_sync():
+            self.arrows.x, self.arrows.y = xs, ys
+        with self.values_label.hold_sync():
+            self.values_label.x, self.values_label.y = self._xy[:, 0], self._xy[:, 1]
+            self.values_label.text = [format_value(v) for v in p]
+        kx, ky = 1.35 * b, -1.45 * d
+        kx_s, ky_s = _arrow_paths(np.array([[kx, ky]]), np.array([key]), scale)
+        with self.key_arrow.hold_sync():
+            self.key_arrow.x, self.key_arrow.y = kx_s[0], ky_s[0]
+        with self.key_label.hold_sync():
+            self.key_label.x, self.key_label.y = [kx - 0.3 * b], [ky - 0.1 * d]
+            self.key_label.text = [f"key: {key:g} mm"]
 
     # -- state ---------------------------------------------------------------------
     @property
@@ -170,15 +271,28 @@ class ParallaxFieldWidget:
             if not (np.isfinite(val) and val > 0):
                 raise ValueError(f"{key} must be positive (mm); got {val:g}. "
                                  f"Type a positive {key} in the field '{key} (mm)'.")
+            if val > _MAX_LENGTH:
+                raise ValueError(f"{key} must be at most {_MAX_LENGTH:g} mm; got {val:g}. "
+                                 f"Type a model-sized {key} in the field '{key} (mm)'.")
         return vals["b"], vals["d"], vals["h"]
 
     # -- callbacks -----------------------------------------------------------------
     def _on_slider(self, elem):
+        slider = self.sliders[elem]
+
         def callback(change=None):
             self.last_element = elem
-            if not self._reset_update:
+            if self._reset_update:
+                return
+            if "value" in slider._property_lock:     # the browser moved the slider: coalesce
+                self._coalescer.request()
+            else:                                    # set from Python: at once
                 self.update()
         return callback
+
+    def _on_measurement(self, change=None):
+        if self.orientation is not None or self._orient_wanted:     # follow the new measurement
+            self.orient()
 
     def reset(self):
         """Set the five elements to zero (the geometry fields keep what was typed)."""
@@ -191,40 +305,40 @@ class ParallaxFieldWidget:
         self.last_element = None
         self.update()
 
-    def _draw_axes(self, b, d, h, A):
-        """Draw points and arrows afresh (only when b, d or h changed)."""
-        ax = self.ax
-        ax.clear()
-        self._points = draw_layout_hallert(ax, "15", b, d, highlight=[], fontsize=8)
-        scale = self._scale if self._scale is not None else d
-        self._field = draw_parallax_field(ax, self._points.points.get_offsets(),
-                                          np.zeros(len(self.names)), scale=scale,
-                                          ref=0.5, vmax=0.5, values=True)
-        ax.set_aspect("equal", adjustable="box")  # fixed window: the box adapts
-        ax.set_xlim(-0.35 * b, 1.55 * b)
-        ax.set_ylim(-1.6 * d, 1.6 * d)
-        ax.set_autoscale_on(False)
-        ax.set_title("y-parallax p = A x (arrows; numbers in mm)", fontsize=10)
-        self._geom, self._A = (b, d, h), A
+    def _set_stale(self, stale):
+        self.stale = bool(stale)
+        self.fig.background_style = {"fill": "#f4f4f4" if stale else "white"}
+        self.fig.title = ("STALE: last valid field (fix the field named below)" if stale
+                          else "y-parallax p = A x (arrows; numbers in mm)")
 
     def _update(self, change=None):
-        b, d, h = self._read_geometry()
-        if self._geom != (b, d, h):
-            # the library call comes first: if it fails, the old picture stays
-            self._draw_axes(b, d, h, design_matrix(list(self.names), b, d, h))
+        try:
+            b, d, h = self._read_geometry()
+            if self._geom != (b, d, h):
+                # the library call comes first: if it fails, the old picture stays
+                self._draw_geometry(b, d, h, design_matrix(list(self.names), b, d, h))
+        except Exception:
+            self._set_stale(True)
+            raise
+        self._set_stale(False)
         p = self._A @ self._x()
-        self._field.update(p)
+        self._draw_field(p)
         self.parallaxes = dict(zip(self.names, p.tolist(), strict=True))
         unaffected = self.unaffected_points()
-        if self.last_element is not None:
-            self._points.set_highlight([n in unaffected[self.last_element] for n in self.names])
+        ring = [n in unaffected[self.last_element] for n in self.names] if self.last_element else []
+        if any(ring):
+            k = np.flatnonzero(ring)
+            self.rings.x, self.rings.y = self._xy[k, 0], self._xy[k, 1]
+            self.rings.visible = True
         else:
-            self._points.set_highlight([False] * len(self.names))
+            self.rings.visible = False
+        self._ringed = tuple(n for n, r in zip(self.names, ring, strict=False) if r)
         self._write_readout(unaffected)
-        if self.orientation is not None:  # the field changed: the old result is stale
+        if self.orientation is not None or self._orient_wanted:  # the field changed: the old result is stale
             self.orientation, self.orientation_text = None, ""
             self.orient_out.value = ""
-        self.fig.canvas.draw_idle()
+            self._orient_wanted = False
+        self.updates += 1
 
     def unaffected_points(self):
         """Dict element -> tuple of the points whose y-parallax that element does not change.
@@ -255,6 +369,7 @@ class ParallaxFieldWidget:
             lines.append(f"  {e}: {pts}")
             mark = " style='color:#b00020'" if e == self.last_element else ""
             items.append(f"<li{mark}>{_SYMBOL[e]}: {html.escape(pts)}</li>")
+        lines.append(f"arrows: {self.arrow_scale:.4g} plot mm per mm of y-parallax (key {self.key:g} mm)")
         self.readout_text = "\n".join(lines)
         self.readout.value = (
             "<table style='font-family:monospace;font-size:90%'>" + "".join(cells)
@@ -262,12 +377,25 @@ class ParallaxFieldWidget:
             "(ringed for the element moved last):</div><ul style='margin:0'>"
             + "".join(items) + "</ul>")
 
+    def measured_six(self):
+        """The y-parallaxes of von Gruber's six points as *orient* measures them: ``A x`` + noise + blunder (mm)."""
+        sigma = check_number(self.noise.value, "noise σ (mm)", lo=0.0, hi=1.0)
+        seed = check_seed(self.seed.value, "seed")
+        size = check_number(self.blunder.value, "size (mm)", lo=-5.0, hi=5.0)
+        rng = np.random.default_rng(seed)
+        meas = {n: self.parallaxes[n] + sigma * e for n, e in zip(POINTS6, rng.normal(size=6), strict=True)}
+        if self.blunder_point.value in meas:
+            meas[self.blunder_point.value] += size
+        return meas
+
     def _orient(self):
         b, d, h = self._read_geometry()
         if self._geom != (b, d, h):
             self._update()
         self.orientation, self.orientation_text, self.orient_out.value = None, "", ""
-        res = relative_orientation(dict(self.parallaxes), b, d, h, use=list(POINTS6))
+        self._orient_wanted = True
+        meas = self.measured_six()
+        res = relative_orientation(meas, b, d, h, use=list(POINTS6))
         true = self.values
         got = {e: float(getattr(res, e)) for e in ELEMENTS}
         self.orientation = res
@@ -281,13 +409,23 @@ class ParallaxFieldWidget:
             cells.append(f"<tr><td>{_SYMBOL[e]}</td><td>{format_value(true[e] / f)}</td>"
                          f"<td>{format_value(got[e] / f)}</td><td>{unit}</td></tr>")
         vv = float(res.vv)
-        lines.append(f"  [vv] = {vv:.3g} mm^2 (the field is exact, so nothing is left over)")
+        resid = {n: float(res.residuals[n]) for n in POINTS6}
+        exact = self.noise.value == 0 and self.blunder_point.value == "(none)"
+        lines.append(f"  [vv] = {vv:.3g} mm^2" + (" (the field is exact, so nothing is left over)" if exact else ""))
+        lines.append("  residuals (mm): " + ", ".join(f"{n}: {format_value(v)}" for n, v in resid.items()))
+        note = ""
+        if not exact:
+            note = ("r = 1: the six residuals are one number times fixed factors; [vv] shows that something is "
+                    "wrong, but the point with the blunder cannot be told from the others.")
+            lines.append("  " + note)
         self.orientation_text = "\n".join(lines)
         self.orient_out.value = (
             "<b>Orientation from von Gruber's six points</b> (redundancy 1)"
             "<table style='font-family:monospace'><tr><th></th><th>slider</th>"
             "<th>recovered</th><th></th></tr>" + "".join(cells) + "</table>"
-            f"[vv] = {vv:.3g} mm²")
+            f"[vv] = {vv:.3g} mm²<br>residuals (mm): "
+            + ", ".join(f"{n} {format_value(v)}" for n, v in resid.items())
+            + (f"<br><span style='color:#b35c00'>{html.escape(note)}</span>" if note else ""))
         return res
 
     # -- display -------------------------------------------------------------------
