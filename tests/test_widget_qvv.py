@@ -203,6 +203,7 @@ def test_coincident_points_share_one_label():
     ex = QvvExplorer.from_layout("D")
     labels = list(ex.dots.names)
     assert labels[0] == "1010, 1020" and labels[1] == ""
+    assert labels[ex.names.index("2040")] == "2040, 2050"           # 1.8 mm apart: one label, too
 
 
 def test_presets_undo_redo_reset():

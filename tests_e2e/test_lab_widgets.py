@@ -223,14 +223,40 @@ def test_qvv_explorer_in_lab(lab_server, page, artifacts, untouched, record_prop
 BENCH_KEYS = ("drag_moves_per_s", "drag_updates_per_s", "release_to_figure_ms")
 
 
+def explorer_names(server, kid):
+    probe = kernel_probe(server, kid)
+    try:
+        return probe.value("list(explorer.names)")
+    finally:
+        probe.close()
+
+
 def test_no_stuck_drag_in_lab(lab_server, page, artifacts, untouched):
     """A release outside the figure, or a double click on a point, leaves no drag active: moving the
-    bare mouse over the figure afterwards moves no point, in the browser or in the kernel."""
+    bare mouse over the figure afterwards moves no point, in the browser or in the kernel.
+
+    Run on a 1366 x 768 screen with the file browser open: the explorer must fit without sideways
+    scrolling and show every row of its readout table."""
+    page.set_viewport_size({"width": 1366, "height": 768})
     open_notebook(page, lab_server, CH11)
     run_all_cells(page, CH11)
     kid = lab_state(page)["kernel_id"]
     out, fig, heat, readout = explorer_parts(page)
     fig.scroll_into_view_if_needed()
+    fits = out.evaluate("""e => { const area = e.closest('.jp-OutputArea-output') || e.parentElement;
+        const fb = document.querySelector('.jp-FileBrowser');
+        return {scroll: area.scrollWidth, client: area.clientWidth, right: e.getBoundingClientRect().right,
+                width: window.innerWidth, browser: !!(fb && fb.offsetWidth > 0)}; }""")
+    assert fits["browser"], "the file browser is not open"
+    assert fits["scroll"] <= fits["client"] + 1 and fits["right"] <= fits["width"], f"sideways scrolling: {fits}"
+    rows = readout.locator("tbody tr")
+    n_rows = rows.count()
+    assert n_rows == len(lab_state(page) and explorer_names(lab_server, kid)), n_rows
+    clipped = readout.evaluate("e => { let p = e; while (p) { if (p.scrollHeight > p.clientHeight + 1 && "
+                               "getComputedStyle(p).overflowY !== 'visible' && p.closest('.numphot-qvv-explorer')) "
+                               "return true; p = p.parentElement; } return false; }")
+    assert not clipped, "the readout table is cut off inside the widget (rows hidden behind a scroll box)"
+    _shot(page, artifacts, "lab-stuck", "0-1366x768")
     probe = kernel_probe(lab_server, kid)
     try:
         names = probe.value("list(explorer.names)")

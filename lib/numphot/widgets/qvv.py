@@ -483,17 +483,20 @@ class QvvExplorer:
             self._syncing = False
         self._highlight()
 
-    def _label_names(self):
-        """Names for the labels; coincident points share one label ('1010, 1020'), so none overprints."""
-        seen = {}
-        for k, p in enumerate(self._xy):
-            seen.setdefault((round(p[0], 1), round(p[1], 1)), []).append(k)
+    def _label_names(self, near=2.5):
+        """Names for the labels; points closer than ``near`` mm share one label ('1010, 1020'), so none overprints."""
         labels = list(self._names)
-        for ks in seen.values():
-            if len(ks) > 1:
-                labels[ks[0]] = ", ".join(self._names[k] for k in ks)
-                for k in ks[1:]:
-                    labels[k] = ""
+        done = set()
+        for k, p in enumerate(self._xy):
+            if k in done:
+                continue
+            group = [j for j in range(k, len(self._xy))
+                     if j not in done and np.hypot(*(self._xy[j] - p)) < near]
+            if len(group) > 1:
+                labels[group[0]] = ", ".join(self._names[j] for j in group)
+                for j in group[1:]:
+                    labels[j] = ""
+            done.update(group)
         return labels
 
     def _highlight(self):
