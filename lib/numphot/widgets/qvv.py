@@ -435,6 +435,7 @@ class QvvExplorer:
         i = int(event.get("index", -1))
         if 0 <= i < len(self._names):
             self._drag_from = self._snapshot()
+            self._dragging = True
             self._syncing = True
             try:
                 self.point.value = self._names[i]
@@ -452,7 +453,6 @@ class QvvExplorer:
             self._sync_points()     # a message from before the points changed: the browser gets the real ones
             return
         self._xy = np.column_stack([x, y])
-        self._dragging = True
         self._coalescer.request()
 
     def _on_drag_end(self, _mark, event):
@@ -467,7 +467,7 @@ class QvvExplorer:
             self._drag_from = None
         self._dragging = False
         self._coalescer.flush()
-        if not self._coalescer.runs or self._last_full < self.updates:
+        if self._last_full < self.updates:
             self.update()           # the readout in full (during the drag it follows at a lower rate)
 
     # ------------------------------------------------------------------ drawing
