@@ -87,6 +87,9 @@ class LayoutPicker:
         canvas = self.fig.canvas
         # with the ipympl backend (%matplotlib widget) the canvas is itself a widget
         figure_widget = canvas if isinstance(canvas, w.DOMWidget) else w.Output()
+        if isinstance(canvas, w.DOMWidget):      # no stray "Figure 1" header above a picture that does not move
+            canvas.header_visible = False
+            canvas.toolbar_visible = False
         self.widget = w.VBox([self.menu, w.HBox([figure_widget, self.readout]), self.panel.widget])
 
     def _update(self, change=None):
