@@ -334,11 +334,17 @@ def drag_figures(meters, t_down, t_up_expected=None):
             "moves": len(moves), "updates": len(during)}
 
 
-def mouse_path(page, start, end, *, seconds_=3.0, rate=12.0, meters=True):
+#: Mouse moves per second of a drag (a steady hand: 12; ``E2E_DRAG_RATE=20`` for a fast one).
+DRAG_RATE = float(os.environ.get("E2E_DRAG_RATE", "12"))
+
+
+def mouse_path(page, start, end, *, seconds_=3.0, rate=None, meters=True):
     """Press at ``start``, move to ``end`` in ``seconds_ * rate`` steps at ``rate`` per s, release there.
 
-    Returns ``performance.now()`` of the press (for :func:`drag_figures`).
+    ``rate`` defaults to :data:`DRAG_RATE`.  Returns ``performance.now()`` of the press
+    (for :func:`drag_figures`).
     """
+    rate = DRAG_RATE if rate is None else float(rate)
     page.mouse.move(*start)
     t_down = page.evaluate("() => performance.now()") if meters else None
     page.mouse.down()

@@ -100,7 +100,7 @@ def explorer_parts(page, root=None):
             find(out.locator(".numphot-readout"), "the explorer's readout table").first)
 
 
-def measured_drag(page, probe, out, fig, heat, readout, point, target, *, step_name, rate=12.0, seconds_=3.0):
+def measured_drag(page, probe, out, fig, heat, readout, point, target, *, step_name, seconds_=3.0):
     """Drag ``point`` to ``target`` (mm) with the mouse; wait for the final numbers; return (xy, figures)."""
     names = probe.value("list(explorer.names)")
     xy0 = np.array(probe.value("explorer.xy.tolist()"))
@@ -109,7 +109,7 @@ def measured_drag(page, probe, out, fig, heat, readout, point, target, *, step_n
     install_meters(page, ".numphot-qvv-heatmap")
     src, dst = to_client(xy0[i]), to_client(target)
     before = readout.inner_text()
-    t_down = mouse_path(page, src, dst, seconds_=seconds_, rate=rate)
+    t_down = mouse_path(page, src, dst, seconds_=seconds_)
     tol = 2 * mm_per_px + 1e-9
 
     def landed():
@@ -352,7 +352,7 @@ def test_ipympl_baseline_in_lab(lab_server, page, artifacts, repo_work_dir, reco
             sx, sy = box["width"] / fig_w, box["height"] / fig_h
             to_client = lambda p: (box["x"] + p[0] * sx, box["y"] + (fig_h - p[1]) * sy)  # noqa: E731
             install_meters(page, ".numphot-ipympl-baseline")
-            t_down = mouse_path(page, to_client(src_px), to_client(dst_px), seconds_=3.0, rate=12.0)
+            t_down = mouse_path(page, to_client(src_px), to_client(dst_px), seconds_=3.0)
             wait_until("the ipympl explorer to settle (no more redraws for 1.5 s)",
                        lambda: read_meters(page)["now"] - max(read_meters(page)["updates"] or [0]) > 1500,
                        seconds(60))
@@ -491,7 +491,7 @@ def test_parallax_sliders_in_lab(lab_server, page, artifacts, untouched, record_
     start = (hb["x"] + hb["width"] / 2, hb["y"] + hb["height"] / 2)
     end = (track["x"] + 0.9 * track["width"], start[1])
     install_meters(page, ".numphot-parallax-figure")
-    t_down = mouse_path(page, start, end, seconds_=3.0, rate=12.0)
+    t_down = mouse_path(page, start, end, seconds_=3.0)
     wait_until("after the drag: the table to equal design_matrix @ slider values", lambda: mismatch() == "",
                seconds(15), describe=lambda: mismatch() + "\n" + table.inner_text())
     page.wait_for_timeout(800)

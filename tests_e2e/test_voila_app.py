@@ -88,7 +88,7 @@ def test_classroom_app(voila_server, page, artifacts, record_property):
         to_client, mm_per_px = screen_mapping(fig, xy0)
         i = list(names).index("1030")
         install_meters(page, ".numphot-qvv-heatmap")
-        t_down = mouse_path(page, to_client(xy0[i]), to_client((20.0, -30.0)), seconds_=3.0, rate=12.0)
+        t_down = mouse_path(page, to_client(xy0[i]), to_client((20.0, -30.0)), seconds_=3.0)
 
         def landed():
             xyk = np.array(probe.value("qvv.xy.tolist()"))
