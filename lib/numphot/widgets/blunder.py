@@ -269,7 +269,7 @@ class BlunderWidget:
             "flagged": bq.Scatter(x=[0.0], y=[0.0], scales=sc, marker="circle", fill=False, colors=["#b00020"],
                                   default_size=900, stroke_width=3),
         }
-        axes = [bq.Axis(scale=self._sx, label="x' (mm)"), bq.Axis(scale=self._sy, orientation="vertical",
+        axes = [bq.Axis(scale=self._sx, label="x' (mm)"), bq.Axis(scale=self._sy, side="left",
                                                                    label="y' (mm)"),
                 bq.ColorAxis(scale=self._cs, label="v̄ / σ", side="right")]
         self.fig = bq.Figure(marks=[self._scatter, self._marks["blunder"], self._marks["flagged"]], axes=axes,

@@ -210,13 +210,13 @@ class ParallaxFieldWidget:
         self.rings = bq.Scatter(x=[0.0], y=[0.0], scales=sc, fill=False, colors=["#b00020"], default_size=300,
                                 stroke_width=2, visible=False)
         self.arrows = bq.Lines(x=[[0.0, 0.0]], y=[[0.0, 0.0]], scales=sc, colors=["#1f4e9a"], stroke_width=2)
-        self.values_label = bq.Label(x=[0.0], y=[0.0], scales=sc, text=[""], font_size="11px", x_offset=6,
+        self.values_label = bq.Label(x=[0.0], y=[0.0], scales=sc, text=[""], default_size=11, font_unit="px", x_offset=6,
                                      y_offset=12, colors=["#1f4e9a"])
         self.key_arrow = bq.Lines(x=[0.0, 0.0], y=[0.0, 1.0], scales=sc, colors=["black"], stroke_width=2)
-        self.key_label = bq.Label(x=[0.0], y=[0.0], scales=sc, text=[""], font_size="11px", x_offset=4)
+        self.key_label = bq.Label(x=[0.0], y=[0.0], scales=sc, text=[""], default_size=11, font_unit="px", x_offset=4)
         self.area = bq.Lines(x=[0.0], y=[0.0], scales=sc, colors=["#999"], line_style="dashed", stroke_width=1)
         axes = [bq.Axis(scale=self.sx, label="x (mm)", grid_lines="none"),
-                bq.Axis(scale=self.sy, orientation="vertical", label="y (mm)", grid_lines="none")]
+                bq.Axis(scale=self.sy, side="left", label="y (mm)", grid_lines="none")]
         self.fig = bq.Figure(marks=[self.area, self.arrows, self.rings, self.points_mark, self.values_label,
                                     self.key_arrow, self.key_label], axes=axes, animation_duration=0,
                              title="y-parallax p = A x (arrows; numbers in mm)", padding_x=0, padding_y=0,

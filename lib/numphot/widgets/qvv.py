@@ -257,7 +257,7 @@ class QvvExplorer:
         self._links = [w.jsdlink((self.dots, "x"), (self.circles, "x")),
                        w.jsdlink((self.dots, "y"), (self.circles, "y"))]
         ax_x = bq.Axis(scale=self.sx, label="x' (mm)", grid_lines="none")
-        ax_y = bq.Axis(scale=self.sy, orientation="vertical", label="y' (mm)", grid_lines="none")
+        ax_y = bq.Axis(scale=self.sy, side="left", label="y' (mm)", grid_lines="none")
         self.fig = bq.Figure(marks=[area, self.pairs, self.circles, self.selected, self.dots], axes=[ax_x, ax_y],
                              fig_margin=dict(self._margin), padding_x=0.0, padding_y=0.0,
                              title="points; circles: √q_ii", animation_duration=0,
@@ -269,9 +269,9 @@ class QvvExplorer:
         self.heat = bq.GridHeatMap(row=list(range(n)), column=list(range(n)), color=np.eye(n),
                                    scales={"row": self.row_scale, "column": self.col_scale, "color": self.color_scale},
                                    display_format=".2f", font_style={"font-size": "9px"}, stroke="white")
-        ax_r = bq.Axis(scale=self.row_scale, orientation="vertical", tick_style={"font-size": "10px"})
+        ax_r = bq.Axis(scale=self.row_scale, side="left", tick_style={"font-size": "10px"})
         ax_c = bq.Axis(scale=self.col_scale, tick_style={"font-size": "10px"}, tick_rotate=-45)
-        ax_col = bq.ColorAxis(scale=self.color_scale, side="right", orientation="vertical")
+        ax_col = bq.ColorAxis(scale=self.color_scale, side="right")
         self.heat_fig = bq.Figure(marks=[self.heat], axes=[ax_r, ax_c, ax_col], title="Q_vv (values in the cells)",
                                   fig_margin={"top": 30, "bottom": 45, "left": 45, "right": 62},
                                   padding_x=0.0, padding_y=0.0, animation_duration=0,
