@@ -11,6 +11,7 @@ dependencies:
   - ipywidgets>=8,<9
   - ipympl>=0.9
   - bqplot>=0.12.42
+  - anywidget>=0.9
   - jupyterlab>=4,<5
   - sympy>=1.12
   - ipykernel>=6.25

@@ -406,3 +406,26 @@ def check_targets(case, f):
     if f["release_to_figure_ms"] > 200:
         problems.append(f"final figure {f['release_to_figure_ms']:.0f} ms after mouse-up (target <= 200 ms)")
     return problems
+
+
+def check_preview(page, xy, names, b=90.0, c=152.0):
+    """The browser's Q_vv preview ran during the drag, and its last picture is the library's Q_vv
+    for the layout the kernel ended with. Returns the number of previews drawn."""
+    import numpy as np
+
+    from numphot.layouts import qvv_summary
+
+    st = page.evaluate("() => window.__numphotPreview ? {count: window.__numphotPreview.count, "
+                       "last: window.__numphotPreview.last} : null")
+    if not st or not st["count"]:
+        raise E2EError("the browser drew no Q_vv preview during the drag (the anywidget module did not run)")
+    last = st["last"]
+    pos = np.column_stack([last["x"], last["y"]])
+    if pos.shape != np.shape(xy) or not np.allclose(pos, xy, atol=1e-9):
+        raise E2EError(f"the last preview was drawn for other positions than the kernel holds: "
+                       f"{np.abs(pos - xy).max() if pos.shape == np.shape(xy) else pos.shape} mm")
+    Q = qvv_summary(xy, b, c, names=names).Qvv
+    dev = float(np.abs(np.array(last["Q"]) - Q).max())
+    if dev > 1e-9:
+        raise E2EError(f"the browser's Q_vv preview differs from the library's by {dev:.2e}")
+    return st["count"]

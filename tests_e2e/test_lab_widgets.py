@@ -38,7 +38,7 @@ import pytest
 
 from conftest import REPO
 from conftest import record_bench
-from helpers import (E2EError, E2ETimeout, check_targets, diff_readouts, drag_figures, expected_qvv_readout, find, install_meters,
+from helpers import (E2EError, E2ETimeout, check_preview, check_targets, diff_readouts, drag_figures, expected_qvv_readout, find, install_meters,
                      kernel_probe, lab_command, lab_state, mouse_path, open_notebook,
                      parse_parallax_readout, parse_qvv_table, plot_area, read_meters, run_all_cells, screen_mapping, seconds,
                      wait_until)
@@ -135,6 +135,7 @@ def measured_drag(page, probe, out, fig, heat, readout, point, target, *, step_n
                seconds(15), describe=lambda: f"shown {_heat_cells(heat)[:12]}..., library {cells[:12]}...")
     page.wait_for_timeout(800)            # a backlog would go on changing the figure now
     figures = drag_figures(read_meters(page), t_down)
+    figures["previews"] = check_preview(page, xy1, names)    # the browser's Q_vv agrees with the library
     return xy1, figures
 
 

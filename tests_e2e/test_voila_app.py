@@ -23,7 +23,7 @@ import time
 import numpy as np
 
 from conftest import record_bench
-from helpers import (E2EError, check_targets, diff_readouts, drag_figures, expected_qvv_readout, find, install_meters,
+from helpers import (E2EError, check_preview, check_targets, diff_readouts, drag_figures, expected_qvv_readout, find, install_meters,
                      mouse_path, parse_qvv_table, read_meters, screen_mapping, seconds, wait_until)
 
 FIRST_WIDGET_S = 8.0
@@ -102,6 +102,7 @@ def test_classroom_app(voila_server, page, artifacts, record_property):
                    describe=lambda: diff_readouts(shown(), exp) + "\n" + readout.inner_text())
         page.wait_for_timeout(800)
         figures = drag_figures(read_meters(page), t_down)
+        figures["previews"] = check_preview(page, xy1, list(names))
         record_bench("explorer_voila", {k: figures[k] for k in ("drag_moves_per_s", "drag_updates_per_s",
                                                                 "release_to_figure_ms")})
         record_bench("explorer_voila", {"first_widget_s": t_first})

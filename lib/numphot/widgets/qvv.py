@@ -71,6 +71,9 @@ class QvvExplorer:
     sigma, alpha, beta : float
         A-priori standard error of a y-parallax (mm), significance level and
         power of Baarda's test for the minimal detectable blunder.
+    preview : bool
+        Draw ``Q_vv`` in the browser during a drag (:class:`numphot.widgets.preview.QvvPreview`);
+        the kernel's numbers replace it at mouse-up. ``False``: the kernel answers every move.
     limit : float, optional
         Points must stay within ``|x|, |y| <= limit`` mm (default ``max(b, d)``, or
         farther if the starting layout reaches farther: Molnár's D has a point at 90.9 mm).
@@ -104,7 +107,7 @@ class QvvExplorer:
     """
 
     def __init__(self, names, xy, b=90.0, d=90.0, c=152.0, *, step=5.0, sigma=0.01, alpha=0.001, beta=0.80,
-                 limit=None):
+                 limit=None, preview=True):
         self.b, self.d, self.c = float(b), float(d), float(c)
         self.sigma, self.alpha, self.beta = float(sigma), float(alpha), float(beta)
         names = [str(n) for n in names]
@@ -203,7 +206,13 @@ class QvvExplorer:
         ])
         side = w.VBox([self.readout, self.legend], layout=lay(margin="0 0 0 6px", width="310px"))
         self.figures = w.HBox([self.fig, self.heat_fig, side], layout=lay(flex_flow="row wrap"))
-        self.widget = w.VBox([w.HTML(_CSS), self.figures, controls], layout=lay(max_width="100%"))
+        self.preview = None
+        if preview:
+            from numphot.widgets.preview import QvvPreview
+
+            self.preview = QvvPreview(self.dots, self.heat, self.circles, b=self.b, c=self.c)
+        hidden = [self.preview] if self.preview is not None else []
+        self.widget = w.VBox([w.HTML(_CSS), self.figures, controls, *hidden], layout=lay(max_width="100%"))
         self.widget.add_class("numphot-qvv-explorer")
         self._sync_points()
         self.update()
@@ -520,6 +529,8 @@ class QvvExplorer:
             self.widget.remove_class("numphot-stale")
 
     def _draw(self, s, rel):
+        if self._dragging and self.preview is not None:
+            return          # the browser draws the preview; the kernel's picture comes at mouse-up
         sz = SIZES[self.size]
         names = list(s.names)
         with self.circles.hold_sync():
