@@ -93,6 +93,7 @@ def test_drag_as_the_browser_sends_it(ex):
     i = ex.names.index("1030")
     np.testing.assert_allclose(ex.xy[i], [25.0, 40.0])
     assert ex.point.value == "1030"
+    assert [ex.selected.x[0], ex.selected.y[0]] == [25.0, 40.0]       # the selection ring went along
     shown_matches_library(ex)
     ex.undo_button.click()                   # one drag = one undo step
     np.testing.assert_allclose(ex.xy, molnar("C")[1])

@@ -12,7 +12,8 @@ test_classroom_app
     distorted point is changed to 1011; the table must equal
     :func:`numphot.blunders.blunder_table` for that point (every number as
     printed, the ``xxx`` mark on 1011) and the indicated points must follow.
-    *Send layout to the blunder widget* must hand the explorer's layout over.
+    *Send layout to the blunder widget* must hand the explorer's layout over, and the
+    *projector* toggle must enlarge figures and fonts without changing a number.
     No code cell may be visible, no cell may have failed.
 """
 from __future__ import annotations
@@ -150,6 +151,17 @@ def test_classroom_app(voila_server, page, artifacts, record_property):
                    lambda: probe.value("blunder.layout.value") == "explorer", seconds(15))
         got = np.array(probe.value("blunder._custom[1].tolist()"))
         assert np.allclose(got, xy2), "the blunder widget got another layout than the explorer shows"
+
+        # ---- projector size: larger figures and fonts, the same numbers
+        w0 = fig.bounding_box()["width"]
+        find(qvv.locator("button", has_text="projector"), "the projector toggle").first.click()
+        wait_until("the projector size to enlarge the figure", lambda: fig.bounding_box()["width"] > 1.4 * w0,
+                   seconds(15), describe=lambda: f"width {fig.bounding_box()['width']} (was {w0})")
+        wait_until("the projector size to enlarge the readout's font",
+                   lambda: qvv.evaluate("e => getComputedStyle(e.querySelector('.numphot-readout')).fontSize")
+                   == "18px", seconds(15))
+        assert diff_readouts(shown(), exp) == "", "the projector size changed the numbers"
+        page.screenshot(path=str(artifacts / "voila-4-projector.png"), full_page=True)
     finally:
         probe.close()
     assert not outside, f"the classroom app fetched from outside the server (offline it would break): {outside}"

@@ -140,7 +140,7 @@ class QvvExplorer:
                                  layout=lay(width="190px"))
         self.point = w.Dropdown(options=self._names, value=self._names[0] if self._names else None,
                                 description="point", layout=lay(width="160px"))
-        self.step = w.FloatText(value=float(step), description="step (mm)", layout=lay(width="150px"))
+        self.step = w.FloatText(value=float(step), description="step (mm)", layout=lay(width="160px"))
         self.buttons = {}
         for key, icon, tip in (("left", "arrow-left", "move the point -x"), ("right", "arrow-right", "move the point +x"),
                                ("up", "arrow-up", "move the point +y"), ("down", "arrow-down", "move the point -y")):
@@ -161,8 +161,9 @@ class QvvExplorer:
         self.projector = w.ToggleButton(value=False, description="projector", icon="television",
                                         tooltip="larger fonts and markers for a 1920x1080 projector",
                                         layout=lay(width="110px"))
-        for wdg in (self.preset, self.point, self.step, self.new_name, self.new_x, self.new_y):
+        for wdg in (self.preset, self.point, self.new_name, self.new_x, self.new_y):
             wdg.style.description_width = "58px"
+        self.step.style.description_width = "72px"
         self.readout = w.HTML()
         self.legend = w.HTML()
 
@@ -282,7 +283,7 @@ class QvvExplorer:
         ax_c = bq.Axis(scale=self.col_scale, tick_style={"font-size": "10px"}, tick_rotate=-45)
         ax_col = bq.ColorAxis(scale=self.color_scale, side="right")
         self.heat_fig = bq.Figure(marks=[self.heat], axes=[ax_r, ax_c, ax_col], title="Q_vv (values in the cells)",
-                                  fig_margin={"top": 30, "bottom": 45, "left": 45, "right": 62},
+                                  fig_margin={"top": 30, "bottom": 58, "left": 45, "right": 62},
                                   padding_x=0.0, padding_y=0.0, animation_duration=0,
                                   layout=w.Layout(width=f"{sz['heat_w']}px", height=f"{sz['fig_h']}px"))
         self.heat_fig.add_class("numphot-qvv-heatmap")
@@ -633,6 +634,8 @@ class QvvExplorer:
         self.summary, self.reliability = s, rel
         self._mark_stale(False)
         self._draw(s, rel)
+        if not self._dragging:
+            self._highlight()       # the selection ring follows the point it marks
         self.updates += 1
         now = time.monotonic()
         if not self._dragging or now - self._last_readout > 0.25:   # text is the costly part for the browser
