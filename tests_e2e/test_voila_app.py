@@ -25,7 +25,7 @@ import numpy as np
 
 from conftest import record_bench
 from helpers import (E2EError, check_preview, check_targets, diff_readouts, drag_figures, expected_qvv_readout, find, install_meters,
-                     mouse_path, parse_qvv_table, read_meters, screen_mapping, seconds, wait_until)
+                     mouse_path, parse_qvv_table, plot_area, read_meters, screen_mapping, seconds, wait_until)
 
 FIRST_WIDGET_S = 8.0
 
@@ -153,13 +153,16 @@ def test_classroom_app(voila_server, page, artifacts, record_property):
         assert np.allclose(got, xy2), "the blunder widget got another layout than the explorer shows"
 
         # ---- projector size: larger figures and fonts, the same numbers
-        w0 = fig.bounding_box()["width"]
+        w0, pa0 = fig.bounding_box()["width"], plot_area(fig)["width"]
         find(qvv.locator("button", has_text="projector"), "the projector toggle").first.click()
         wait_until("the projector size to enlarge the figure", lambda: fig.bounding_box()["width"] > 1.4 * w0,
                    seconds(15), describe=lambda: f"width {fig.bounding_box()['width']} (was {w0})")
         wait_until("the projector size to enlarge the readout's font",
                    lambda: qvv.evaluate("e => getComputedStyle(e.querySelector('.numphot-readout')).fontSize")
                    == "18px", seconds(15))
+        wait_until("the projector size to draw the points figure larger",
+                   lambda: plot_area(fig)["width"] > 1.4 * pa0, seconds(15),
+                   describe=lambda: f"plot area {plot_area(fig)['width']:.0f} px wide (was {pa0:.0f})")
         assert diff_readouts(shown(), exp) == "", "the projector size changed the numbers"
         page.screenshot(path=str(artifacts / "voila-4-projector.png"), full_page=True)
     finally:

@@ -128,7 +128,9 @@ class BlunderWidget:
         controls = w.VBox([self.layout, self.point, self.blunder, self.unit, self.point2, self.blunder2, self.seed,
                            self.sigma, self.exclude_button, self.restore_button, self.trials, self.mc_button,
                            self.mc_out])
-        self.widget = w.VBox([w.HBox([controls, w.VBox([self.status, self.html]), self.fig],
+        key = w.HTML("<div style='font-size:85%'>colour: v̄/σ; ✚: distorted point; "
+                     "<span style='color:#b00020'>ring</span>: flagged by (2.13)</div>")
+        self.widget = w.VBox([w.HBox([controls, w.VBox([self.status, self.html]), w.VBox([self.fig, key])],
                                      layout=lay(flex_flow="row wrap")), self.panel.widget])
         self.widget.add_class("numphot-blunder-widget")
         self._update()
@@ -274,7 +276,7 @@ class BlunderWidget:
                 bq.ColorAxis(scale=self._cs, label="v̄ / σ", side="right")]
         self.fig = bq.Figure(marks=[self._scatter, self._marks["blunder"], self._marks["flagged"]], axes=axes,
                              fig_margin={"top": 30, "bottom": 40, "left": 50, "right": 60}, animation_duration=0,
-                             padding_x=0, padding_y=0, title="v̄/σ; x: distorted; ring: flagged by (2.13)",
+                             padding_x=0, padding_y=0, title="v̄/σ",
                              layout=w.Layout(width="330px", height="380px"))
         self.fig.add_class("numphot-blunder-figure")
 
@@ -299,4 +301,4 @@ class BlunderWidget:
         else:
             f.visible = False
         what = ", ".join(f"{k} {v:+.3f}" for k, v in res.blunders.items()) or "no blunder"
-        self.fig.title = f"{self.layout.value}: {what} mm; ring: flagged by (2.13)"
+        self.fig.title = f"{self.layout.value}: {what} mm"

@@ -45,8 +45,10 @@ __all__ = ["QvvExplorer", "SIZES"]
 
 #: Screen sizes: figure width/height (px), circle area (px^2) for q_ii = 1, font size (px).
 SIZES = {
-    "laptop": {"fig_w": 300, "fig_h": 360, "heat_w": 370, "circle": 1600, "dot": 36, "font": 12},
-    "projector": {"fig_w": 470, "fig_h": 540, "heat_w": 540, "circle": 3200, "dot": 70, "font": 18},
+    "laptop": {"fig_w": 300, "fig_h": 360, "heat_w": 370, "circle": 1600, "dot": 36, "font": 12, "side": 310,
+               "margin": 0},
+    "projector": {"fig_w": 470, "fig_h": 540, "heat_w": 540, "circle": 3200, "dot": 70, "font": 18, "side": 480,
+                  "margin": 14},
 }
 _STALE_BG = {"fill": "#f4f4f4"}
 # The rings (sqrt(q_ii) circles, the selection) lie over the draggable dots; only the dots may catch the mouse.
@@ -205,7 +207,7 @@ class QvvExplorer:
                     self.reset_button, self.projector], layout=wrap),
             self.panel.widget,
         ])
-        side = w.VBox([self.readout, self.legend], layout=lay(margin="0 0 0 6px", width="310px"))
+        self.side = side = w.VBox([self.readout, self.legend], layout=lay(margin="0 0 0 6px", width="310px"))
         self.figures = w.HBox([self.fig, self.heat_fig, side], layout=lay(flex_flow="row wrap"))
         self.preview = None
         if preview:
@@ -657,6 +659,22 @@ class QvvExplorer:
         sz = SIZES[size]
         self.fig.layout.width, self.fig.layout.height = f"{sz['fig_w']}px", f"{sz['fig_h']}px"
         self.heat_fig.layout.width, self.heat_fig.layout.height = f"{sz['heat_w']}px", f"{sz['fig_h']}px"
+        self.side.layout.width = f"{sz['side']}px"
+        m = sz["margin"]
+        self._margin = {"top": 30 + m // 2, "bottom": 40 + m, "left": 50 + m, "right": 10}
+
+        def relayout():
+            # new margins make bqplot lay the figures out again -- once the browser has applied the new size
+            self.fig.fig_margin = dict(self._margin)
+            self.heat_fig.fig_margin = {"top": 30 + m // 2, "bottom": 58 + m, "left": 45 + m, "right": 62 + m}
+
+        from numphot.widgets.coalesce import _running_loop
+
+        loop = _running_loop()
+        if loop is None:
+            relayout()
+        else:
+            loop.call_later(0.4, relayout)
         (x0, x1), (y0, y1) = self._scales()
         self.sx.min, self.sx.max, self.sy.min, self.sy.max = x0, x1, y0, y1
         self.circles.default_size = sz["circle"]
