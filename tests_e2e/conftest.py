@@ -26,6 +26,9 @@ E2E_ARTIFACTS
     printed at the start and at the end of the run).
 E2E_TIMEOUT
     Scale factor for every wait (default 1; e.g. 3 on a slow machine).
+E2E_RESULTS
+    JSON file the measured widget figures (``widget.*`` keys) are merged into
+    (default ``benchmarks/results.json``; other keys in it are kept).
 """
 from __future__ import annotations
 
@@ -234,7 +237,39 @@ def pytest_report_header(config):
             f"numphot e2e: tested with {tested}"]
 
 
+#: Widget figures measured in this run (``widget.<case>.<figure>`` -> number), see :func:`record_bench`.
+BENCH = {}
+
+
+def record_bench(case, figures):
+    """Keep the figures of one measured case (e.g. ``explorer_lab``) for ``benchmarks/results.json``."""
+    for key, value in figures.items():
+        BENCH[f"widget.{case}.{key}"] = round(float(value), 2)
+
+
+def results_path():
+    return Path(os.environ.get("E2E_RESULTS") or REPO / "benchmarks" / "results.json")
+
+
+def pytest_sessionfinish(session, exitstatus):
+    """Merge this run's widget figures into the results file by key (other keys stay as they are)."""
+    if not BENCH:
+        return
+    path = results_path()
+    try:
+        data = json.loads(path.read_text()) if path.exists() else {}
+    except (OSError, ValueError):
+        data = {}
+    data.update(BENCH)
+    data["widget.measured_at"] = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
+    path.write_text(json.dumps(dict(sorted(data.items())), indent=2) + "\n")
+
+
 def pytest_terminal_summary(terminalreporter, exitstatus, config):
+    if BENCH:
+        terminalreporter.write_line(f"numphot e2e: widget figures of this run merged into {results_path()}:")
+        for key, value in sorted(BENCH.items()):
+            terminalreporter.write_line(f"  {key} = {value}")
     terminalreporter.write_line(f"numphot e2e: screenshots, server logs and console errors are in {artifacts_dir()}")
 
 
@@ -348,7 +383,8 @@ def page(browser, request, artifacts):
 def voila_command(notebook, port, token=None):
     """The Voilà command line of the classroom app (``make app`` runs the same with a fixed port)."""
     cmd = [str(BIN / "voila"), str(notebook), f"--port={port}", "--no-browser", "--Voila.ip=127.0.0.1",
-           "--Voila.port_retries=0", "--theme=light"]
+           "--Voila.port_retries=0", "--theme=light", "--template=classroom",
+           "--VoilaConfiguration.preheat_kernel=True"]
     if token:
         cmd.append(f"--Voila.token={token}")
     return cmd
@@ -361,6 +397,7 @@ def voila_server(artifacts, tmp_path_factory):
         pytest.fail(f"voila is not installed in {BIN.parent}; pip install -e '.[e2e]'")
     tmp = tmp_path_factory.mktemp("voila")
     env = jupyter_env(tmp)
+    env["JUPYTER_PATH"] = str(REPO / "app" / "share")     # the classroom template (no CDN stylesheets)
     port, token = free_port(), secrets.token_hex(24)
     server = Server("Voila", voila_command(REPO / "app" / "classroom.ipynb", port, token), env, REPO, port,
                     token, artifacts / "voila.log")
@@ -368,6 +405,29 @@ def voila_server(artifacts, tmp_path_factory):
     try:
         # without the token "/" redirects to the login page: an answer that starts no kernel
         server.wait_http("/", seconds(60), with_token=False)
+        # the pre-heated kernel runs the app before the first visitor comes, as before a class
+        import re
+
+        from helpers import KernelProbe, wait_until
+
+        wait_until("Voilà to pre-heat a kernel for the app", lambda: "is filled with" in server.log_tail(200),
+                   seconds(60), describe=server.log_tail)
+        m = re.search(r"Storing connection files in (\S+?)\.?$", server.log_tail(200), re.M)
+        server.connection_dir = Path(m.group(1)) if m else server.runtime_dir
+
+        def app_ran():
+            for path in server.connection_dir.glob("kernel-*.json"):
+                probe = KernelProbe(path)
+                try:
+                    if probe.value("'blunder' in globals()", timeout=5):
+                        return path
+                except Exception:  # noqa: BLE001 - still starting
+                    pass
+                finally:
+                    probe.close()
+            return None
+
+        server.app_kernel = wait_until("the pre-heated kernel to run the app", app_ran, seconds(90))
         yield server
     finally:
         server.stop()

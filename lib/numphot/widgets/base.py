@@ -10,10 +10,14 @@ from __future__ import annotations
 
 import functools
 import html
+import logging
 
 import ipywidgets as w
 
-__all__ = ["ErrorPanel"]
+__all__ = ["ErrorPanel", "log"]
+
+#: Every exception a widget callback raises is logged here as well as shown in the widget.
+log = logging.getLogger("numphot.widgets")
 
 
 class ErrorPanel:
@@ -42,19 +46,21 @@ class ErrorPanel:
     def __init__(self):
         self.widget = w.HTML(value="")
         self.message = ""
+        self.errors = 0
 
     def show(self, text: str, kind: str = "error") -> None:
         """Show ``text``; ``kind`` is 'error' (red) or 'warning' (orange)."""
         color = {"error": "#b00020", "warning": "#b35c00"}.get(kind, "#333")
         self.message = str(text)
-        self.widget.value = (
-            f'<span style="color:{color}">{html.escape(self.message)}</span>'
-        )
+        value = f'<span style="color:{color}">{html.escape(self.message)}</span>'
+        if self.widget.value != value:      # the same message again sends nothing to the browser
+            self.widget.value = value
 
     def clear(self) -> None:
         """Remove the message."""
         self.message = ""
-        self.widget.value = ""
+        if self.widget.value:
+            self.widget.value = ""
 
     def guard(self, func):
         """Decorate a callback so that exceptions become messages.
@@ -66,12 +72,21 @@ class ErrorPanel:
 
         @functools.wraps(func)
         def wrapper(*args, **kwargs):
-            self.clear()
+            self.message = ""            # the widget keeps its text until the call has decided
             try:
-                return func(*args, **kwargs)
+                out = func(*args, **kwargs)
+                if not self.message:
+                    self.clear()
+                return out
             except Exception as exc:  # noqa: BLE001 - shown to the student
-                name = "" if isinstance(exc, ValueError) else f"{type(exc).__name__}: "
+                if isinstance(exc, ValueError):
+                    name = ""
+                    log.info("%s: %s", func.__name__, exc)
+                else:   # a defect, not bad input: the traceback goes to the log
+                    name = f"{type(exc).__name__} in {func.__name__}: "
+                    log.exception("callback %s failed", func.__name__)
                 self.show(f"{name}{exc}")
+                self.errors += 1
                 return None
 
         return wrapper
