@@ -31,3 +31,26 @@ def test_picker_follows_the_menu():
 def test_unknown_layout_is_a_clear_error():
     with pytest.raises(ValueError, match="choose one of"):
         load_layout("Molnár Z")
+
+
+def test_no_figure_header_above_the_picture():
+    """With the ipympl backend of JupyterLab the picker's picture has no "Figure 1" header and no
+    toolbar: it does not move, so the header would only push the menu down (a defect seen in the
+    browser). Run in a fresh interpreter, whose backend is ipympl's widget canvas."""
+    import subprocess
+    import sys
+    import textwrap
+
+    code = textwrap.dedent("""
+        import matplotlib
+        matplotlib.use("module://ipympl.backend_nbagg")
+        import ipywidgets
+        from numphot.widgets.intro import LayoutPicker
+        p = LayoutPicker()
+        canvas = p.fig.canvas
+        assert isinstance(canvas, ipywidgets.DOMWidget), type(canvas)
+        print(canvas.header_visible, canvas.toolbar_visible)
+        """)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert out.stdout.split()[-2:] == ["False", "False"], out.stdout
