@@ -366,6 +366,71 @@ def test_ipympl_baseline_in_lab(lab_server, page, artifacts, repo_work_dir, reco
         path.unlink(missing_ok=True)
 
 
+def test_stuck_drag_is_caught_on_the_old_explorer(lab_server, page, artifacts, repo_work_dir):
+    """Negative control of ``test_no_stuck_drag_in_lab``: the first (ipympl) explorer, kept as the
+    benchmark baseline, still has the defect -- a press on a point, a release outside the figure,
+    and the bare mouse drags the point on. The same check must see it there."""
+    src = json.loads((REPO / CH11).read_text())
+    for cell in src["cells"]:
+        if cell["cell_type"] == "code" and "QvvExplorer.from_layout" in "".join(cell["source"]):
+            cell["source"] = IPYMPL_CELL
+    src["cells"] = [c for c in src["cells"]
+                    if not (c["cell_type"] == "code" and "explorer." in "".join(c["source"])
+                            and "QvvExplorerIpympl" not in "".join(c["source"]))]
+    path = repo_work_dir / "11-ipympl-stuck.ipynb"
+    path.write_text(json.dumps(src, indent=1))
+    rel = str(path.relative_to(REPO))
+    try:
+        open_notebook(page, lab_server, rel)
+        run_all_cells(page, rel)
+        kid = lab_state(page)["kernel_id"]
+        out = page.locator(".jp-OutputArea-output").filter(has=page.locator(".jupyter-matplotlib")).filter(
+            has_text="trace(Qvv)")
+        wait_until("the ipympl explorer to render", lambda: out.count() == 1, seconds(30))
+        canvas = find(out.locator(".jupyter-matplotlib-canvas-div canvas"), "the ipympl canvas").last
+        canvas.scroll_into_view_if_needed()
+        wait_until("the ipympl canvas to get its size", lambda: (canvas.bounding_box() or {}).get("width", 0) > 100,
+                   seconds(20))
+        probe = kernel_probe(lab_server, kid)
+        try:
+            names = probe.value("list(explorer.names)")
+            xy0 = np.array(probe.value("explorer.xy.tolist()"))
+            fig_w, fig_h = probe.value("tuple(map(float, explorer.fig.bbox.size))")
+            i = names.index("1030")
+            (src_px,) = probe.value(f"explorer.ax.transData.transform([{xy0[i].tolist()}]).tolist()")
+            box = canvas.bounding_box()
+            sx, sy = box["width"] / fig_w, box["height"] / fig_h
+            x0, y0 = box["x"] + src_px[0] * sx, box["y"] + (fig_h - src_px[1]) * sy
+            page.mouse.move(x0, y0)
+            page.mouse.down()
+            for k in range(1, 7):                  # a short drag inside the figure ...
+                page.mouse.move(x0 + 6 * k, y0 - 4 * k)
+                page.wait_for_timeout(60)
+            page.mouse.move(box["x"] + box["width"] + 40, box["y"] + box["height"] + 60, steps=5)
+            page.mouse.up()                        # ... let go outside the figure
+            page.wait_for_timeout(1500)
+            xy_released = np.array(probe.value("explorer.xy.tolist()"))
+            for k in range(12):                    # the bare mouse across the figure
+                page.mouse.move(box["x"] + box["width"] * (0.1 + 0.06 * k), box["y"] + box["height"] * (0.3 + 0.03 * k))
+                page.wait_for_timeout(80)
+
+            def moved():
+                return np.abs(np.array(probe.value("explorer.xy.tolist()")) - xy_released).max() > 1.0
+
+            stuck = True
+            try:
+                wait_until("the old explorer's point to follow the bare mouse", moved, seconds(20))
+            except E2ETimeout:
+                stuck = False
+        finally:
+            probe.close()
+        _shot(page, artifacts, "negative-stuck-ipympl", "after-hover")
+        assert stuck, ("the old ipympl explorer did not show the stuck drag: this negative control no longer "
+                       "proves that test_no_stuck_drag_in_lab can see the defect")
+    finally:
+        path.unlink(missing_ok=True)
+
+
 # ------------------------------------------------------------------------------------------ negative control
 _BREAK = {
     # the callback raises: the ErrorPanel shows the message, the readout stays
