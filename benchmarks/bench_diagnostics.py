@@ -29,7 +29,8 @@ import numpy as np
 
 from numphot.adjust import adjust
 from numphot.blunders import leave_one_out_residuals_batch, scaled_residuals_batch
-from numphot.stereogram import relative_orientation, relative_orientation_batch
+from numphot.orientation import relative_orientation
+from numphot.orientation_batch import relative_orientation_batch
 
 __all__ = ["ro_problems", "random_problems", "numphot_diagnostics", "statsmodels_diagnostics",
            "brute_force_loo", "compare", "batched_ro"]

@@ -1,12 +1,12 @@
 """The relative-orientation methods compared, each as ``f(left, right, c) -> 5 elements``.
 
-Elements in the order of :attr:`numphot.stereogram.RelativeOrientation.elements`:
+Elements in the order of :attr:`numphot.orientation_results.RelativeOrientation.elements`:
 ``omega, phi, kappa`` (radians, Molnár 1.1), ``tan_tau = Bz/Bx``, ``tan_nu = By/Bx``.
 Image coordinates in mm, principal point at the origin, ``(x, y, -c)`` rays.
 
-* ``numphot`` -- :func:`numphot.stereogram.relative_orientation`, the normal
+* ``numphot`` -- :func:`numphot.orientation.relative_orientation`, the normal
   stereogram of Molnár 1.2.2 (y-parallaxes only, unit weights; least squares of (1.9)).
-* ``numphot batched`` -- :func:`numphot.stereogram.relative_orientation_batch` on
+* ``numphot batched`` -- :func:`numphot.orientation_batch.relative_orientation_batch` on
   all pairs at once (same iteration, vectorized); used by :func:`numphot_batch`.
 * ``bundle`` -- :func:`numphot.bundle.bundle_relative_orientation`: the rigorous
   collinearity solution (all four image coordinates, ``3n + 5`` unknowns) with
@@ -31,7 +31,8 @@ import numpy as np
 
 from numphot.bundle import bundle_relative_orientation
 from numphot.cvpose import elements_from_cv_pose, normalized_coordinates
-from numphot.stereogram import relative_orientation, relative_orientation_batch
+from numphot.orientation import relative_orientation
+from numphot.orientation_batch import relative_orientation_batch
 
 __all__ = ["INLIER_SIGMAS", "numphot_single", "numphot_batch", "bundle", "make_opencv",
            "make_pycolmap", "get_method", "METHOD_NOTES", "CV_METHODS"]
@@ -45,8 +46,8 @@ INLIER_SIGMAS = 4.0
 PIXEL_MM = 1e-3
 
 METHOD_NOTES = {
-    "numphot": "numphot.stereogram.relative_orientation (normal stereogram, Molnár 1.2.2; y-parallaxes, unit weights)",
-    "numphot batched": "numphot.stereogram.relative_orientation_batch (same iteration, all pairs at once)",
+    "numphot": "numphot.orientation.relative_orientation (normal stereogram, Molnár 1.2.2; y-parallaxes, unit weights)",
+    "numphot batched": "numphot.orientation_batch.relative_orientation_batch (same iteration, all pairs at once)",
     "bundle": "numphot.bundle.bundle_relative_orientation (collinearity, 3n+5 unknowns, scipy least_squares LM, 3-point numerical Jacobian)",
     "opencv": "cv2.findEssentialMat(normalized, K=I, USAC_ACCURATE, prob=0.99999, threshold=4 sigma/c) + cv2.recoverPose",
     "pycolmap": "pycolmap.estimate_relative_pose (LO-RANSAC, max_error=4 sigma) + pycolmap.refine_relative_pose (Ceres, tangent Sampson error)",

@@ -1,13 +1,13 @@
 """Part 4: Monte Carlo throughput of Molnár's Table 2.6 re-run, batched vs one at a time.
 
 Batched: :func:`numphot.blunders.table_2_6` as the course calls it (every
-orientation iterated by :func:`numphot.stereogram.relative_orientation_batch`, the
+orientation iterated by :func:`numphot.orientation_batch.relative_orientation_batch`, the
 three indicators and the F test vectorized).
 
 One at a time: the same recipe, orientation by orientation, with the public
 single-pair functions: :func:`numphot.blunders.normal_case_pair` (y'' of one point
 replaced by the blunder, the others with normal errors), then
-:func:`numphot.stereogram.relative_orientation` and
+:func:`numphot.orientation.relative_orientation` and
 :func:`numphot.blunders.indicate` on its adjustment, plus sigma0 for the F test.
 It is timed on a subset of layout B and extrapolated to the batched run's count.
 """
@@ -17,7 +17,7 @@ import time
 
 from numphot.blunders import indicate
 from numphot.experiments import layout_qvv, normal_case_pair, table_2_6
-from numphot.stereogram import relative_orientation
+from numphot.orientation import relative_orientation
 
 __all__ = ["LAYOUTS", "BLUNDERS", "orientations_of", "time_batched", "time_one_at_a_time"]
 

@@ -44,7 +44,7 @@ def _reference(p):
 def acceptance(n_pairs, max_angle, sigma, method="lsq"):
     """Counts of solved / error / wrong, the causes of the errors, the worst deviation, seconds."""
     from numphot.simulate import random_pair
-    from numphot.stereogram import relative_orientation
+    from numphot.orientation import relative_orientation
 
     counts = Counter(solved=0, error=0, wrong=0)
     causes = Counter()

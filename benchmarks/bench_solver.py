@@ -3,13 +3,13 @@
 Everything is measured in one process, one after another, on the same pairs, so the
 ratios are meaningful on a busy machine even when the absolute times are not:
 
-* ``solver.single_ms``: one 15-point :func:`numphot.stereogram.relative_orientation`
+* ``solver.single_ms``: one 15-point :func:`numphot.orientation.relative_orientation`
   (input checks, damped least squares, the final :func:`numphot.adjust.adjust`, result);
 * ``solver.numpy_gn_ms``: a hand-written numpy Gauss-Newton of the same model (1.9) with
   the same analytic Jacobian and ``numpy.linalg.lstsq`` per step, stopped at the same
   tolerance, ``Qxx`` at the end -- what one would write without numphot (:func:`numpy_gauss_newton`);
 * ``solver.opencv_ms``: ``cv2.findEssentialMat`` + ``cv2.recoverPose`` on the same pair;
-* ``solver.batch_per_s``: :func:`numphot.stereogram.relative_orientation_batch` with Qvv;
+* ``solver.batch_per_s``: :func:`numphot.orientation_batch.relative_orientation_batch` with Qvv;
 * ``adjust.ms`` and ``adjust.bare_qr_ms``: :func:`numphot.adjust.adjust` of a 15 x 5 system
   against ``numpy.linalg.qr`` + a triangular solve of the same system;
 * ``import.<module>_s``: ``import numphot.<module>`` in a fresh interpreter (median of 3).
@@ -40,8 +40,9 @@ RESULTS_JSON = HERE / "results.json"
 __all__ = ["numpy_gauss_newton", "pairs", "measure", "import_times", "write_results", "MODULES"]
 
 #: numphot modules whose import time is measured.
-MODULES = ("numphot", "numphot.adjust", "numphot.rotation", "numphot.stereogram", "numphot.simulate",
-           "numphot.bundle", "numphot.cvpose", "numphot.strip", "numphot.blunders", "numphot.layouts",
+MODULES = ("numphot", "numphot.adjust", "numphot.rotation", "numphot.stereogram", "numphot.orientation",
+           "numphot.orientation_batch", "numphot.simulate",
+           "numphot.bundle", "numphot.cvpose", "numphot.strip", "numphot.homogenization", "numphot.blunders", "numphot.layouts",
            "numphot.parallax", "numphot.pipeline", "numphot.plotting", "numphot.residual_plots",
            "numphot.systematic", "numphot.corrections", "numphot.accumulation", "numphot.checks",
            "numphot.examples", "numphot.widgets")
@@ -111,7 +112,8 @@ def _per_call(fn, items, repeat):
 def measure(*, k=100, repeat=15, batch=20000, opencv=True):
     """All solver and adjust figures of part 6, interleaved round by round (dict)."""
     from numphot.adjust import adjust
-    from numphot.stereogram import relative_orientation, relative_orientation_batch
+    from numphot.orientation import relative_orientation
+    from numphot.orientation_batch import relative_orientation_batch
     import scipy.linalg as sla
 
     L, R, c = pairs(k)

@@ -31,7 +31,7 @@ def time_one_at_a_time(name, L, R, c, sigma, *, k, repeat=3):
 
 
 def time_batched(L, R, c, *, compute_Qvv, repeat=5):
-    """Seconds per orientation of :func:`numphot.stereogram.relative_orientation_batch`."""
+    """Seconds per orientation of :func:`numphot.orientation_batch.relative_orientation_batch`."""
     m = len(L)
     med, best = per_call(lambda: bench_methods.numphot_batch(L, R, c, compute_Qvv=compute_Qvv),
                          repeat=repeat, number=1)
@@ -52,7 +52,7 @@ def batch_size_scan(L, R, c, sizes, *, repeat=3):
 
 def iterations(L, R, c):
     """Mean and maximum number of iterations of the batched solver on these pairs."""
-    from numphot.stereogram import relative_orientation_batch
+    from numphot.orientation_batch import relative_orientation_batch
 
     b = relative_orientation_batch(L, R, c, compute_Qvv=False, on_failure="nan")
     return float(np.mean(b.iterations)), int(np.max(b.iterations))

@@ -123,7 +123,7 @@ def part1(s, checks, methods):
                             "numphot/bundle - 1: " + ", ".join(f"{e} {r * 100:+.2f} %" for e, r in zip(PER_ELEMENT, ratio, strict=True)),
                             fatal=True))
         # what the least-squares theory predicts: sigma_py = sqrt(2) sigma for y' - y'', Qxx of (1.21)
-        from numphot.stereogram import relative_orientation_batch
+        from numphot.orientation_batch import relative_orientation_batch
         qxx = relative_orientation_batch(d["L"], d["R"], d["c"], compute_Qvv=False, on_failure="nan").Qxx
         predicted = np.sqrt(np.nanmean(2 * d["sigma"] ** 2 * np.diagonal(qxx, axis1=1, axis2=2), axis=0))
         diff = est["numphot"] - est["bundle"]

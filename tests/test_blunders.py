@@ -11,7 +11,8 @@ from numphot.data import printed_table_2_6, printed_tables
 from numphot.adjust import adjust
 from numphot.layouts import molnar, printed_sqrt_qii
 from numphot.plots.blunders import blunder_table_html
-from numphot.stereogram import relative_orientation, relative_orientation_batch
+from numphot.orientation import relative_orientation
+from numphot.orientation_batch import relative_orientation_batch
 
 
 # ----------------------------------------------------------------------------- helpers

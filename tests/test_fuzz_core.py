@@ -1,4 +1,4 @@
-"""Property-based fuzzing of the public functions of stereogram, strip, adjust, rotation, simulate.
+"""Property-based fuzzing of the public functions of stereogram, orientation, homogenization, strip_orientation, adjust, rotation, simulate.
 
 Every call with mutated input must either return finite output of the documented
 shape or raise a ValueError / TypeError whose message names the argument that was
@@ -9,7 +9,9 @@ import pytest
 from hypothesis import given, settings, strategies as st
 
 from numphot import stereogram as S
-from numphot import strip as SP
+from numphot import homogenization as H
+from numphot import strip_orientation as SO
+from numphot.orientation import relative_orientation
 from numphot.adjust import adjust
 from numphot.rotation import angles_from_matrix, project, rotation_matrix
 from numphot.simulate import pair
@@ -117,7 +119,7 @@ def test_relative_orientation_arguments(arg, bad):
              "cond_limit": ["cond_limit"], "starts": ["start"], "method": ["method"]}[arg]
     if arg == "initial" and bad is None or arg == "starts" and bad == "auto" or arg == "method" and bad is None:
         names = ["never"]                                 # valid values: must succeed
-    out = check(lambda: S.relative_orientation(LEFT, RIGHT, c, **kw), names)
+    out = check(lambda: relative_orientation(LEFT, RIGHT, c, **kw), names)
     if out is not None:
         assert out.stationary in (True, False)
 
@@ -128,23 +130,23 @@ def test_strip_deformations(which, bad):
     args = [np.array([80.0, -80.0]), np.array([152.0, 150.0]), 90.0, 1e-4, 0.0, 0.0, 1e-4]
     args[which] = bad
     names = ["Y", "Z", "B", "domega_prev", "domega_next", "dkappa_prev", "dkappa_next"]
-    for f in (SP.deformation_1_24, SP.deformation_1_25):
+    for f in (H.deformation_1_24, H.deformation_1_25):
         check(lambda f=f: f(*args), [names[which]])
 
 
 def test_strip_deformations_refuse_zero_and_negative_base():
     for B in (0.0, -90.0):
         with pytest.raises(ValueError, match="B must be a positive"):
-            SP.deformation_1_24(80.0, 152.0, B, 0.0, 0.0, 0.0, 1e-4)
+            H.deformation_1_24(80.0, 152.0, B, 0.0, 0.0, 0.0, 1e-4)
         with pytest.raises(ValueError, match="B must be a positive"):
-            SP.deformation_1_25(80.0, 152.0, B, 0.0, 0.0, 0.0, 1e-4)
+            H.deformation_1_25(80.0, 152.0, B, 0.0, 0.0, 0.0, 1e-4)
 
 
 @pytest.fixture(scope="module")
 def formation():
     from numphot.simulate import strip as sim_strip
     s = sim_strip(n_models=4, seed=1)
-    o = SP.orient_strip(SP.photo_coordinates(s), s.c)
+    o = SO.orient_strip(SO.photo_coordinates(s), s.c)
     return o.formation
 
 
@@ -154,10 +156,10 @@ def formation():
                                       ({"sigma_prior": float("nan")}, "sigma_prior")])
 def test_homogenize_strip_sigmas(formation, kw, name):
     with pytest.raises(ValueError, match=name):
-        SP.homogenize_strip(formation, **kw)
+        H.homogenize_strip(formation, **kw)
     with pytest.raises(TypeError, match="StripFormation"):
-        SP.homogenize_strip("strip")
-    h = SP.homogenize_strip(formation)
+        H.homogenize_strip("strip")
+    h = H.homogenize_strip(formation)
     assert np.all(np.isfinite(h.adjustment.x))
 
 

@@ -25,8 +25,6 @@ import numphot
 PACKAGE = Path(numphot.__file__).resolve().parent
 PRESENTATION = ("numphot.plots", "numphot.widgets")
 MAX_LINES = 1000
-#: TEMPORARY: over the limit through their numerics alone, which are being rewritten elsewhere.
-LONG_FOR_NOW = {"numphot.stereogram", "numphot.strip"}
 #: Modules that must not import scipy.stats when they are imported (it is deferred into the tests).
 NO_SCIPY_STATS = ("numphot.blunders", "numphot.significance", "numphot.tolerances", "numphot.experiments",
                   "numphot.blunder_tables", "numphot.pipeline")
@@ -146,8 +144,6 @@ def test_importing_numerics_leaves_out_matplotlib_and_ipython(module):
 @pytest.mark.parametrize("module", sorted(MODULES))
 def test_modules_are_short(module):
     n = len(MODULES[module].read_text(encoding="utf-8").splitlines())
-    if module in LONG_FOR_NOW:
-        pytest.skip(f"{module}: {n} lines, numerics being rewritten elsewhere")
     assert n <= MAX_LINES, f"{module} has {n} lines; split it by concern (limit {MAX_LINES})"
 
 

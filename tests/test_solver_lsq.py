@@ -7,10 +7,11 @@ import pytest
 from numphot.adjust import IllConditionedWarning, adjust
 from numphot.rotation import project, rotation_matrix
 from numphot.simulate import pair, random_pair
-from numphot.stereogram import (UNKNOWNS, ConvergenceError, WeakGeometryError, _jac_second, _rot,
-                                jacobian_1_9, molnar_iteration_jacobian, molnar_rate,
-                                relative_orientation, relative_orientation_batch,
-                                relative_orientation_second_system, residuals_1_9)
+from numphot.molnar_iteration import molnar_iteration_jacobian, molnar_rate
+from numphot.orientation import relative_orientation, relative_orientation_second_system
+from numphot.orientation_batch import relative_orientation_batch
+from numphot.orientation_results import ConvergenceError, WeakGeometryError
+from numphot.stereogram import UNKNOWNS, _jac_second, _rot, jacobian_1_9, residuals_1_9
 
 
 def _fd_jacobian(f, n=5, h=1e-6):

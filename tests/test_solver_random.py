@@ -18,8 +18,10 @@ from scipy.optimize import least_squares
 
 from numphot.rotation import project, rotation_matrix
 from numphot.simulate import random_pair
-from numphot.stereogram import (ConvergenceError, WeakGeometryError, relative_orientation,
-                                relative_orientation_batch, residuals_1_9)
+from numphot.orientation import relative_orientation
+from numphot.orientation_batch import relative_orientation_batch
+from numphot.orientation_results import ConvergenceError, WeakGeometryError
+from numphot.stereogram import residuals_1_9
 
 N_PAIRS = 300
 

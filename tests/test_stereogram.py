@@ -11,27 +11,13 @@ from hypothesis import given, settings, strategies as st
 from numphot.bundle import bundle_relative_orientation
 from numphot.rotation import project, rotation_matrix
 from numphot.simulate import pair
-from numphot.stereogram import (
-    X0_METHODS,
-    ConvergenceError,
-    coplanarity_determinant,
-    default_Bx,
-    format_history,
-    model_coordinates,
-    normal_image_of_ray,
-    normal_stereogram,
-    observation_equations,
-    observation_equations_second_system,
-    px0_second_system,
-    relative_orientation,
-    relative_orientation_batch,
-    relative_orientation_second_system,
-    symbolic_coplanarity,
-    x0,
-    x0_gain,
-    x0_second_system,
-    y0,
-)
+from numphot.orientation import relative_orientation, relative_orientation_second_system
+from numphot.orientation_batch import relative_orientation_batch
+from numphot.orientation_results import ConvergenceError, format_history
+from numphot.stereogram import (X0_METHODS, coplanarity_determinant, default_Bx, model_coordinates,
+                                normal_image_of_ray, normal_stereogram, observation_equations,
+                                observation_equations_second_system, px0_second_system,
+                                symbolic_coplanarity, x0, x0_gain, x0_second_system, y0)
 from numphot.plots.stereogram import plot_convergence, plot_geometry
 
 TRUTH = ("omega", "phi", "kappa", "tan_tau", "tan_nu")
@@ -407,7 +393,7 @@ def test_second_system_residuals_are_rescaled_first_system_residuals():
 
 
 def test_relor_sample_real_pair():
-    from numphot.stereogram import relor_sample
+    from numphot.orientation import relor_sample
     d = relor_sample()
     r = relative_orientation(d["left"], d["right"], d["c"], names=d["names"])
     b = bundle_relative_orientation(d["left"], d["right"], d["c"])

@@ -7,17 +7,10 @@ from hypothesis import strategies as st
 
 from numphot.adjust import adjust
 from numphot.simulate import strip as sim_strip
-from numphot.strip import (
-    connect_model,
-    deformation_1_24,
-    deformation_1_25,
-    derive_pass_point_discrepancies,
-    form_strip,
-    homogenization_design,
-    homogenize_strip,
-    orient_strip,
-    reorient_strip,
-)
+from numphot.homogenization import (deformation_1_24, deformation_1_25, derive_pass_point_discrepancies,
+                                    homogenization_design, homogenize_strip)
+from numphot.strip import connect_model, form_strip
+from numphot.strip_orientation import orient_strip, reorient_strip
 
 Y5 = np.array([80.0, 40.0, 0.0, -40.0, -80.0])
 

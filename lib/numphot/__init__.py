@@ -22,11 +22,19 @@ Hallert, numerical corrections from y-parallaxes
 
 Molnár, normal stereogram and strip formation
     :mod:`numphot.rotation`        rotation matrix (1.1) and re-projection (1.2)
-    :mod:`numphot.stereogram`      relative orientation by constructing a normal stereogram, (1.3)-(1.22), App. IV
+    :mod:`numphot.stereogram`      the normal-stereogram formulas: (1.7) y0, (1.13)/(1.14) x0, (1.9)/(1.21)
+                                   observation equations, (1.22) model coordinates, App. IV second system
+    :mod:`numphot.orientation`     ``relative_orientation`` (and the second system): the entry points
+    :mod:`numphot.orientation_lsq`  the least-squares solver of (1.9) with several starts
+    :mod:`numphot.molnar_iteration`  Molnár's iteration of 1.2.2.3 as printed, its rate rho
+    :mod:`numphot.orientation_batch`  many pairs at once, with Qxx and Qvv
+    :mod:`numphot.orientation_results`  result classes, ConvergenceError, WeakGeometryError, format_history
     :mod:`numphot.bundle`          rigorous collinearity relative orientation, for comparison
     :mod:`numphot.cvpose`          computer-vision poses converted to Molnár's elements
     :mod:`numphot.simulate`        seeded synthetic pairs and strips with their truth
-    :mod:`numphot.strip`           model connection (1.23), strip formation, homogenization (1.24)-(1.27)
+    :mod:`numphot.strip`           model connection (1.23), strip formation
+    :mod:`numphot.homogenization`  strip homogenization (1.24)-(1.27), App. V-VII
+    :mod:`numphot.strip_orientation`  sequential relative orientation of a strip, model coordinates, connection
     :mod:`numphot.systematic`      film deformation, distortion, refraction (App. I)
     :mod:`numphot.distortion_effects`  what distortion does to a relative orientation (Hallert 4)
 

@@ -500,7 +500,7 @@ def _limit(value, name):
 def _solve(A, l, kind, Pm, Rw, names, cond_limit=COND_LIMIT, cond_warn=COND_WARN):
     """The adjustment proper, for checked input (``kind, Pm, Rw`` from :func:`_weights`).
 
-    Callers that have validated their design matrix once (numphot.stereogram) call
+    Callers that have validated their design matrix once (numphot.orientation_lsq) call
     this directly instead of :func:`adjust`.
     """
     n, u = A.shape

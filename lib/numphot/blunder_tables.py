@@ -13,7 +13,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from numphot import stereogram
+from numphot.orientation import relative_orientation
+from numphot.orientation_batch import relative_orientation_batch
+from numphot.stereogram import observation_equations
 from numphot._validate import positive
 from numphot.adjust import Adjustment, adjust
 from numphot.blunders import INDICATORS, TIE_RTOL, _check_adjustment, _check_ties, _integer, indicate
@@ -107,7 +109,7 @@ def orientation_adjustment(left, right, c):
     >>> orientation_adjustment(left, right, 152.0).r
     3
     """
-    return stereogram.relative_orientation(left, right, c).adjustment
+    return relative_orientation(left, right, c).adjustment
 
 
 def blunder_table(layout, point, blunder, *, sigma=0.01, seed=0, unit="mm", drop=(), model="nonlinear",
@@ -130,7 +132,7 @@ def blunder_table(layout, point, blunder, *, sigma=0.01, seed=0, unit="mm", drop
     drop : sequence of str
         Points of the layout to leave out (Table 2.3 uses "E" without 1011, 1051).
     model : {'nonlinear', 'linear'}
-        'nonlinear': :func:`numphot.stereogram.relative_orientation`;
+        'nonlinear': :func:`numphot.orientation.relative_orientation`;
         'linear': one step of (1.21) from the true normal case.
     noise_on_blunder : bool
         Whether the distorted point also gets a normal error (tables 2.2-2.5: yes).
@@ -176,7 +178,7 @@ def blunder_table(layout, point, blunder, *, sigma=0.01, seed=0, unit="mm", drop
     if model == "nonlinear":
         adj = orientation_adjustment(left, right, c)
     else:
-        A, l = stereogram.observation_equations(left, right, c)  # (1.21) at omega = phi = kappa = 0
+        A, l = observation_equations(left, right, c)  # (1.21) at omega = phi = kappa = 0
         adj = adjust(A, l)
     _check_adjustment(adj)
     q = np.diag(adj.Qvv)
@@ -256,7 +258,7 @@ def indication_frequencies(table_id, *, trials=1000, seed=0, ties="share"):
     right = (left - np.array([90.0, 0.0])).copy()
     right[..., 1] += rng.normal(0.0, 0.01, (trials, n))
     right[:, j, 1] += p["blunder"]
-    res = stereogram.relative_orientation_batch(left, right, C_MM)
+    res = relative_orientation_batch(left, right, C_MM)
     q = np.diagonal(res.Qvv, axis1=1, axis2=2)
     values = {"max_abs_scaled": res.v / np.sqrt(q), "max_abs_loo": res.v / q, "max_abs_v": res.v}
     out = {}

@@ -38,7 +38,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from numphot import stereogram
+from numphot.orientation import relative_orientation
+from numphot.stereogram import observation_equations
 from numphot._validate import positive
 from numphot.adjust import Adjustment, adjust
 
@@ -629,7 +630,7 @@ def error_and_trial_relative_orientation(left, right, c, *, delta, names=None, *
 
     As in program MODEL: orient with all points, exclude the point of largest
     ``|v_bar|`` if it exceeds ``delta``, orient again without it
-    (:func:`numphot.stereogram.relative_orientation` re-iterates the nonlinear
+    (:func:`numphot.orientation.relative_orientation` re-iterates the nonlinear
     solution), and repeat.  Finally each excluded point is compared with the
     last orientation: its y-parallax discrepancy ``f`` (the residual of (1.21)
     at the final elements) over ``sqrt(1 + A_i Qxx A_i^T)`` (2.7) must not exceed
@@ -645,7 +646,7 @@ def error_and_trial_relative_orientation(left, right, c, *, delta, names=None, *
         Tolerance in mm for ``|v_bar|``; Molnár: ``3t`` (2.2.3.2 c).
     names : sequence of str, optional
     **kwargs
-        Passed to :func:`numphot.stereogram.relative_orientation`.
+        Passed to :func:`numphot.orientation.relative_orientation`.
 
     Returns
     -------
@@ -661,7 +662,6 @@ def error_and_trial_relative_orientation(left, right, c, *, delta, names=None, *
     ['2020']
     """
     delta = positive(delta, "delta")
-    st = stereogram
     left = np.asarray(left, dtype=float)
     right = np.asarray(right, dtype=float)
     if left.shape != right.shape or left.ndim != 2 or left.shape[1] != 2:
@@ -673,7 +673,7 @@ def error_and_trial_relative_orientation(left, right, c, *, delta, names=None, *
     located, message = True, "all scaled residuals within the tolerance"
 
     def orient(mask):
-        return st.relative_orientation(left[mask], right[mask], c, **kwargs)
+        return relative_orientation(left[mask], right[mask], c, **kwargs)
 
     res = orient(active)
     while True:
@@ -704,7 +704,7 @@ def error_and_trial_relative_orientation(left, right, c, *, delta, names=None, *
     test_values, readmitted = {}, []
     if steps:
         out = np.array([i for i, _ in steps])
-        a_rows, f = _ro_rows(st, res, left[out], right[out], c)
+        a_rows, f = _ro_rows(res, left[out], right[out], c)
         qff = 1.0 + np.einsum("ij,jk,ik->i", a_rows, res.adjustment.Qxx, a_rows)
         for i, fi, qi in zip(out, f, qff, strict=True):
             test_values[int(i)] = float(abs(fi) / np.sqrt(qi))
@@ -717,12 +717,12 @@ def error_and_trial_relative_orientation(left, right, c, *, delta, names=None, *
     return ErrorAndTrial(res, active, excluded, readmitted, steps, test_values, located, message, names)
 
 
-def _ro_rows(st, res, left, right, c):
+def _ro_rows(res, left, right, c):
     """Rows of (1.21) and residuals of extra points at the final elements of ``res``."""
     from numphot.rotation import project
 
     right_t = project(res.A, right, c)  # (1.1), (1.2) with the final angles
-    A_rows, l_rows = st.observation_equations(left, right_t, c)
+    A_rows, l_rows = observation_equations(left, right_t, c)
     x = np.array([0.0, 0.0, 0.0, res.tan_tau, res.tan_nu])
     return A_rows, A_rows @ x - l_rows
 

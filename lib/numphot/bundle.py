@@ -195,7 +195,7 @@ def compare_with_bundle(left, right, c, *, sigma=None):
     >>> bool(np.all(np.abs(d["difference_in_std"]) < 0.2))
     True
     """
-    from .stereogram import relative_orientation
+    from .orientation import relative_orientation
 
     r = relative_orientation(left, right, c)
     b = bundle_relative_orientation(left, right, c)

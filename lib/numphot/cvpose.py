@@ -4,7 +4,7 @@ Computer-vision libraries (OpenCV, COLMAP) describe the second camera of a pair 
 pose ``(R, t)``; the course describes the right photograph by ``omega, phi, kappa``
 (Molnár 1.1) and the base direction ``tan_tau = Bz / Bx`` (1.3), ``tan_nu = By / Bx``
 (1.4). This module converts between the two, so that the estimates of those
-libraries can be compared element by element with :mod:`numphot.stereogram` and
+libraries can be compared element by element with :mod:`numphot.orientation` and
 :mod:`numphot.bundle`.
 
 The two conventions
@@ -34,7 +34,7 @@ The axes of the two are related by the reflection-free turn of 180° about x,
   photograph lies in the +x direction of the left one, as in every pair of the course).
 
 Angles are radians, the order of the elements is that of
-:attr:`numphot.stereogram.RelativeOrientation.elements`:
+:attr:`numphot.orientation_results.RelativeOrientation.elements`:
 ``(omega, phi, kappa, tan_tau, tan_nu)``.
 """
 from __future__ import annotations

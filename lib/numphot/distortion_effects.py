@@ -83,7 +83,7 @@ def distortion_orientation_errors(b=90.0, d=80.0, c=152.0, *, names=("11", "13",
 
     * Hallert: :func:`numphot.parallax.relative_orientation` of the distortion
       y-parallaxes (six points: his closed forms (1)-(5));
-    * Molnár: :func:`numphot.stereogram.relative_orientation` of the simulated
+    * Molnár: :func:`numphot.orientation.relative_orientation` of the simulated
       distorted pair minus that of the undistorted pair, same points.
 
     Returns
@@ -101,7 +101,9 @@ def distortion_orientation_errors(b=90.0, d=80.0, c=152.0, *, names=("11", "13",
     >>> round(e["hallert"]["phi"] * 1e6, 1), round(e["molnar"]["phi"] * 1e6, 1)
     (-82.1, -82.1)
     """
-    from numphot import parallax, stereogram
+    from numphot import parallax
+    from numphot.orientation import relative_orientation
+    from numphot.stereogram import model_coordinates
     from numphot.simulate import pair
 
     names = tuple(str(n) for n in names)
@@ -111,14 +113,14 @@ def distortion_orientation_errors(b=90.0, d=80.0, c=152.0, *, names=("11", "13",
     kw = dict(names=mnames, b=b, d=d, c=c, omega=0.0, phi=0.0, kappa=0.0, By=0.0, Bz=0.0, terrain="flat", seed=0)
     p0 = pair(**kw)
     p1 = pair(image_error=image_error_hook(distortion=coefficients), **kw)
-    r0 = stereogram.relative_orientation(p0.left, p0.right, c)
-    r1 = stereogram.relative_orientation(p1.left, p1.right, c)
+    r0 = relative_orientation(p0.left, p0.right, c)
+    r1 = relative_orientation(p1.left, p1.right, c)
     e = r1.elements - r0.elements
-    X1 = stereogram.model_coordinates(r1, p1.left, p1.right, c, Bx=b)
+    X1 = model_coordinates(r1, p1.left, p1.right, c, Bx=b)
     left_c = correct_radial_distortion(p1.left, **coefficients)
     right_c = correct_radial_distortion(p1.right, **coefficients)
-    rc = stereogram.relative_orientation(left_c, right_c, c)
-    Xc = stereogram.model_coordinates(rc, left_c, right_c, c, Bx=b)
+    rc = relative_orientation(left_c, right_c, c)
+    Xc = model_coordinates(rc, left_c, right_c, c, Bx=b)
     return {
         "hallert": {"omega": float(H.domega), "phi": float(H.dphi), "kappa": float(H.dkappa),
                     "by": float(H.dby), "bz": float(H.dbz)},

@@ -24,7 +24,7 @@ from functools import cache
 import numpy as np
 
 from numphot import layouts as layouts_module
-from numphot import stereogram
+from numphot.orientation_batch import relative_orientation_batch
 from numphot._validate import positive
 from numphot.blunders import (
     INDICATORS,
@@ -231,7 +231,7 @@ def _solve_batch(left, right, c, model, Q_lin):
     if model == "linear":
         v = -np.einsum("ij,mj->mi", Q_lin, left[..., 1] - right[..., 1])
         return v, Q_lin[None]
-    res = stereogram.relative_orientation_batch(left, right, c)
+    res = relative_orientation_batch(left, right, c)
     get = (lambda k: res[k]) if isinstance(res, dict) else (lambda k: getattr(res, k))
     return np.asarray(get("v")), np.asarray(get("Qvv"))
 
@@ -339,7 +339,7 @@ def location_experiment(
     seed : int
         Seed; each layout draws from ``default_rng([seed, index of layout])``.
     model : {'nonlinear', 'linear'}
-        'nonlinear': :func:`numphot.stereogram.relative_orientation_batch`
+        'nonlinear': :func:`numphot.orientation_batch.relative_orientation_batch`
         iterates every orientation; 'linear': one ``Qvv`` of the true geometry,
         ``v = -Qvv l`` (fast check).
     ties : {'share', 'mistake', 'first'}

@@ -44,8 +44,10 @@ from numphot._validate import positive
 from numphot.blunders import error_and_trial_relative_orientation
 from numphot.rotation import project, rotation_matrix
 from numphot.simulate import FIDUCIALS
-from numphot.stereogram import default_Bx, model_coordinates, normal_stereogram, relative_orientation
-from numphot.strip import connect_model, form_strip, homogenize_strip
+from numphot.orientation import relative_orientation
+from numphot.stereogram import default_Bx, model_coordinates, normal_stereogram
+from numphot.homogenization import homogenize_strip
+from numphot.strip import connect_model, form_strip
 from numphot.tolerances import mu_xy, mu_z, tolerance_relative_orientation
 from numphot.systematic import (
     affine_fiducial_transformation,
@@ -498,7 +500,7 @@ def _orient(photos, c, accepted, corrections=None, Bx=None):
 
     ``corrections`` maps a model to the errors ``(Δω, Δκ)`` found by an omega-kappa
     homogenization; they are subtracted right after that model is oriented, so the
-    following models start from the corrected angles (as :func:`numphot.strip.reorient_strip`).
+    following models start from the corrected angles (as :func:`numphot.strip_orientation.reorient_strip`).
     """
     angles = np.zeros(3)
     results, models = [], []
@@ -569,7 +571,7 @@ def model(photos, camera, *, t=0.010, Bx=None, method="omega-kappa", sigma_prior
        ``2 μ_XY, 2 μ_XY, 2 μ_Z`` is excluded and the model connected again, while at
        least three pass points remain; excluded points are checked against the last
        connection and re-admitted if they fit.
-    3. Strip homogenization (1.24)-(1.27) with :func:`numphot.strip.homogenize_strip`
+    3. Strip homogenization (1.24)-(1.27) with :func:`numphot.homogenization.homogenize_strip`
        (first and last model kept); for ``"omega-kappa"`` the models are re-oriented
        with the corrections and the strip is formed again.
     4. Final tolerances ``μ_XY`` (2.18) for ΔX, ΔY and ``μ_Z = 5 c t / p`` (2.19) for ΔZ
@@ -588,7 +590,7 @@ def model(photos, camera, *, t=0.010, Bx=None, method="omega-kappa", sigma_prior
     method : {"omega-kappa", "planes", "hyperboloids", None}
         Homogenization; None skips it (always for strips of fewer than 3 models).
     sigma_prior : float, optional
-        Passed to :func:`numphot.strip.homogenize_strip`.
+        Passed to :func:`numphot.homogenization.homogenize_strip`.
 
     Returns
     -------

@@ -7,7 +7,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from numphot.strip import Homogenization, StripFormation
+from numphot.homogenization import Homogenization
+from numphot.strip import StripFormation
 
 __all__ = [
     "plot_discrepancies",

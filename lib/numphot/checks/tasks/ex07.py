@@ -4,14 +4,15 @@ from functools import cache
 import numpy as np
 
 from numphot import stereogram as st
+from numphot.orientation import relative_orientation, relor_sample
 from numphot.checks._core import Expect, Mistake, register
 
 
 @cache
 def data():
-    d = st.relor_sample()
+    d = relor_sample()
     names, left, right, c = d["names"], d["left"], d["right"], d["c"]
-    ro = st.relative_orientation(left, right, c, names=names, method="molnar")   # the iteration of Tasks 1-2
+    ro = relative_orientation(left, right, c, names=names, method="molnar")   # the iteration of Tasks 1-2
     return list(names), np.asarray(left, float), np.asarray(right, float), float(c), ro
 
 

@@ -5,7 +5,7 @@ import numpy as np
 
 from numphot.checks._core import Expect, Mistake, register
 from numphot.simulate import strip as simulate_strip
-from numphot.strip import orient_strip
+from numphot.strip_orientation import orient_strip
 
 
 @cache

@@ -5,7 +5,8 @@ import numpy as np
 
 from numphot.checks._core import Expect, Mistake, register
 from numphot.simulate import strip as simulate_strip
-from numphot.strip import deformation_1_24, deformation_1_25, homogenize_strip, orient_strip
+from numphot.homogenization import deformation_1_24, deformation_1_25, homogenize_strip
+from numphot.strip_orientation import orient_strip
 
 N = 6
 

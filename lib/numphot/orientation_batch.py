@@ -1,0 +1,463 @@
+"""Relative orientation of many pairs at once (Molnár (1.9), (1.21), vectorized).
+
+:func:`relative_orientation_batch` solves ``m`` pairs of the same number of points
+together: the Levenberg-Marquardt iteration of :mod:`numphot.orientation_lsq` with the
+5 x 5 normal equations of all pairs stacked in arrays (Cholesky by hand, in chunks of
+:data:`BATCH_CHUNK` pairs), then ``Qxx`` and, if asked, ``Qvv`` (Molnár (2.2)) for all
+of them. A pair that does not reach a stationary point is solved once more by the
+single-pair solver, so the batch returns the same answers as a loop of
+:func:`numphot.orientation.relative_orientation`, only faster.
+"""
+from __future__ import annotations
+
+import functools
+import math
+
+import numpy as np
+
+from ._stereo_checks import _validate_batch
+from ._validate import positive
+from .molnar_iteration import _solve_molnar
+from .orientation import _method_of
+from .orientation_lsq import LAMBDA0, MAX_STEP, _LAMBDA_MAX, _S_NOISE
+from .orientation_results import (COND_LIMIT, GTOL, V_EXACT, BatchRelativeOrientation, ConvergenceError,
+                                  WeakGeometryError, _scaled_condition, _weak_geometry_error)
+
+__all__ = [
+    "relative_orientation_batch",
+]
+
+
+# ----------------------------------------------------------------------------- batch
+def _chol(M):
+    """Cholesky factors of a stack (k, u, u) of symmetric matrices, entry by entry (u small).
+
+    Returns the lower factor as a list of lists of (k,) arrays and a mask of the
+    matrices that are positive definite (the others get NaN).
+    """
+    u = M.shape[-1]
+    L = [[None] * u for _ in range(u)]
+    ok = np.ones(M.shape[0], bool)
+    for j in range(u):
+        s = M[:, j, j] - sum(L[j][p] * L[j][p] for p in range(j)) if j else M[:, j, j].copy()
+        good = s > 0
+        ok &= good
+        d = np.sqrt(np.where(good, s, np.nan))
+        L[j][j] = d
+        for i in range(j + 1, u):
+            t = M[:, i, j] - sum(L[i][p] * L[j][p] for p in range(j)) if j else M[:, i, j]
+            L[i][j] = t / d
+    return L, ok
+
+
+def _chol_solve(L, b):
+    """Solve ``L L^T x = b`` for stacks: L from :func:`_chol`, b (k, u)."""
+    u = len(L)
+    y = [None] * u
+    for i in range(u):
+        t = b[:, i] - sum(L[i][p] * y[p] for p in range(i)) if i else b[:, i]
+        y[i] = t / L[i][i]
+    x = [None] * u
+    for i in reversed(range(u)):
+        t = y[i] - sum(L[p][i] * x[p] for p in range(i + 1, u)) if i < u - 1 else y[i]
+        x[i] = t / L[i][i]
+    return np.stack(x, -1)
+
+
+def _chol_inv_lower(L):
+    """``L^-1`` (k, u, u) of the lower factors of :func:`_chol`."""
+    u = len(L)
+    k = L[0][0].shape[0]
+    X = np.zeros((k, u, u))
+    for j in range(u):
+        X[:, j, j] = 1.0 / L[j][j]
+        for i in range(j + 1, u):
+            X[:, i, j] = -sum(L[i][p] * X[:, p, j] for p in range(j, i)) / L[i][i]
+    return X
+
+
+def _rot_stack(q):
+    """Rotation matrices (k, 3, 3) of (1.1) for angles q (k, 3), without checks."""
+    a = _rotation_entries(q[:, 0], q[:, 1], q[:, 2])
+    return np.stack(a, -1).reshape(-1, 3, 3)
+
+
+def _eval_batch(A, x1, y1, x2, y2, c, tt, tn):
+    """(1.9) for a stack of rotations, as the single solver's fused evaluation.
+
+    Returns ``E`` (6, k, n): the five Jacobian columns and ``v``; ``G`` (k, 6, 6) with
+    ``G[k] = E[:, k] E[:, k]^T``, which holds ``N = J^T J``, ``g = J^T v`` and ``v^T v``; the mask of
+    valid rotations (every ray downwards) and the best ``tan_tau, tan_nu``.
+    """
+    a = [A[:, i, j, None] for i in range(3) for j in range(3)]
+    X = a[0] * x2 + a[1] * y2 - c * a[2]
+    Y = a[3] * x2 + a[4] * y2 - c * a[5]
+    Z = a[6] * x2 + a[7] * y2 - c * a[8]
+    valid = Z.max(axis=1) < 0
+    if not valid.all():
+        Z = np.where(valid[:, None], Z, -1.0)
+    s = -c / Z
+    xt, yt = X * s, Y * s
+    ic = 1.0 / c
+    k = x1.shape[0]
+    E = np.empty((6,) + x1.shape)                   # rows contiguous: E[i] is (k, n)
+    b3, b4, a_ = E[3], E[4], E[5]
+    np.subtract(x1 * ic * yt, y1 * ic * xt, out=b3)
+    np.subtract(x1, xt, out=b4)
+    np.subtract(yt, y1, out=a_)
+    # best tan_tau, tan_nu for this rotation (variable projection, as for one pair)
+    dot = functools.partial(np.einsum, "kn,kn->k")
+    n11, n12, n22, r1, r2 = dot(b3, b3), dot(b3, b4), dot(b4, b4), -dot(b3, a_), -dot(b4, a_)
+    det = n11 * n22 - n12 * n12
+    good = det > 1e-12 * n11 * n22
+    with np.errstate(invalid="ignore", divide="ignore"):
+        tt = np.where(good, (n22 * r1 - n12 * r2) / det, tt)
+        tn = np.where(good, (n11 * r2 - n12 * r1) / det, tn)
+    ttc = tt[:, None]
+    k1 = x1 * ic * ttc + 1.0
+    k2 = y1 * ic * ttc + tn[:, None]
+    xc, yc = xt * ic, yt * ic
+    xy = xt * yc
+    np.multiply(k1, yt * yc + c, out=E[0])
+    E[0] -= k2 * xy
+    np.multiply(k2, xt * xc + c, out=E[1])
+    E[1] -= k1 * xy
+    np.multiply(k1, xt, out=E[2])
+    E[2] += k2 * yt
+    a_ += ttc * b3 + tn[:, None] * b4                # v = (y''_t - y') + tan_tau b3 + tan_nu b4
+    G = np.empty((k, 6, 6))
+    for i in range(6):
+        for j in range(i, 6):
+            G[:, i, j] = G[:, j, i] = dot(E[i], E[j])
+    G[~valid, 5, 5] = np.inf
+    return E, G, valid, tt, tn
+
+
+def _lm_out(m, n, A):
+    """The result arrays of :func:`_lm_batch` for ``m`` pairs of ``n`` points."""
+    return dict(ok=np.zeros(m, bool), A=A.copy(), tt=np.zeros(m), tn=np.zeros(m), S=np.full(m, np.inf),
+                J=np.full((m, 5, n), np.nan), v=np.full((m, n), np.nan),
+                iterations=np.zeros(m, int), first_damped=np.zeros(m, bool), G_first=np.full((m, 6, 6), np.nan),
+                cause=np.full(m, "", dtype=object), gradient=np.full(m, np.nan))
+
+
+def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor, out=None):
+    """The damped least squares of :func:`_lm_run` for a stack of pairs (unit weights).
+
+    ``out``: result arrays to fill (views into larger ones, :func:`_lm_chunks`); default new ones.
+    """
+    m, n = x1.shape
+    if out is None:
+        out = _lm_out(m, n, A)
+    idx = np.arange(m)
+    tt, tn = np.zeros(m), np.zeros(m)
+    E, G, valid, tt, tn = _eval_batch(A, x1, y1, x2, y2, c, tt, tn)
+    if not valid.all():
+        out["cause"][~valid] = "divergence"
+        keep = valid
+        idx, A, tt, tn, E, G = idx[keep], A[keep], tt[keep], tn[keep], E[:, keep], G[keep]
+        x1, y1, x2, y2 = x1[keep], y1[keep], x2[keep], y2[keep]
+    lam = np.full(idx.size, LAMBDA0)
+    vf = np.broadcast_to(np.asarray(vfloor, float), (m,))[idx]
+    scale = np.maximum(np.maximum(np.abs(x1).max(1), np.abs(x2).max(1)), c)
+    vr = 1e-14 * scale                      # round-off level of the residuals, as for one pair
+    sqn = math.sqrt(n)
+    diag = (np.arange(5), np.arange(5))
+    for it in range(1, max_iter + 1):
+        if idx.size == 0:
+            break
+        N, g, S = G[:, :5, :5], G[:, :5, 5], G[:, 5, 5]
+        d = N[:, diag[0], diag[1]]
+        d = np.where(d > 0, d, 1e-300)
+        gnorm = np.max(np.abs(g) / np.sqrt(d), axis=1) / np.maximum(np.sqrt(S), vf * sqn)
+        M = N.copy()
+        M[:, diag[0], diag[1]] += lam[:, None] * d
+        L, okc = _chol(M)
+        step = _chol_solve(L, -g)
+        step[~okc] = np.inf
+        if it == 1:
+            out["G_first"][idx] = G                   # N, g at the start: the linearized solution, if needed
+        with np.errstate(invalid="ignore", over="ignore"):
+            big = np.max(np.abs(step[:, :3]), axis=1)
+            # predicted drop of the sum of squares: -(2 g.s + s.N.s) = -g.s + lam s.D.s
+            pred = -np.einsum("ki,ki->k", g, step) + lam * np.einsum("ki,ki,ki->k", d, step, step)
+            biggest = np.max(np.abs(step), axis=1)
+            done = ((gnorm <= gtol) & ((biggest <= tol) | (pred <= 1e-15 * np.maximum(S, 1e-300)))
+                    | (S <= n * vr ** 2) & (biggest <= max(tol, 1e-10)))
+        out["iterations"][idx] = it
+        out["gradient"][idx] = gnorm
+        if done.any():
+            j = idx[done]
+            out["ok"][j] = True
+            for key, val in (("A", A), ("tt", tt), ("tn", tn), ("S", S)):
+                out[key][j] = val[done]
+            out["J"][j] = E[:5, done].transpose(1, 0, 2)
+            out["v"][j] = E[5, done]
+        trial = ~done & np.isfinite(big) & (big <= MAX_STEP)
+        accept = np.zeros(idx.size, bool)
+        rho = np.zeros(idx.size)
+        if trial.any():
+            allt = trial.all()
+            t = slice(None) if allt else np.flatnonzero(trial)
+            st = step[t]
+            An = _rot_stack(st[:, :3]) @ A[t]
+            ttn, tnn = tt[t] + st[:, 3], tn[t] + st[:, 4]
+            En, Gn, validn, ttn, tnn = _eval_batch(An, x1[t], y1[t], x2[t], y2[t], c, ttn, tnn)
+            Sn = Gn[:, 5, 5]
+            pt = pred[t]
+            St = S[t]
+            with np.errstate(invalid="ignore", divide="ignore"):
+                r_ = (St - Sn) / pt
+                tiny = pt <= _S_NOISE * St
+                acc = (validn & (pt > 0) & ((Sn <= St) | tiny & (Sn <= St * (1 + _S_NOISE)))
+                       & ((r_ > 1e-4) | tiny))
+            if allt and acc.all():
+                accept[:] = True
+                rho = r_
+                A, tt, tn, E, G = An, ttn, tnn, En, Gn
+            else:
+                a = np.flatnonzero(trial)[acc] if not allt else np.flatnonzero(acc)
+                accept[a] = True
+                rho[a] = r_[acc]
+                A[a], tt[a], tn[a] = An[acc], ttn[acc], tnn[acc]
+                E[:, a], G[a] = En[:, acc], Gn[acc]
+        fac = np.where(rho < 0.75, np.maximum(1.0 / 3.0, 1.0 - (2.0 * rho - 1.0) ** 3), 0.1)
+        lam = np.where(accept, np.maximum(lam * fac, 1e-14), lam)
+        rej = ~done & ~accept
+        if it == 1:
+            out["first_damped"][idx[rej]] = True
+        lam = np.where(rej, np.maximum(lam * 10.0, 1e-8), lam)
+        stall = rej & (lam > _LAMBDA_MAX)
+        if stall.any():
+            out["cause"][idx[stall]] = "stall"
+        drop = done | stall
+        if it == max_iter:
+            out["cause"][idx[~drop]] = "iterations"
+        if drop.any():
+            keep = ~drop
+            idx, A, tt, tn, G, lam, vf, vr = (q[keep] for q in (idx, A, tt, tn, G, lam, vf, vr))
+            E = E[:, keep]
+            x1, y1, x2, y2 = x1[keep], y1[keep], x2[keep], y2[keep]
+    return out
+
+
+#: Pairs per block of the batch solver: blocks of this size stay in the processor's cache.
+BATCH_CHUNK = 1024
+
+
+def _lm_chunks(x1, y1, x2, y2, c, A, *, vfloor, **kw):
+    """:func:`_lm_batch` block by block (:data:`BATCH_CHUNK` pairs), results concatenated."""
+    m, n = x1.shape
+    if m <= BATCH_CHUNK:
+        return _lm_batch(x1, y1, x2, y2, c, A, vfloor=vfloor, **kw)
+    out = _lm_out(m, n, A)
+    for s in range(0, m, BATCH_CHUNK):
+        sl = slice(s, s + BATCH_CHUNK)
+        _lm_batch(x1[sl], y1[sl], x2[sl], y2[sl], c, A[sl], vfloor=vfloor[sl],
+                  out={k: a[sl] for k, a in out.items()}, **kw)
+    return out
+
+
+def _finalize(J_all, ok_all, cond_limit, compute_Qvv):
+    """Condition numbers, Qxx and Qvv at the solutions, block by block; clears ``ok_all`` of weak pairs."""
+    m, _, n = J_all.shape
+    Qxx = np.full((m, 5, 5), np.nan)
+    cond = np.full(m, np.nan)
+    Qvv = np.empty((m, n, n)) if compute_Qvv else None
+    eye5 = np.eye(5)
+    for s0 in range(0, m, BATCH_CHUNK):
+        sl = slice(s0, s0 + BATCH_CHUNK)
+        J, ok = J_all[sl], ok_all[sl]                    # ok is a view: updated in place
+        col = np.sqrt(np.einsum("kin,kin->ki", J, J))
+        col[~ok] = 1.0
+        col[col == 0] = 1.0
+        Js = J / col[:, :, None]
+        Js[~ok] = 0.0
+        Ns = Js @ Js.transpose(0, 2, 1)
+        Ns[~ok] = eye5
+        L, okc = _chol(Ns)
+        Linv = _chol_inv_lower(L)
+        with np.errstate(invalid="ignore"):
+            # |R|_1 |R^-1|_1 with R = L^T the triangular factor (as adjust, from its QR)
+            rows = [sum(np.abs(L[i][j]) for j in range(i + 1)) for i in range(5)]
+            normL = np.maximum.reduce(rows)
+            cnd = normL * np.abs(Linv).sum(2).max(1)
+        cnd[~okc] = np.inf
+        weak = ok & ~(cnd <= cond_limit)
+        cond[sl] = np.where(ok, cnd, np.nan)
+        ok &= ~weak
+        Ninv = Linv.transpose(0, 2, 1) @ Linv
+        q = Ninv / (col[:, :, None] * col[:, None, :])
+        q[~ok] = np.nan
+        Qxx[sl] = q
+        if compute_Qvv:
+            G = Js.transpose(0, 2, 1) @ Linv.transpose(0, 2, 1)        # Js L^-T
+            Qv = Qvv[sl]
+            np.matmul(G, G.transpose(0, 2, 1), out=Qv)
+            np.negative(Qv, out=Qv)
+            Qv[:, range(n), range(n)] += 1.0                            # Qvv = I - Js Ninv Js^T
+            Qv[~ok] = np.nan
+    return Qxx, cond, Qvv
+
+
+def relative_orientation_batch(left, right, c, *, initial=None, tol=1e-12, max_iter=50,
+                               compute_Qvv=True, on_failure="raise", method="lsq", starts="auto",
+                               cond_limit=COND_LIMIT, gtol=GTOL):
+    """Many relative orientations (unit weights) at once, vectorized over the pairs.
+
+    The same algorithm and the same input checks as :func:`relative_orientation`: damped
+    least squares of (1.9) with the full Jacobian, composed rotation updates, a
+    stationarity test before success, a second start from the linearized solution
+    for the pairs whose first step had to be damped or whose first start failed, and
+    the refusal of weak geometry (condition number above ``cond_limit``). The 5 x 5
+    systems of all pairs are factorized together, entry by entry; pairs that have
+    converged drop out of the iteration. ``method="molnar"`` is not vectorized: it
+    calls :func:`relative_orientation` pair by pair.
+
+    Parameters
+    ----------
+    left, right : array_like (m, n, 2)
+        Image coordinates (mm).
+    c : float
+        Principal distance (mm).
+    initial : array_like (3,) or (m, 3), optional
+        Starting ``(omega, phi, kappa)`` (radians); default zeros.
+    tol, max_iter, starts, cond_limit, gtol : see :func:`relative_orientation`.
+    compute_Qvv : bool
+        Return ``Qvv`` (m, n, n) at the solution (memory ``8 m n^2`` bytes).
+    on_failure : {"raise", "nan"}
+        What to do with pairs without a solution (no stationary point, weak geometry):
+        raise (:class:`ConvergenceError` or :class:`WeakGeometryError`, naming them), or
+        return NaN for them (``converged`` is False, ``cause`` says why).
+    method : {"lsq", "molnar"}
+
+    Returns
+    -------
+    BatchRelativeOrientation
+
+    Raises
+    ------
+    ValueError
+        Bad shapes, NaN/inf, ``n < 5``, ``c <= 0``, collinear or mixed-up points.
+    WeakGeometryError, ConvergenceError
+        If ``on_failure="raise"`` and some pair has no solution.
+
+    Examples
+    --------
+    >>> from numphot.simulate import pair
+    >>> ps = [pair(seed=s, max_angle=0.1, sigma_y=0.01) for s in range(3)]
+    >>> L = np.stack([p.left for p in ps]); R = np.stack([p.right for p in ps])
+    >>> b = relative_orientation_batch(L, R, 152.0)
+    >>> from numphot.orientation import relative_orientation
+    >>> one = relative_orientation(ps[1].left, ps[1].right, 152.0)
+    >>> bool(np.allclose(b.elements[1], one.elements, atol=1e-10)), b.Qvv.shape
+    (True, (3, 15, 15))
+    """
+    m_ = _method_of(method, None)
+    left, right, c, tol, max_iter, cond_limit, q0 = _validate_batch(
+        left, right, c, initial, tol, max_iter, on_failure, cond_limit)
+    m, n, _ = left.shape
+    if m_ == "molnar":
+        return _batch_by_single(left, right, c, q0, tol, max_iter, compute_Qvv, on_failure)
+    if starts != "auto":
+        raise ValueError("relative_orientation_batch supports starts='auto' only; orient single pairs "
+                         "with relative_orientation(..., starts=...).")
+    gtol = positive(gtol, "gtol")
+    x1, y1 = left[..., 0], left[..., 1]
+    x2, y2 = right[..., 0], right[..., 1]
+    vfloor = np.full(m, V_EXACT)                            # as for one pair (unit weights)
+    A0 = _rot_stack(q0)
+    r = _lm_chunks(x1, y1, x2, y2, c, A0, tol=tol, max_iter=max_iter, gtol=gtol, vfloor=vfloor)
+    second = (~r["ok"] | r["first_damped"]) & np.isfinite(r["G_first"][:, 0, 0])
+    start = np.zeros(m, int)
+    if second.any():
+        s = np.flatnonzero(second)
+        G0 = r["G_first"][s]
+        L0, ok0 = _chol(G0[:, :5, :5])
+        gf = _chol_solve(L0, -G0[:, :5, 5])
+        keep = ok0 & np.all(np.isfinite(gf), axis=1)
+        s, gf = s[keep], gf[keep]
+        second[:] = False
+        second[s] = True
+    if second.any():
+        dq = np.clip(gf[:, :3], -MAX_STEP, MAX_STEP)
+        r2 = _lm_chunks(x1[s], y1[s], x2[s], y2[s], c, _rot_stack(dq) @ A0[s], tol=tol, max_iter=max_iter,
+                        gtol=gtol, vfloor=vfloor[s])
+        s_round = n * (1e-14 * np.maximum(np.maximum(np.abs(left[s]).max((1, 2)), np.abs(right[s]).max((1, 2))),
+                                          c)) ** 2
+        better = r2["ok"] & (~r["ok"][s] | (r2["S"] < r["S"][s] * (1 - _S_NOISE) - s_round))
+        b = s[better]
+        for key in r:
+            if key in ("first_damped", "G_first"):
+                continue
+            r[key][b] = r2[key][better]
+        start[b] = 1
+    ok = r["ok"].copy()
+    cause = r["cause"].copy()
+    J = r["J"]
+    Qxx, cond, Qvv = _finalize(J, ok, cond_limit, compute_Qvv)      # ok: weak geometry removed
+    weak = r["ok"] & ~ok
+    cause[weak] = "weak geometry"
+    A = r["A"]
+    with np.errstate(invalid="ignore"):
+        om = np.where(ok, np.arctan2(-A[:, 1, 2], A[:, 2, 2]), np.nan)
+        ph = np.where(ok, np.arcsin(np.clip(A[:, 0, 2], -1.0, 1.0)), np.nan)
+        ka = np.where(ok, np.arctan2(-A[:, 0, 1], A[:, 0, 0]), np.nan)
+    tt = np.where(ok, r["tt"], np.nan)
+    tn = np.where(ok, r["tn"], np.nan)
+    v = np.where(ok[:, None], r["v"], np.nan)
+    iterations = r["iterations"]
+    res = BatchRelativeOrientation(om, ph, ka, tt, tn, v, Qvv, Qxx, iterations, ok,
+                                   cause=cause, start=np.where(start == 1, "linear", "initial" if initial is not None
+                                                               else "zero").astype(object),
+                                   cond=np.where(ok | weak, cond, np.nan))
+    if not ok.all() and on_failure == "raise":
+        bad = np.flatnonzero(~ok)
+        if weak.any():
+            k = int(np.flatnonzero(weak)[0])
+            cnd, vec = _scaled_condition(J[k].T, direction=True)
+            e = _weak_geometry_error(cnd, vec, cond_limit)
+            raise WeakGeometryError(f"{int(weak.sum())} of {m} pairs (pairs {np.flatnonzero(weak)[:10].tolist()}) "
+                                    f"were refused; the first, pair {k}: {e}", cond=cnd, pair=e.pair)
+        kinds = {str(cz) for cz in cause[bad]}
+        raise ConvergenceError(f"{bad.size} of {m} relative orientations did not converge "
+                               f"(pairs {bad[:10].tolist()}; causes: {', '.join(sorted(kinds))}) in "
+                               f"{max_iter} iterations per start; use on_failure='nan' to keep the "
+                               "others, orient these with relative_orientation to see their history, "
+                               "or look for blunders.", [], cause=", ".join(sorted(kinds)))
+    return res
+
+
+def _batch_by_single(left, right, c, q0, tol, max_iter, compute_Qvv, on_failure):
+    """Molnár's iteration pair by pair, packed as a batch result."""
+    m, n, _ = left.shape
+    el = np.full((m, 5), np.nan)
+    v = np.full((m, n), np.nan)
+    Qxx = np.full((m, 5, 5), np.nan)
+    Qvv = np.full((m, n, n), np.nan) if compute_Qvv else None
+    its = np.zeros(m, int)
+    ok = np.zeros(m, bool)
+    cause = np.full(m, "", dtype=object)
+    for k in range(m):
+        try:
+            r = _solve_molnar(left[k], right[k], c, initial=q0[k], tol=tol, max_iter=max_iter, P=None,
+                              names=None, system="first")
+        except ConvergenceError as exc:
+            if on_failure == "raise":
+                raise ConvergenceError(f"pair {k}: {exc}", exc.history, cause=exc.cause) from None
+            cause[k] = exc.cause
+            continue
+        el[k], v[k], Qxx[k], its[k], ok[k] = r.elements, r.v, r.adjustment.Qxx, r.iterations, True
+        if compute_Qvv:
+            Qvv[k] = r.adjustment.Qvv
+    return BatchRelativeOrientation(*el.T, v, Qvv, Qxx, its, ok, cause=cause)
+
+
+def _rotation_entries(omega, phi, kappa):
+    """The nine entries a11, a12, ..., a33 of (1.1) as arrays (fast path of the batch solver)."""
+    so, co = np.sin(omega), np.cos(omega)
+    sp_, cp = np.sin(phi), np.cos(phi)
+    sk, ck = np.sin(kappa), np.cos(kappa)
+    return (cp * ck, -cp * sk, sp_,
+            co * sk + so * sp_ * ck, co * ck - so * sp_ * sk, -so * cp,
+            so * sk - co * sp_ * ck, so * ck + co * sp_ * sk, co * cp)

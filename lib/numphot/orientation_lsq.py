@@ -1,0 +1,379 @@
+"""The least-squares solver of the relative orientation (Molnár (1.9), (1.21)), several starts.
+
+Damped Gauss-Newton (Levenberg-Marquardt) on the observation equation (1.9) of every
+point with the full Jacobian of :func:`numphot.stereogram.jacobian_1_9`: the rotation is
+updated by turning the transformed photograph, ``A <- R(domega, dphi, dkappa) A``, and
+``tan_tau, tan_nu`` enter linearly (for fixed angles they are solved exactly). Each start
+(``"zero"``, ``"initial"``, ``"linear"`` -- the Gauss-Newton solution from the first
+start -- or given angles) runs until the scaled gradient vanishes; the stationary point
+with the lowest ``v^T P v`` wins. Called through
+:func:`numphot.orientation.relative_orientation` with ``method="lsq"``.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.linalg import lapack
+
+from ._stereo_checks import _check_tol_iter, _initial_angles, _validate
+from ._validate import positive
+from .adjust import _solve as _adjust_core, adjust
+from .orientation_results import (V_EXACT, ConvergenceError, IterationStep, RelativeOrientation,
+                                  _scaled_condition, _vfloor, _weak_geometry_error)
+from .stereogram import UNKNOWNS, _RESIDUALS, _rot, _transform
+
+
+#: Largest rotation step (radians) of one damped iteration; larger steps are damped further.
+MAX_STEP = 0.5
+#: Initial Levenberg-Marquardt damping, relative to the diagonal of the normal equations.
+LAMBDA0 = 1e-6
+_LAMBDA_MAX = 1e10
+_posv = lapack.dposv
+#: Relative noise of a computed sum of squares near the solution (cancellation in v).
+_S_NOISE = 1e-10
+
+
+@dataclass
+class _Run:
+    """Outcome of one damped least-squares run (internal)."""
+
+    start: str
+    ok: bool
+    A: np.ndarray
+    tan_tau: float
+    tan_nu: float
+    S: float
+    J: np.ndarray | None
+    v: np.ndarray | None
+    xt: np.ndarray | None
+    yt: np.ndarray | None
+    iterations: int
+    history: list
+    gradient: float
+    reason: str = ""
+    cause: str = ""
+    first_step_damped: bool = False
+    gn_first: tuple | None = None         # (N, g) of the first iteration
+
+
+def _lm_run(x1, y1, x2, y2, c, w, A, start, *, tol, max_iter, system, gtol, vfloor, vround=None):
+    """Levenberg-Marquardt on (1.9) from the rotation ``A``; ``w`` whitens (vector or matrix)."""
+    f = _RESIDUALS[system]
+    full = w is not None and w.ndim == 2
+    separable = system == "first"
+
+    def evaluate(A, tt, tn):
+        t = _transform(A, x2, y2, c)
+        if t is None:
+            return None
+        xt, yt = t
+        if separable:
+            # (1.9) is linear in tan_tau, tan_nu: take their best values for this rotation
+            # (variable projection), which keeps the iteration out of the curved valleys
+            tt, tn = _best_tans(x1, y1, xt, yt, c, w, tt, tn)
+        J, v = f(x1, y1, xt, yt, c, tt, tn)
+        if w is None:
+            Jw, vw = J, v
+        elif full:
+            Jw, vw = w @ J, w @ v
+        else:
+            Jw, vw = J * w[:, None], v * w
+        return J, v, xt, yt, Jw.T @ Jw, Jw.T @ vw, float(vw @ vw), tt, tn
+
+    if separable and w is None:                 # the common case, fused (same formulas)
+        U = np.array([x2, y2, np.full(len(x2), -c)])
+        ic = 1.0 / c
+        n_ = len(x1)
+        x1c, y1c = x1 * ic, y1 * ic
+
+        def evaluate(A, tt, tn):                # noqa: F811 - replaces the general one
+            X, Y, Z = A @ U
+            if not Z.max() < 0:
+                return None
+            s = -c / Z
+            xt, yt = X * s, Y * s
+            # rows: the five Jacobian columns, then v; one product gives N, g and v.v
+            E = np.empty((6, n_))
+            b3, b4, a = E[3], E[4], E[5]
+            np.subtract(x1c * yt, y1c * xt, out=b3)         # (x' y''_t - x''_t y') / c
+            np.subtract(x1, xt, out=b4)
+            np.subtract(yt, y1, out=a)
+            Bt = E[3:]
+            K = Bt @ Bt.T                               # [[b3.b3, b3.b4, b3.a], [., b4.b4, b4.a], ...]
+            n11, n12, n22, r1, r2 = K[0, 0], K[0, 1], K[1, 1], -K[0, 2], -K[1, 2]
+            det = n11 * n22 - n12 * n12
+            if det > 1e-12 * n11 * n22:
+                tt, tn = float((n22 * r1 - n12 * r2) / det), float((n11 * r2 - n12 * r1) / det)
+            k1 = x1c * tt + 1.0
+            k2 = y1c * tt + tn
+            xc, yc = xt * ic, yt * ic
+            xy = xt * yc
+            np.multiply(k1, yt * yc + c, out=E[0])
+            E[0] -= k2 * xy
+            np.multiply(k2, xt * xc + c, out=E[1])
+            E[1] -= k1 * xy
+            np.multiply(k1, xt, out=E[2])
+            E[2] += k2 * yt
+            a += tt * b3 + tn * b4                      # v = (y''_t - y') + tan_tau b3 + tan_nu b4
+            G = E @ E.T
+            J = E[:5].T
+            return J, a, xt, yt, G[:5, :5], G[:5, 5], float(G[5, 5]), tt, tn
+
+    tt = tn = 0.0
+    ev = evaluate(A, tt, tn)
+    if ev is None:
+        return _Run(start, False, A, tt, tn, np.inf, None, None, None, None, 0, [], np.nan,
+                    "a ray of the right photograph points upwards at this start", "divergence")
+    J, v, xt, yt, N, g, S, tt, tn = ev
+    lam = LAMBDA0
+    history = []
+    first_damped = False
+    gnorm = np.nan
+    n = len(x1)
+    floor = vfloor * math.sqrt(n)
+    first_system = None
+    if vround is None:              # round-off level of the residuals: an exact fit below it
+        vround = 1e-14 * max(c, float(np.abs(x1).max()), float(np.abs(x2).max()))
+        if w is not None:
+            vround *= vfloor / V_EXACT
+    for it in range(1, max_iter + 1):
+        d = N.diagonal().copy()
+        if not d.min() > 0:
+            d[d <= 0] = 1e-300
+        gnorm = float((np.abs(g) / np.sqrt(d)).max()) / max(math.sqrt(S), floor)
+        M = N.copy()
+        M.flat[::6] += lam * d
+        _, step, info = _posv(M, -g)                      # Cholesky solve (LAPACK)
+        if info:
+            step = np.full(5, np.inf)
+        if it == 1:
+            first_system = (N, g)                         # the linearized solution, if needed
+        s0, s1, s2, s3, s4 = step.tolist()
+        big = max(abs(s0), abs(s1), abs(s2))
+        pred = -float(g @ step) + lam * float(d @ (step * step))   # = -(2 g.s + s.N.s)
+        stationary = gnorm <= gtol
+        biggest = max(big, abs(s3), abs(s4))
+        if (stationary and (biggest <= tol or pred <= 1e-15 * max(S, 1e-300))
+                or S <= n * vround ** 2 and biggest <= max(tol, 1e-10)):
+            history.append(_step(it, np.zeros(3), A, tt, tn, S, n, lam, gnorm, True))
+            return _Run(start, True, A, tt, tn, S, J, v, xt, yt, it, history, gnorm,
+                        first_step_damped=first_damped, gn_first=first_system)
+        accepted = False
+        if big <= MAX_STEP:                                # False for NaN, inf
+            An = _rot(s0, s1, s2) @ A
+            ttn, tnn = tt + s3, tn + s4
+            evn = evaluate(An, ttn, tnn)
+            # accept a decrease; where the predicted decrease is below the noise of the sum of
+            # squares (cancellation in v: about 1e-11 S), a change within that noise too
+            tiny = pred <= _S_NOISE * S
+            if evn is not None and pred > 0 and (evn[6] <= S or tiny and evn[6] <= S * (1 + _S_NOISE)):
+                rho = (S - evn[6]) / pred
+                if rho > 1e-4 or tiny:
+                    accepted = True
+        if accepted:
+            A = An
+            J, v, xt, yt, N, g, S, tt, tn = evn
+            lam = lam * max(1.0 / 3.0, 1.0 - (2.0 * rho - 1.0) ** 3) if rho < 0.75 else lam / 10.0
+            lam = max(lam, 1e-14)
+            history.append(_step(it, step[:3], A, tt, tn, S, n, lam, gnorm, True))
+        else:
+            if it == 1:
+                first_damped = True
+            lam = max(lam * 10.0, 1e-8)
+            history.append(_step(it, np.zeros(3), A, tt, tn, S, n, lam, gnorm, False))
+            if lam > _LAMBDA_MAX:
+                return _Run(start, False, A, tt, tn, S, J, v, xt, yt, it, history, gnorm,
+                            "every step, however short, raised the sum of squares (the damping "
+                            f"reached {lam:.0e}), so no better point could be found from here",
+                            "stall", first_damped, first_system)
+    return _Run(start, False, A, tt, tn, S, J, v, xt, yt, max_iter, history, gnorm,
+                f"no stationary point within max_iter={max_iter} iterations", "iterations",
+                first_damped, first_system)
+
+
+def _angles(A):
+    """``angles_from_matrix`` for a rotation known to be valid (inner loops, no checks)."""
+    return (math.atan2(-A[1, 2], A[2, 2]), math.asin(max(-1.0, min(1.0, A[0, 2]))),
+            math.atan2(-A[0, 1], A[0, 0]))
+
+
+def _best_tans(x1, y1, xt, yt, c, w, tt, tn):
+    """Least-squares ``tan_tau, tan_nu`` of (1.9) for fixed transformed coordinates.
+
+    (1.9) reads ``v = (y''_t - y') + tan_tau (x' y''_t - x''_t y')/c + tan_nu (x' - x''_t)``;
+    returns the previous values when the two columns are (nearly) dependent.
+    """
+    b3 = (x1 * yt - xt * y1) * (1.0 / c)
+    b4 = x1 - xt
+    a = yt - y1
+    if w is not None:
+        if w.ndim == 2:
+            b3, b4, a = w @ b3, w @ b4, w @ a
+        else:
+            b3, b4, a = b3 * w, b4 * w, a * w
+    n11, n12, n22 = float(b3 @ b3), float(b3 @ b4), float(b4 @ b4)
+    r1, r2 = -float(b3 @ a), -float(b4 @ a)
+    det = n11 * n22 - n12 * n12
+    if not det > 1e-12 * n11 * n22:
+        return tt, tn
+    return (n22 * r1 - n12 * r2) / det, (n11 * r2 - n12 * r1) / det
+
+
+def _step(it, inc, A, tt, tn, S, n, lam, gnorm, accepted):
+    om, ph, ka = _angles(A)
+    return IterationStep(it, float(inc[0]), float(inc[1]), float(inc[2]), float(om), float(ph),
+                         float(ka), float(tt), float(tn), math.sqrt(S / n), float(lam), float(gnorm),
+                         bool(accepted))
+
+
+def _whitening(P, n):
+    """``None`` (unit weights), sqrt of a weight vector, or the upper Cholesky factor of P."""
+    if P is None:
+        return None
+    Pa = np.asarray(P, float)
+    if Pa.ndim == 1:
+        if Pa.shape != (n,) or not np.all(np.isfinite(Pa)) or np.any(Pa <= 0):
+            adjust(np.eye(n, 1) + 1.0, np.zeros(n), Pa)      # raises the adjust message for P
+        return np.sqrt(Pa)
+    if Pa.ndim == 2 and Pa.shape == (n, n) and np.all(np.isfinite(Pa)):
+        try:
+            return np.linalg.cholesky(0.5 * (Pa + Pa.T)).T
+        except np.linalg.LinAlgError:
+            pass
+    adjust(np.eye(n, 1) + 1.0, np.zeros(n), Pa)              # raises the adjust message for P
+    raise ValueError("P must be a vector of positive weights or a positive definite matrix (n, n).")
+
+
+def _linear_start(run, A0):
+    """Second start: the undamped Gauss-Newton (linearized) solution from the first start."""
+    if run.gn_first is None:
+        return None
+    N, g = run.gn_first
+    _, step, info = _posv(N, -g)
+    if info or not np.all(np.isfinite(step)):
+        return None
+    dq = np.clip(step[:3], -MAX_STEP, MAX_STEP)
+    return _rot(*dq) @ A0
+
+
+def _solve_lsq(left, right, c, *, initial, tol, max_iter, P, names, system, starts, cond_limit, gtol):
+    left, right, c, names = _validate(left, right, c, names)
+    tol, max_iter = _check_tol_iter(tol, max_iter)
+    cond_limit = positive(cond_limit, "cond_limit")
+    n = len(left)
+    w = _whitening(P, n)
+    x1, y1 = left[:, 0].copy(), left[:, 1].copy()
+    x2, y2 = right[:, 0].copy(), right[:, 1].copy()
+    vfloor = _vfloor(P)
+    ang0 = _initial_angles(initial)
+    first = "initial" if initial is not None else "zero"
+    plan = _plan_starts(starts, first)
+    A0 = _rot(*ang0)
+    runs = []
+    for name, ang in plan:
+        if name == "linear":
+            if not runs:
+                continue
+            if starts == "auto" and runs[0].ok and not runs[0].first_step_damped:
+                continue              # the first start's first step *was* the linearized solution
+            A_s = _linear_start(runs[0], A0)
+            if A_s is None:
+                continue
+        elif ang is None:
+            A_s = A0
+        else:
+            A_s = _rot(*ang)
+        runs.append(_lm_run(x1, y1, x2, y2, c, w, A_s, name, tol=tol, max_iter=max_iter,
+                            system=system, gtol=gtol, vfloor=vfloor))
+    good = [r for r in runs if r.ok]
+    if not good:
+        raise _failure(runs, tol, max_iter)
+    # a later start wins only with a clearly lower sum of squares (not by round-off)
+    s_round = n * (1e-14 * max(c, float(np.abs(left).max()), float(np.abs(right).max()))) ** 2
+    best = good[0]
+    for r in good[1:]:
+        if r.S < best.S * (1 - _S_NOISE) - s_round:
+            best = r
+    # v = A x - l at x = (0, 0, 0, tan_tau, tan_nu): l = y' - y''_t for (1.9)
+    l = best.J[:, 3] * best.tan_tau + best.J[:, 4] * best.tan_nu - best.v
+    try:
+        if P is None:                       # checked once above: the core of adjust
+            adj = _adjust_core(best.J, l, "none", np.ones(n), None, UNKNOWNS, np.inf, np.inf)
+        else:
+            adj = adjust(best.J, l, P, names=UNKNOWNS, cond_limit=np.inf, cond_warn=np.inf)
+        cond = adj.cond         # |R|_1 |R^-1|_1 of the QR of the scaled (whitened) Jacobian
+    except ValueError:          # rank deficient
+        adj, cond = None, float("inf")
+    if adj is None or not (cond <= cond_limit):
+        Jw = best.J if w is None else (w @ best.J if w.ndim == 2 else best.J * w[:, None])
+        raise _weak_geometry_error(cond, _scaled_condition(Jw, direction=True)[1], cond_limit,
+                                   best.history)
+    right_t = np.column_stack([best.xt, best.yt])
+    om, ph, ka = _angles(best.A)
+    attempts = tuple((r.start, bool(r.ok), float(r.S), int(r.iterations)) for r in runs)
+    return RelativeOrientation(om, ph, ka, best.tan_tau, best.tan_nu, best.v.copy(), best.iterations,
+                               best.history, adj, c, right_t, names, system, method="lsq",
+                               start=best.start, stationary=True, gradient=best.gradient, cond=cond,
+                               attempts=attempts)
+
+
+def _plan_starts(starts, first):
+    if starts == "auto":
+        return [(first, None), ("linear", None)]
+    if isinstance(starts, str):
+        starts = (starts,)
+    try:
+        items = list(starts)
+    except TypeError:
+        raise TypeError(f"starts must be 'auto' or a sequence of 'zero', 'initial', 'linear' or "
+                        f"(omega, phi, kappa); got {starts!r}.") from None
+    plan = []
+    for s in items:
+        if isinstance(s, str):
+            if s not in ("zero", "initial", "linear"):
+                raise ValueError(f"unknown start {s!r}; use 'zero', 'initial', 'linear' or "
+                                 "(omega, phi, kappa) in radians.")
+            plan.append((s, np.zeros(3) if s == "zero" else None))
+        else:
+            try:
+                plan.append(("given", _initial_angles(s)))
+            except (TypeError, ValueError) as exc:
+                raise type(exc)(f"each start in starts must be 'zero', 'initial', 'linear' or "
+                                f"(omega, phi, kappa) in radians; {exc}") from None
+    if not plan:
+        raise ValueError("starts must name at least one start.")
+    return plan
+
+
+def _failure(runs, tol, max_iter):
+    """The error for a solve in which no start reached a stationary point."""
+    last = max(runs, key=lambda r: len(r.history))
+    h = last.history
+    if len(h) >= 2:
+        dtt = abs(h[-1].tan_tau - h[-2].tan_tau)
+        dtn = abs(h[-1].tan_nu - h[-2].tan_nu)
+    else:
+        dtt = dtn = float("nan")
+    inc = (f"last increments {h[-1].domega:.2e}, {h[-1].dphi:.2e}, {h[-1].dkappa:.2e} rad, "
+           f"change of tan_tau {dtt:.2e}, of tan_nu {dtn:.2e}" if h else "no iteration")
+    tried = "; ".join(f"start {r.start!r}: {r.reason or 'converged'}" for r in runs)
+    if any(r.cause == "divergence" for r in runs) and all(r.cause in ("divergence", "stall") for r in runs):
+        advice = ("Give initial values near the solution (initial=(omega, phi, kappa) in radians) "
+                  "or check the point numbers and blunders.")
+        kind = "diverged"
+    elif last.cause == "stall":
+        advice = "Look for blunders (error_and_trial_relative_orientation) or add points."
+        kind = "stalled"
+    else:
+        S = [s.rms_v for s in h[-5:]]
+        slow = len(S) >= 2 and S[0] > 0 and (S[0] - S[-1]) / S[0] < 1e-3
+        advice = ("The sum of squares hardly changes any more while the gradient is not zero: the "
+                  "geometry is weak along one direction; add points or relief rather than "
+                  "iterations." if slow else
+                  "It was still improving: a larger max_iter may help, or better initial values.")
+        kind = "did not converge"
+    return ConvergenceError(
+        f"relative orientation {kind} ({tried}); {inc}, scaled gradient {last.gradient:.2e} "
+        f"(tolerance tol={tol:g}); see the attribute .history. {advice}", h, cause=last.cause)
