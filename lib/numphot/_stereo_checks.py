@@ -67,10 +67,9 @@ def _validate(left, right, c, names=None, *, min_points=5):
                          "at least 8 to be able to check them).")
     # A point measured twice (as in Molnár's example D) coincides in both photographs and
     # adds redundancy; two points that share a place in one photograph only are a mix-up.
-    close = False
-    for arr in (left, right):
-        xs = np.sort(arr[:, 0])
-        close = close or bool((xs[1:] - xs[:-1]).min(initial=np.inf) < COINCIDENT_TOL)
+    both = np.array([left, right])                  # (2, n, 2): both photographs in one array
+    xs = np.sort(both[:, :, 0], axis=1)
+    close = bool((xs[:, 1:] - xs[:, :-1]).min(initial=np.inf) < COINCIDENT_TOL)
     dist = ({side: np.linalg.norm(arr[:, None, :] - arr[None, :, :], axis=-1)
              for arr, side in ((left, "left"), (right, "right"))} if close else None)
     for side, other in (("left", "right"), ("right", "left")) if close else ():
@@ -87,8 +86,7 @@ def _validate(left, right, c, names=None, *, min_points=5):
         raise ValueError(f"the {n} points coincide at only {distinct} distinct places; relative "
                          f"orientation needs at least {min_points} different places (a point measured "
                          "twice adds a check, not geometry). Measure further points.")
-    for arr, side in ((left, "left"), (right, "right")):
-        lo, hi = _spread1(arr)
+    for (lo, hi), side in zip(_spread2(both), ("left", "right"), strict=True):
         if lo <= COLLINEAR_RTOL ** 2 * hi:
             raise ValueError(f"the points are collinear in the {side} photograph; relative orientation "
                              "needs points spread over the model area (e.g. Molnár's 1010 ... 2050 "
@@ -96,26 +94,32 @@ def _validate(left, right, c, names=None, *, min_points=5):
     return left, right, c, names
 
 
-def _spread(dxy):
-    """Smallest and largest eigenvalue of ``dxy^T dxy`` (squared singular values), closed form.
+def _spread_xy(x, y):
+    """Smallest and largest eigenvalue of the scatter matrix of centred points, closed form.
 
-    ``dxy`` (..., n, 2) holds centred points; works on stacks.
+    ``x``, ``y`` (m, n): stacks of point sets. These are the squared singular values of
+    the centred points; the smallest is (nearly) zero for collinear points.
     """
-    sxx = np.einsum("...n,...n->...", dxy[..., 0], dxy[..., 0])
-    syy = np.einsum("...n,...n->...", dxy[..., 1], dxy[..., 1])
-    sxy = np.einsum("...n,...n->...", dxy[..., 0], dxy[..., 1])
+    w = np.full(x.shape[1], 1.0 / x.shape[1])
+    dx = x - (x @ w)[:, None]
+    dy = y - (y @ w)[:, None]
+    sxx = np.einsum("kn,kn->k", dx, dx)
+    syy = np.einsum("kn,kn->k", dy, dy)
+    sxy = np.einsum("kn,kn->k", dx, dy)
     half = 0.5 * (sxx + syy)
     rad = np.sqrt(0.25 * (sxx - syy) ** 2 + sxy ** 2)
     return half - rad, half + rad
 
 
-def _spread1(arr):
-    """:func:`_spread` of one point set (n, 2), centred here; plain floats (fast path)."""
-    d = arr - arr.sum(0) * (1.0 / arr.shape[0])
-    (sxx, sxy), (_, syy) = (d.T @ d).tolist()
-    half = 0.5 * (sxx + syy)
-    rad = math.sqrt(0.25 * (sxx - syy) ** 2 + sxy * sxy)
-    return half - rad, half + rad
+def _spread2(both):
+    """:func:`_spread_xy` of the two point sets (2, n, 2) of one pair, as plain floats."""
+    d = both - both.sum(1, keepdims=True) * (1.0 / both.shape[1])
+    out = []
+    for (sxx, sxy), (_, syy) in (d.transpose(0, 2, 1) @ d).tolist():
+        half = 0.5 * (sxx + syy)
+        rad = math.sqrt(0.25 * (sxx - syy) ** 2 + sxy * sxy)
+        out.append((half - rad, half + rad))
+    return out
 
 
 # ----------------------------------------------------------------------------- formulas
@@ -261,7 +265,8 @@ def _validate_batch(left, right, c, initial, tol, max_iter, on_failure, cond_lim
         raise ValueError(f"on_failure must be 'raise' or 'nan'; got {on_failure!r}.")
     if n < 5:
         raise ValueError(f"relative orientation needs at least 5 points per pair; got {n}.")
-    bad = ~np.isfinite(left.sum((1, 2)) + right.sum((1, 2)))     # NaN/inf propagate into the sums
+    ones = np.ones(2 * n)
+    bad = ~np.isfinite(left.reshape(m, -1) @ ones + right.reshape(m, -1) @ ones)   # NaN/inf propagate
     if bad.any():
         bad &= ~(np.isfinite(left).all((1, 2)) & np.isfinite(right).all((1, 2)))
     if bad.any():
@@ -269,7 +274,7 @@ def _validate_batch(left, right, c, initial, tol, max_iter, on_failure, cond_lim
                          "remove those points or pairs.")
     for arr, side in ((left, "left"), (right, "right")):
         # collinear points: smallest/largest singular value of the centred points, as for one pair
-        lo, hi = _spread(arr - arr.mean(1, keepdims=True))
+        lo, hi = _spread_xy(arr[..., 0], arr[..., 1])
         col = lo <= COLLINEAR_RTOL ** 2 * hi
         if col.any():
             raise ValueError(f"the points of pairs {np.flatnonzero(col)[:10].tolist()} are collinear in "
@@ -282,7 +287,9 @@ def _validate_batch(left, right, c, initial, tol, max_iter, on_failure, cond_lim
     # candidates: two x coordinates closer than the tolerance (sorted neighbours)
     cand = np.zeros(m, bool)
     for arr in (left, right):
-        cand |= (np.diff(np.sort(arr[..., 0], axis=1), axis=1) < COINCIDENT_TOL).any(1)
+        gaps = np.diff(np.sort(arr[..., 0], axis=1), axis=1) < COINCIDENT_TOL
+        if gaps.any():
+            cand |= gaps.any(1)
     cand = np.flatnonzero(cand)
     for s0 in range(0, cand.size, 2048):
         sl = cand[s0:s0 + 2048]

@@ -29,11 +29,21 @@ __all__ = [
 
 
 # ----------------------------------------------------------------------------- batch
+def _rowmax(a):
+    """``a.max(axis=1)`` of a (k, u) array with few columns, column by column.
+
+    NumPy reduces short rows one by one (about 50 ns a row); the elementwise maximum of
+    the columns does the same in a few vector operations. NaN propagates as in ``max``.
+    """
+    return functools.reduce(np.maximum, a.T)
+
+
 def _chol(M):
     """Cholesky factors of a stack (k, u, u) of symmetric matrices, entry by entry (u small).
 
-    Returns the lower factor as a list of lists of (k,) arrays and a mask of the
-    matrices that are positive definite (the others get NaN).
+    Reads the upper triangle only (the batch solver fills no more). Returns the lower
+    factor as a list of lists of (k,) arrays and a mask of the matrices that are
+    positive definite (the others get NaN).
     """
     u = M.shape[-1]
     L = [[None] * u for _ in range(u)]
@@ -45,7 +55,7 @@ def _chol(M):
         d = np.sqrt(np.where(good, s, np.nan))
         L[j][j] = d
         for i in range(j + 1, u):
-            t = M[:, i, j] - sum(L[i][p] * L[j][p] for p in range(j)) if j else M[:, i, j]
+            t = M[:, j, i] - sum(L[i][p] * L[j][p] for p in range(j)) if j else M[:, j, i]
             L[i][j] = t / d
     return L, ok
 
@@ -82,53 +92,74 @@ def _rot_stack(q):
     return np.stack(a, -1).reshape(-1, 3, 3)
 
 
-def _eval_batch(A, x1, y1, x2, y2, c, tt, tn):
+def _pair_data(x1, y1, x2, y2, c):
+    """What :func:`_eval_batch` reads of every pair, laid out for speed.
+
+    ``Wl`` (4, k, n): the rows ``x', y', x'/c, y'/c`` (contiguous rows: fast elementwise
+    arithmetic); ``U`` (k, 3, n): the image vectors ``(x'', y'', -c)`` of the right
+    photograph (one stacked product turns them all).
+    """
+    k, n = x1.shape
+    ic = 1.0 / c
+    Wl = np.empty((4, k, n))
+    Wl[0], Wl[1] = x1, y1
+    np.multiply(x1, ic, out=Wl[2])
+    np.multiply(y1, ic, out=Wl[3])
+    U = np.empty((k, 3, n))
+    U[:, 0], U[:, 1], U[:, 2] = x2, y2, -c
+    return Wl, U
+
+
+def _eval_batch(A, Wl, U, c, tt, tn):
     """(1.9) for a stack of rotations, as the single solver's fused evaluation.
 
-    Returns ``E`` (6, k, n): the five Jacobian columns and ``v``; ``G`` (k, 6, 6) with
-    ``G[k] = E[:, k] E[:, k]^T``, which holds ``N = J^T J``, ``g = J^T v`` and ``v^T v``; the mask of
-    valid rotations (every ray downwards) and the best ``tan_tau, tan_nu``.
+    ``Wl, U`` from :func:`_pair_data`. Returns ``E`` (6, k, n): the five Jacobian
+    columns and ``v``; ``G`` (k, 6, 6) with ``G[k] = E[:, k] E[:, k]^T`` (its upper
+    triangle only), which holds ``N = J^T J``, ``g = J^T v`` and ``v^T v``; the mask of valid rotations (every ray
+    downwards) and the best ``tan_tau, tan_nu``.
     """
-    a = [A[:, i, j, None] for i in range(3) for j in range(3)]
-    X = a[0] * x2 + a[1] * y2 - c * a[2]
-    Y = a[3] * x2 + a[4] * y2 - c * a[5]
-    Z = a[6] * x2 + a[7] * y2 - c * a[8]
-    valid = Z.max(axis=1) < 0
-    if not valid.all():
-        Z = np.where(valid[:, None], Z, -1.0)
-    s = -c / Z
-    xt, yt = X * s, Y * s
-    ic = 1.0 / c
+    x1, y1, x1c, y1c = Wl
     k = x1.shape[0]
+    P = np.ascontiguousarray((A @ U).transpose(1, 0, 2))   # (3, k, n): the rays X, Y, Z (1.2)
+    Z = P[2]
+    if Z.max() < 0:                                 # the common case: every ray of every pair downwards
+        valid = np.ones(k, bool)
+    else:
+        valid = _rowmax(Z) < 0
+        Z = np.where(valid[:, None], Z, -1.0)
+    T = P[:2] * (-c / Z)                            # rows x''_t, y''_t
+    xt, yt = T
+    ic = 1.0 / c
     E = np.empty((6,) + x1.shape)                   # rows contiguous: E[i] is (k, n)
     b3, b4, a_ = E[3], E[4], E[5]
-    np.subtract(x1 * ic * yt, y1 * ic * xt, out=b3)
+    np.subtract(x1c * yt, y1c * xt, out=b3)         # (x' y''_t - x''_t y') / c
     np.subtract(x1, xt, out=b4)
     np.subtract(yt, y1, out=a_)
     # best tan_tau, tan_nu for this rotation (variable projection, as for one pair)
-    dot = functools.partial(np.einsum, "kn,kn->k")
-    n11, n12, n22, r1, r2 = dot(b3, b3), dot(b3, b4), dot(b4, b4), -dot(b3, a_), -dot(b4, a_)
+    g3 = np.einsum("kn,jkn->kj", b3, E[3:])
+    g4 = np.einsum("kn,jkn->kj", b4, E[4:])
+    n11, n12, n22, r1, r2 = g3[:, 0], g3[:, 1], g4[:, 0], -g3[:, 2], -g4[:, 1]
     det = n11 * n22 - n12 * n12
     good = det > 1e-12 * n11 * n22
     with np.errstate(invalid="ignore", divide="ignore"):
         tt = np.where(good, (n22 * r1 - n12 * r2) / det, tt)
         tn = np.where(good, (n11 * r2 - n12 * r1) / det, tn)
-    ttc = tt[:, None]
-    k1 = x1 * ic * ttc + 1.0
-    k2 = y1 * ic * ttc + tn[:, None]
-    xc, yc = xt * ic, yt * ic
-    xy = xt * yc
-    np.multiply(k1, yt * yc + c, out=E[0])
-    E[0] -= k2 * xy
-    np.multiply(k2, xt * xc + c, out=E[1])
-    E[1] -= k1 * xy
-    np.multiply(k1, xt, out=E[2])
-    E[2] += k2 * yt
-    a_ += ttc * b3 + tn[:, None] * b4                # v = (y''_t - y') + tan_tau b3 + tan_nu b4
+    kk = Wl[2:] * tt[:, None]                       # rows k1 = 1 + x' tan_tau / c, k2 = y' tan_tau / c + tan_nu
+    kk[0] += 1.0
+    kk[1] += tn[:, None]
+    TC = T * ic
+    xy = xt * TC[1]
+    SQ = T * TC
+    SQ += c                                         # rows x''_t^2 / c + c, y''_t^2 / c + c
+    E01 = E[:2]
+    np.multiply(kk, SQ[::-1], out=E01)              # k1 (c + y''^2/c), k2 (c + x''^2/c)
+    E01 -= kk[::-1] * xy                            # ... - k2 x''y''/c, - k1 x''y''/c
+    KT = kk * T
+    np.add(KT[0], KT[1], out=E[2])                  # k1 x''_t + k2 y''_t
+    a_ += tt[:, None] * b3 + tn[:, None] * b4       # v = (y''_t - y') + tan_tau b3 + tan_nu b4
     G = np.empty((k, 6, 6))
-    for i in range(6):
-        for j in range(i, 6):
-            G[:, i, j] = G[:, j, i] = dot(E[i], E[j])
+    for i in range(6):                              # row i against rows i..5: one product per row
+        G[:, i, i:] = np.einsum("kn,jkn->kj", E[i], E[i:])
     G[~valid, 5, 5] = np.inf
     return E, G, valid, tt, tn
 
@@ -151,15 +182,16 @@ def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor, out=None):
         out = _lm_out(m, n, A)
     idx = np.arange(m)
     tt, tn = np.zeros(m), np.zeros(m)
-    E, G, valid, tt, tn = _eval_batch(A, x1, y1, x2, y2, c, tt, tn)
+    Wl, U = _pair_data(x1, y1, x2, y2, c)
+    E, G, valid, tt, tn = _eval_batch(A, Wl, U, c, tt, tn)
     if not valid.all():
         out["cause"][~valid] = "divergence"
         keep = valid
         idx, A, tt, tn, E, G = idx[keep], A[keep], tt[keep], tn[keep], E[:, keep], G[keep]
-        x1, y1, x2, y2 = x1[keep], y1[keep], x2[keep], y2[keep]
+        x1, x2, Wl, U = x1[keep], x2[keep], Wl[:, keep], U[keep]
     lam = np.full(idx.size, LAMBDA0)
     vf = np.broadcast_to(np.asarray(vfloor, float), (m,))[idx]
-    scale = np.maximum(np.maximum(np.abs(x1).max(1), np.abs(x2).max(1)), c)
+    scale = np.maximum(np.maximum(_rowmax(np.abs(x1)), _rowmax(np.abs(x2))), c)
     vr = 1e-14 * scale                      # round-off level of the residuals, as for one pair
     sqn = math.sqrt(n)
     diag = (np.arange(5), np.arange(5))
@@ -169,7 +201,7 @@ def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor, out=None):
         N, g, S = G[:, :5, :5], G[:, :5, 5], G[:, 5, 5]
         d = N[:, diag[0], diag[1]]
         d = np.where(d > 0, d, 1e-300)
-        gnorm = np.max(np.abs(g) / np.sqrt(d), axis=1) / np.maximum(np.sqrt(S), vf * sqn)
+        gnorm = _rowmax(np.abs(g) / np.sqrt(d)) / np.maximum(np.sqrt(S), vf * sqn)
         M = N.copy()
         M[:, diag[0], diag[1]] += lam[:, None] * d
         L, okc = _chol(M)
@@ -178,10 +210,11 @@ def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor, out=None):
         if it == 1:
             out["G_first"][idx] = G                   # N, g at the start: the linearized solution, if needed
         with np.errstate(invalid="ignore", over="ignore"):
-            big = np.max(np.abs(step[:, :3]), axis=1)
+            abs_step = np.abs(step)
+            big = _rowmax(abs_step[:, :3])
             # predicted drop of the sum of squares: -(2 g.s + s.N.s) = -g.s + lam s.D.s
             pred = -np.einsum("ki,ki->k", g, step) + lam * np.einsum("ki,ki,ki->k", d, step, step)
-            biggest = np.max(np.abs(step), axis=1)
+            biggest = np.maximum(big, np.maximum(abs_step[:, 3], abs_step[:, 4]))
             done = ((gnorm <= gtol) & ((biggest <= tol) | (pred <= 1e-15 * np.maximum(S, 1e-300)))
                     | (S <= n * vr ** 2) & (biggest <= max(tol, 1e-10)))
         out["iterations"][idx] = it
@@ -202,7 +235,7 @@ def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor, out=None):
             st = step[t]
             An = _rot_stack(st[:, :3]) @ A[t]
             ttn, tnn = tt[t] + st[:, 3], tn[t] + st[:, 4]
-            En, Gn, validn, ttn, tnn = _eval_batch(An, x1[t], y1[t], x2[t], y2[t], c, ttn, tnn)
+            En, Gn, validn, ttn, tnn = _eval_batch(An, Wl[:, t], U[t], c, ttn, tnn)
             Sn = Gn[:, 5, 5]
             pt = pred[t]
             St = S[t]
@@ -236,8 +269,7 @@ def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor, out=None):
         if drop.any():
             keep = ~drop
             idx, A, tt, tn, G, lam, vf, vr = (q[keep] for q in (idx, A, tt, tn, G, lam, vf, vr))
-            E = E[:, keep]
-            x1, y1, x2, y2 = x1[keep], y1[keep], x2[keep], y2[keep]
+            E, Wl, U = E[:, keep], Wl[:, keep], U[keep]
     return out
 
 
@@ -281,7 +313,7 @@ def _finalize(J_all, ok_all, cond_limit, compute_Qvv):
             # |R|_1 |R^-1|_1 with R = L^T the triangular factor (as adjust, from its QR)
             rows = [sum(np.abs(L[i][j]) for j in range(i + 1)) for i in range(5)]
             normL = np.maximum.reduce(rows)
-            cnd = normL * np.abs(Linv).sum(2).max(1)
+            cnd = normL * _rowmax(np.abs(Linv).sum(2))
         cnd[~okc] = np.inf
         weak = ok & ~(cnd <= cond_limit)
         cond[sl] = np.where(ok, cnd, np.nan)
@@ -291,9 +323,9 @@ def _finalize(J_all, ok_all, cond_limit, compute_Qvv):
         q[~ok] = np.nan
         Qxx[sl] = q
         if compute_Qvv:
-            G = Js.transpose(0, 2, 1) @ Linv.transpose(0, 2, 1)        # Js L^-T
+            Gt = Linv @ Js                                              # (Js L^-T)^T, contiguous
             Qv = Qvv[sl]
-            np.matmul(G, G.transpose(0, 2, 1), out=Qv)
+            np.matmul(Gt.transpose(0, 2, 1), Gt, out=Qv)
             np.negative(Qv, out=Qv)
             Qv[:, range(n), range(n)] += 1.0                            # Qvv = I - Js Ninv Js^T
             Qv[~ok] = np.nan

@@ -87,13 +87,15 @@ def _lm_run(x1, y1, x2, y2, c, w, A, start, *, tol, max_iter, system, gtol, vflo
         ic = 1.0 / c
         n_ = len(x1)
         x1c, y1c = x1 * ic, y1 * ic
+        XY1C = np.array([x1c, y1c])
 
         def evaluate(A, tt, tn):                # noqa: F811 - replaces the general one
-            X, Y, Z = A @ U
+            P = A @ U
+            Z = P[2]
             if not Z.max() < 0:
                 return None
-            s = -c / Z
-            xt, yt = X * s, Y * s
+            T = P[:2] * (-c / Z)                       # rows x''_t, y''_t
+            xt, yt = T
             # rows: the five Jacobian columns, then v; one product gives N, g and v.v
             E = np.empty((6, n_))
             b3, b4, a = E[3], E[4], E[5]
@@ -101,25 +103,27 @@ def _lm_run(x1, y1, x2, y2, c, w, A, start, *, tol, max_iter, system, gtol, vflo
             np.subtract(x1, xt, out=b4)
             np.subtract(yt, y1, out=a)
             Bt = E[3:]
-            K = Bt @ Bt.T                               # [[b3.b3, b3.b4, b3.a], [., b4.b4, b4.a], ...]
-            n11, n12, n22, r1, r2 = K[0, 0], K[0, 1], K[1, 1], -K[0, 2], -K[1, 2]
+            K = (Bt @ Bt.T).tolist()                    # [[b3.b3, b3.b4, b3.a], [., b4.b4, b4.a], ...]
+            (n11, n12, m1), (_, n22, m2) = K[0], K[1]
+            r1, r2 = -m1, -m2
             det = n11 * n22 - n12 * n12
             if det > 1e-12 * n11 * n22:
-                tt, tn = float((n22 * r1 - n12 * r2) / det), float((n11 * r2 - n12 * r1) / det)
-            k1 = x1c * tt + 1.0
-            k2 = y1c * tt + tn
-            xc, yc = xt * ic, yt * ic
-            xy = xt * yc
-            np.multiply(k1, yt * yc + c, out=E[0])
-            E[0] -= k2 * xy
-            np.multiply(k2, xt * xc + c, out=E[1])
-            E[1] -= k1 * xy
-            np.multiply(k1, xt, out=E[2])
-            E[2] += k2 * yt
+                tt, tn = (n22 * r1 - n12 * r2) / det, (n11 * r2 - n12 * r1) / det
+            k = XY1C * tt                               # rows k1 = 1 + x' tan_tau / c, k2 = y' tan_tau / c + tan_nu
+            k[0] += 1.0
+            k[1] += tn
+            TC = T * ic                                 # rows x''_t / c, y''_t / c
+            xy = xt * TC[1]
+            SQ = T * TC
+            SQ += c                                     # rows x''_t^2 / c + c, y''_t^2 / c + c
+            E01 = E[:2]
+            np.multiply(k, SQ[::-1], out=E01)           # k1 (c + y''^2/c), k2 (c + x''^2/c)
+            E01 -= k[::-1] * xy                         # ... - k2 x''y''/c, - k1 x''y''/c
+            KT = k * T
+            np.add(KT[0], KT[1], out=E[2])              # k1 x''_t + k2 y''_t
             a += tt * b3 + tn * b4                      # v = (y''_t - y') + tan_tau b3 + tan_nu b4
             G = E @ E.T
-            J = E[:5].T
-            return J, a, xt, yt, G[:5, :5], G[:5, 5], float(G[5, 5]), tt, tn
+            return E[:5].T, a, xt, yt, G[:5, :5], G[:5, 5], float(G[5, 5]), tt, tn
 
     tt = tn = 0.0
     ev = evaluate(A, tt, tn)
@@ -138,26 +142,32 @@ def _lm_run(x1, y1, x2, y2, c, w, A, start, *, tol, max_iter, system, gtol, vflo
         vround = 1e-14 * max(c, float(np.abs(x1).max()), float(np.abs(x2).max()))
         if w is not None:
             vround *= vfloor / V_EXACT
+    sqrt = math.sqrt
     for it in range(1, max_iter + 1):
-        d = N.diagonal().copy()
-        if not d.min() > 0:
-            d[d <= 0] = 1e-300
-        gnorm = float((np.abs(g) / np.sqrt(d)).max()) / max(math.sqrt(S), floor)
-        M = N.copy()
-        M.flat[::6] += lam * d
-        _, step, info = _posv(M, -g)                      # Cholesky solve (LAPACK)
+        # the 5 x 5 bookkeeping in plain floats: numpy calls cost more than the arithmetic
+        dl = N.diagonal().tolist()
+        if not min(dl) > 0:
+            dl = [di if di > 0 else 1e-300 for di in dl]
+        gl = g.tolist()
+        gnorm = max([abs(gi) / sqrt(di) for gi, di in zip(gl, dl, strict=True)]) / max(sqrt(S), floor)
+        Mf = N.ravel()                                    # a copy (N is a view into G)
+        Mf[::6] += [lam * di for di in dl]
+        _, step, info = _posv(Mf.reshape(5, 5), -g)      # Cholesky solve (LAPACK)
         if info:
             step = np.full(5, np.inf)
         if it == 1:
             first_system = (N, g)                         # the linearized solution, if needed
-        s0, s1, s2, s3, s4 = step.tolist()
+        sl = step.tolist()
+        s0, s1, s2, s3, s4 = sl
         big = max(abs(s0), abs(s1), abs(s2))
-        pred = -float(g @ step) + lam * float(d @ (step * step))   # = -(2 g.s + s.N.s)
+        # = -(2 g.s + s.N.s)
+        pred = -sum([gi * si for gi, si in zip(gl, sl, strict=True)]) + lam * sum(
+            [di * si * si for di, si in zip(dl, sl, strict=True)])
         stationary = gnorm <= gtol
         biggest = max(big, abs(s3), abs(s4))
         if (stationary and (biggest <= tol or pred <= 1e-15 * max(S, 1e-300))
                 or S <= n * vround ** 2 and biggest <= max(tol, 1e-10)):
-            history.append(_step(it, np.zeros(3), A, tt, tn, S, n, lam, gnorm, True))
+            history.append(_step(it, 0.0, 0.0, 0.0, A, tt, tn, S, n, lam, gnorm, True))
             return _Run(start, True, A, tt, tn, S, J, v, xt, yt, it, history, gnorm,
                         first_step_damped=first_damped, gn_first=first_system)
         accepted = False
@@ -177,12 +187,12 @@ def _lm_run(x1, y1, x2, y2, c, w, A, start, *, tol, max_iter, system, gtol, vflo
             J, v, xt, yt, N, g, S, tt, tn = evn
             lam = lam * max(1.0 / 3.0, 1.0 - (2.0 * rho - 1.0) ** 3) if rho < 0.75 else lam / 10.0
             lam = max(lam, 1e-14)
-            history.append(_step(it, step[:3], A, tt, tn, S, n, lam, gnorm, True))
+            history.append(_step(it, s0, s1, s2, A, tt, tn, S, n, lam, gnorm, True))
         else:
             if it == 1:
                 first_damped = True
             lam = max(lam * 10.0, 1e-8)
-            history.append(_step(it, np.zeros(3), A, tt, tn, S, n, lam, gnorm, False))
+            history.append(_step(it, 0.0, 0.0, 0.0, A, tt, tn, S, n, lam, gnorm, False))
             if lam > _LAMBDA_MAX:
                 return _Run(start, False, A, tt, tn, S, J, v, xt, yt, it, history, gnorm,
                             "every step, however short, raised the sum of squares (the damping "
@@ -221,11 +231,12 @@ def _best_tans(x1, y1, xt, yt, c, w, tt, tn):
     return (n22 * r1 - n12 * r2) / det, (n11 * r2 - n12 * r1) / det
 
 
-def _step(it, inc, A, tt, tn, S, n, lam, gnorm, accepted):
-    om, ph, ka = _angles(A)
-    return IterationStep(it, float(inc[0]), float(inc[1]), float(inc[2]), float(om), float(ph),
-                         float(ka), float(tt), float(tn), math.sqrt(S / n), float(lam), float(gnorm),
-                         bool(accepted))
+def _step(it, d0, d1, d2, A, tt, tn, S, n, lam, gnorm, accepted):
+    """One :class:`IterationStep` (increments ``d0, d1, d2`` and the other numbers as floats)."""
+    (a00, a01, a02), (_, _, a12), (_, _, a22) = A.tolist()
+    return IterationStep(it, d0, d1, d2, math.atan2(-a12, a22), math.asin(max(-1.0, min(1.0, a02))),
+                         math.atan2(-a01, a00), float(tt), float(tn), math.sqrt(S / n), float(lam),
+                         float(gnorm), bool(accepted))
 
 
 def _whitening(P, n):
@@ -270,7 +281,7 @@ def _solve_lsq(left, right, c, *, initial, tol, max_iter, P, names, system, star
     ang0 = _initial_angles(initial)
     first = "initial" if initial is not None else "zero"
     plan = _plan_starts(starts, first)
-    A0 = _rot(*ang0)
+    A0 = np.eye(3) if initial is None else _rot(*ang0)
     runs = []
     for name, ang in plan:
         if name == "linear":
