@@ -38,18 +38,21 @@ def _rowmax(a):
     return functools.reduce(np.maximum, a.T)
 
 
-def _chol(M):
+def _chol(M, diag=None):
     """Cholesky factors of a stack (k, u, u) of symmetric matrices, entry by entry (u small).
 
-    Reads the upper triangle only (the batch solver fills no more). Returns the lower
-    factor as a list of lists of (k,) arrays and a mask of the matrices that are
-    positive definite (the others get NaN).
+    Reads the upper triangle only (the batch solver fills no more); ``diag`` (k, u), if
+    given, replaces the diagonal (the damped normal equations without a copy of ``M``).
+    Returns the lower factor as a list of lists of (k,) arrays and a mask of the
+    matrices that are positive definite (the others get NaN).
     """
     u = M.shape[-1]
+    if diag is None:
+        diag = np.einsum("kii->ki", M)
     L = [[None] * u for _ in range(u)]
     ok = np.ones(M.shape[0], bool)
     for j in range(u):
-        s = M[:, j, j] - sum(L[j][p] * L[j][p] for p in range(j)) if j else M[:, j, j].copy()
+        s = diag[:, j] - sum(L[j][p] * L[j][p] for p in range(j)) if j else diag[:, 0]
         good = s > 0
         ok &= good
         d = np.sqrt(np.where(good, s, np.nan))
@@ -194,17 +197,14 @@ def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor, out=None):
     scale = np.maximum(np.maximum(_rowmax(np.abs(x1)), _rowmax(np.abs(x2))), c)
     vr = 1e-14 * scale                      # round-off level of the residuals, as for one pair
     sqn = math.sqrt(n)
-    diag = (np.arange(5), np.arange(5))
     for it in range(1, max_iter + 1):
         if idx.size == 0:
             break
         N, g, S = G[:, :5, :5], G[:, :5, 5], G[:, 5, 5]
-        d = N[:, diag[0], diag[1]]
-        d = np.where(d > 0, d, 1e-300)
+        Nd = np.einsum("kii->ki", N)
+        d = np.where(Nd > 0, Nd, 1e-300)
         gnorm = _rowmax(np.abs(g) / np.sqrt(d)) / np.maximum(np.sqrt(S), vf * sqn)
-        M = N.copy()
-        M[:, diag[0], diag[1]] += lam[:, None] * d
-        L, okc = _chol(M)
+        L, okc = _chol(N, Nd + lam[:, None] * d)     # the damped normal equations N + lam D
         step = _chol_solve(L, -g)
         step[~okc] = np.inf
         if it == 1:
@@ -325,9 +325,8 @@ def _finalize(J_all, ok_all, cond_limit, compute_Qvv):
         if compute_Qvv:
             Gt = Linv @ Js                                              # (Js L^-T)^T, contiguous
             Qv = Qvv[sl]
-            np.matmul(Gt.transpose(0, 2, 1), Gt, out=Qv)
-            np.negative(Qv, out=Qv)
-            Qv[:, range(n), range(n)] += 1.0                            # Qvv = I - Js Ninv Js^T
+            np.matmul(Gt.transpose(0, 2, 1), np.negative(Gt), out=Qv)   # -Js Ninv Js^T
+            Qv.reshape(len(Qv), n * n)[:, ::n + 1] += 1.0               # Qvv = I - Js Ninv Js^T
             Qv[~ok] = np.nan
     return Qxx, cond, Qvv
 
