@@ -95,7 +95,8 @@ def _lm_run(x1, y1, x2, y2, c, w, A, start, *, tol, max_iter, system, gtol, vflo
             if not Z.max() < 0:
                 return None
             T = P[:2] * (-c / Z)                       # rows x''_t, y''_t
-            xt, yt = T
+            xt = T[0]
+            yt = T[1]
             # rows: the five Jacobian columns, then v; one product gives N, g and v.v
             E = np.empty((6, n_))
             b3, b4, a = E[3], E[4], E[5]
@@ -302,11 +303,12 @@ def _solve_lsq(left, right, c, *, initial, tol, max_iter, P, names, system, star
     if not good:
         raise _failure(runs, tol, max_iter)
     # a later start wins only with a clearly lower sum of squares (not by round-off)
-    s_round = n * (1e-14 * max(c, float(np.abs(left).max()), float(np.abs(right).max()))) ** 2
     best = good[0]
-    for r in good[1:]:
-        if r.S < best.S * (1 - _S_NOISE) - s_round:
-            best = r
+    if len(good) > 1:
+        s_round = n * (1e-14 * max(c, float(np.abs(left).max()), float(np.abs(right).max()))) ** 2
+        for r in good[1:]:
+            if r.S < best.S * (1 - _S_NOISE) - s_round:
+                best = r
     # v = A x - l at x = (0, 0, 0, tan_tau, tan_nu): l = y' - y''_t for (1.9)
     l = best.J[:, 3] * best.tan_tau + best.J[:, 4] * best.tan_nu - best.v
     try:

@@ -604,9 +604,9 @@ def _rot(a, b, k):
     sa, ca = math.sin(a), math.cos(a)
     sb, cb = math.sin(b), math.cos(b)
     sk, ck = math.sin(k), math.cos(k)
-    return np.array([[cb * ck, -cb * sk, sb],
-                     [ca * sk + sa * sb * ck, ca * ck - sa * sb * sk, -sa * cb],
-                     [sa * sk - ca * sb * ck, sa * ck + ca * sb * sk, ca * cb]])
+    return np.array((cb * ck, -cb * sk, sb,                    # a flat tuple: faster than nested lists
+                     ca * sk + sa * sb * ck, ca * ck - sa * sb * sk, -sa * cb,
+                     sa * sk - ca * sb * ck, sa * ck + ca * sb * sk, ca * cb)).reshape(3, 3)
 
 
 def residuals_1_9(left, right_t, c, tan_tau, tan_nu):
