@@ -43,7 +43,7 @@ __all__ = ["numpy_gauss_newton", "pairs", "measure", "import_times", "write_resu
 MODULES = ("numphot", "numphot.adjust", "numphot.rotation", "numphot.stereogram", "numphot.orientation",
            "numphot.orientation_batch", "numphot.simulate",
            "numphot.bundle", "numphot.cvpose", "numphot.strip", "numphot.homogenization", "numphot.blunders", "numphot.layouts",
-           "numphot.parallax", "numphot.pipeline", "numphot.plotting", "numphot.residual_plots",
+           "numphot.parallax", "numphot.pipeline", "numphot.plots.drawing", "numphot.plots.residuals",
            "numphot.systematic", "numphot.corrections", "numphot.accumulation", "numphot.checks",
            "numphot.examples", "numphot.widgets")
 
