@@ -100,9 +100,9 @@ def _spread_xy(x, y):
     ``x``, ``y`` (m, n): stacks of point sets. These are the squared singular values of
     the centred points; the smallest is (nearly) zero for collinear points.
     """
-    w = np.full(x.shape[1], 1.0 / x.shape[1])
-    dx = x - (x @ w)[:, None]
-    dy = y - (y @ w)[:, None]
+    inv_n = 1.0 / x.shape[1]
+    dx = x - (np.einsum("kn->k", x) * inv_n)[:, None]
+    dy = y - (np.einsum("kn->k", y) * inv_n)[:, None]
     sxx = np.einsum("kn,kn->k", dx, dx)
     syy = np.einsum("kn,kn->k", dy, dy)
     sxy = np.einsum("kn,kn->k", dx, dy)

@@ -38,6 +38,16 @@ def _rowmax(a):
     return functools.reduce(np.maximum, a.T)
 
 
+def _minus(a, terms):
+    """``a - sum(x * y for x, y in terms)`` for arrays, one subtraction per term (no ``0 + ...``)."""
+    it = iter(terms)
+    x, y = next(it)
+    t = a - x * y
+    for x, y in it:
+        t -= x * y
+    return t
+
+
 def _chol(M, diag=None):
     """Cholesky factors of a stack (k, u, u) of symmetric matrices, entry by entry (u small).
 
@@ -52,13 +62,13 @@ def _chol(M, diag=None):
     L = [[None] * u for _ in range(u)]
     ok = np.ones(M.shape[0], bool)
     for j in range(u):
-        s = diag[:, j] - sum(L[j][p] * L[j][p] for p in range(j)) if j else diag[:, 0]
+        s = _minus(diag[:, j], ((L[j][p], L[j][p]) for p in range(j))) if j else diag[:, 0]
         good = s > 0
         ok &= good
         d = np.sqrt(np.where(good, s, np.nan))
         L[j][j] = d
         for i in range(j + 1, u):
-            t = M[:, j, i] - sum(L[i][p] * L[j][p] for p in range(j)) if j else M[:, j, i]
+            t = _minus(M[:, j, i], ((L[i][p], L[j][p]) for p in range(j))) if j else M[:, j, i]
             L[i][j] = t / d
     return L, ok
 
@@ -68,11 +78,11 @@ def _chol_solve(L, b):
     u = len(L)
     y = [None] * u
     for i in range(u):
-        t = b[:, i] - sum(L[i][p] * y[p] for p in range(i)) if i else b[:, i]
+        t = _minus(b[:, i], ((L[i][p], y[p]) for p in range(i))) if i else b[:, i]
         y[i] = t / L[i][i]
     x = [None] * u
     for i in reversed(range(u)):
-        t = y[i] - sum(L[p][i] * x[p] for p in range(i + 1, u)) if i < u - 1 else y[i]
+        t = _minus(y[i], ((L[p][i], x[p]) for p in range(i + 1, u))) if i < u - 1 else y[i]
         x[i] = t / L[i][i]
     return np.stack(x, -1)
 
