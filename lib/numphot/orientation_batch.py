@@ -171,8 +171,11 @@ def _eval_batch(A, Wl, U, c, tt, tn):
     np.add(KT[0], KT[1], out=E[2])                  # k1 x''_t + k2 y''_t
     a_ += tt[:, None] * b3 + tn[:, None] * b4       # v = (y''_t - y') + tan_tau b3 + tan_nu b4
     G = np.empty((k, 6, 6))
-    for i in range(6):                              # row i against rows i..5: one product per row
+    for i in range(3):                              # row i against rows i..5: one product per row
         G[:, i, i:] = np.einsum("kn,jkn->kj", E[i], E[i:])
+    G[:, 3, 3], G[:, 3, 4], G[:, 4, 4] = g3[:, 0], g3[:, 1], g4[:, 0]   # b3, b4 did not change
+    gv = np.einsum("kn,jkn->kj", a_, E[3:])         # v against b3, b4, v
+    G[:, 3, 5], G[:, 4, 5], G[:, 5, 5] = gv[:, 0], gv[:, 1], gv[:, 2]
     G[~valid, 5, 5] = np.inf
     return E, G, valid, tt, tn
 
