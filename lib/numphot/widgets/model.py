@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from numphot import layouts, stereogram
+from numphot import layouts, orientation
 from numphot.blunders import INDICATORS, indicate
 from numphot.experiments import C_MM
 from numphot.significance import baarda_delta0, f_test_sigma0, minimal_detectable_blunder
@@ -419,7 +419,7 @@ def blunder_experiment(names, xy, blunders, *, sigma=0.01, seed=0, drop=(), b=90
     if keep.sum() < 6:
         raise ValueError(f"excluded points: only {int(keep.sum())} points are left; relative orientation needs "
                          "at least 6 to check anything. Take a point back.")
-    adj = stereogram.relative_orientation(xy[keep], right[keep], c).adjustment
+    adj = orientation.relative_orientation(xy[keep], right[keep], c).adjustment
     idx = indicate(adj)
     dec = three_sigma_decision(adj.scaled_residuals, sigma, names=kept, r=adj.r)
     return BlunderExperiment(kept, {k: v for k, v in blunders.items() if k in kept}, tuple(drop), adj.v.copy(),
