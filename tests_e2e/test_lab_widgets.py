@@ -317,8 +317,8 @@ IPYMPL_CELL = ("%matplotlib widget\n"
                "explorer")
 
 
-def test_ipympl_baseline_in_lab(lab_server, page, artifacts, repo_work_dir, record_property):
-    """The first (ipympl) explorer dragged the same way, for the benchmark: no target asserted."""
+def _ipympl_copy(repo_work_dir, name):
+    """Chapter 11 with the first (ipympl) explorer instead of the bqplot one, in the git-ignored work dir."""
     src = json.loads((REPO / CH11).read_text())
     for cell in src["cells"]:
         if cell["cell_type"] == "code" and "QvvExplorer.from_layout" in "".join(cell["source"]):
@@ -326,21 +326,33 @@ def test_ipympl_baseline_in_lab(lab_server, page, artifacts, repo_work_dir, reco
     src["cells"] = [c for c in src["cells"]
                     if not (c["cell_type"] == "code" and "explorer." in "".join(c["source"])
                             and "QvvExplorerIpympl" not in "".join(c["source"]))]
-    path = repo_work_dir / "11-ipympl-baseline.ipynb"
+    path = repo_work_dir / name
     path.write_text(json.dumps(src, indent=1))
+    return path
+
+
+def _open_ipympl(page, server, rel):
+    """Open and run the ipympl copy; (kernel id, the explorer's output area, its canvas) once it has a size."""
+    open_notebook(page, server, rel)
+    run_all_cells(page, rel)
+    kid = lab_state(page)["kernel_id"]
+    out = page.locator(".jp-OutputArea-output").filter(has=page.locator(".jupyter-matplotlib")).filter(
+        has_text="trace(Qvv)")
+    wait_until("the ipympl explorer to render", lambda: out.count() == 1, seconds(30))
+    canvas = find(out.locator(".jupyter-matplotlib-canvas-div canvas"), "the ipympl canvas").last
+    canvas.scroll_into_view_if_needed()
+    wait_until("the ipympl canvas to get its size", lambda: (canvas.bounding_box() or {}).get("width", 0) > 100,
+               seconds(20))
+    return kid, out, canvas
+
+
+def test_ipympl_baseline_in_lab(lab_server, page, artifacts, repo_work_dir, record_property):
+    """The first (ipympl) explorer dragged the same way, for the benchmark: no target asserted."""
+    path = _ipympl_copy(repo_work_dir, "11-ipympl-baseline.ipynb")
     rel = str(path.relative_to(REPO))
     try:
-        open_notebook(page, lab_server, rel)
-        run_all_cells(page, rel)
-        kid = lab_state(page)["kernel_id"]
-        out = page.locator(".jp-OutputArea-output").filter(has=page.locator(".jupyter-matplotlib")).filter(
-            has_text="trace(Qvv)")
-        wait_until("the ipympl explorer to render", lambda: out.count() == 1, seconds(30))
+        kid, out, canvas = _open_ipympl(page, lab_server, rel)
         out.evaluate("e => e.classList.add('numphot-ipympl-baseline')")
-        canvas = find(out.locator(".jupyter-matplotlib-canvas-div canvas"), "the ipympl canvas").last
-        canvas.scroll_into_view_if_needed()
-        wait_until("the ipympl canvas to get its size", lambda: (canvas.bounding_box() or {}).get("width", 0) > 100,
-                   seconds(20))
         probe = kernel_probe(lab_server, kid)
         try:
             names = probe.value("list(explorer.names)")
@@ -370,27 +382,10 @@ def test_stuck_drag_is_caught_on_the_old_explorer(lab_server, page, artifacts, r
     """Negative control of ``test_no_stuck_drag_in_lab``: the first (ipympl) explorer, kept as the
     benchmark baseline, still has the defect -- a press on a point, a release outside the figure,
     and the bare mouse drags the point on. The same check must see it there."""
-    src = json.loads((REPO / CH11).read_text())
-    for cell in src["cells"]:
-        if cell["cell_type"] == "code" and "QvvExplorer.from_layout" in "".join(cell["source"]):
-            cell["source"] = IPYMPL_CELL
-    src["cells"] = [c for c in src["cells"]
-                    if not (c["cell_type"] == "code" and "explorer." in "".join(c["source"])
-                            and "QvvExplorerIpympl" not in "".join(c["source"]))]
-    path = repo_work_dir / "11-ipympl-stuck.ipynb"
-    path.write_text(json.dumps(src, indent=1))
+    path = _ipympl_copy(repo_work_dir, "11-ipympl-stuck.ipynb")
     rel = str(path.relative_to(REPO))
     try:
-        open_notebook(page, lab_server, rel)
-        run_all_cells(page, rel)
-        kid = lab_state(page)["kernel_id"]
-        out = page.locator(".jp-OutputArea-output").filter(has=page.locator(".jupyter-matplotlib")).filter(
-            has_text="trace(Qvv)")
-        wait_until("the ipympl explorer to render", lambda: out.count() == 1, seconds(30))
-        canvas = find(out.locator(".jupyter-matplotlib-canvas-div canvas"), "the ipympl canvas").last
-        canvas.scroll_into_view_if_needed()
-        wait_until("the ipympl canvas to get its size", lambda: (canvas.bounding_box() or {}).get("width", 0) > 100,
-                   seconds(20))
+        kid, out, canvas = _open_ipympl(page, lab_server, rel)
         probe = kernel_probe(lab_server, kid)
         try:
             names = probe.value("list(explorer.names)")
