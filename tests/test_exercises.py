@@ -156,6 +156,8 @@ def test_no_answer_in_sight(sol, ex):
                 s = ln.strip()
                 if kind == "code" and not TRIVIAL_LINE.match(s):
                     assert s not in ex_lines, f"{ex.name}: the solution line {s!r} is in the exercise"
+                    # nor quoted inside a task's text, e.g. as a `hint`
+                    assert len(s) < 15 or s not in ex_text, f"{ex.name}: the solution line {s!r} is quoted in the exercise"
                 if kind == "markdown" and len(s) > 40:
                     assert s not in ex_text, f"{ex.name}: the written answer {s[:50]!r}... is in the exercise"
     number = ex.name[:2]
