@@ -90,7 +90,7 @@ def _printed(table_id):
 
 
 def orientation_adjustment(left, right, c):
-    """Molnár's iterated relative orientation (1.21) of one pair: the Adjustment of its last iteration.
+    """The relative orientation of one pair (least squares of (1.9), linearized as (1.21)): its Adjustment at the solution.
 
     Parameters
     ----------

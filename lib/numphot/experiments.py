@@ -43,6 +43,7 @@ __all__ = [
     "LAYOUTS",
     "C_MM",
     "layout_points",
+    "normal_case_right",
     "layout_qvv",
     "most_dependent_pair",
     "normal_case_pair",
@@ -206,17 +207,34 @@ def normal_case_pair(layout, *, sigma=0.01, seed=0, point=None, blunder=0.0, noi
     -0.05
     """
     names, xy = _layout(layout, b, d)
-    if float(sigma) < 0 or not np.isfinite(sigma):
-        raise ValueError(f"sigma must be a non-negative finite number; got {sigma!r}.")
-    rng = np.random.default_rng(seed)
-    right = xy - np.array([b, 0.0])
-    right[:, 1] += rng.normal(0.0, 1.0, len(names)) * sigma
+    right = normal_case_right(xy, sigma=sigma, seed=seed, b=b)
     if point is not None:
         j = _point_index(names, point, layout)
         if not noise_on_blunder:
             right[j, 1] = xy[j, 1]
         right[j, 1] += float(blunder)
     return names, xy.copy(), right
+
+
+def normal_case_right(xy, *, sigma=0.01, seed=0, b=90.0):
+    """Right image of the normal case for the left image ``xy``: ``x'' = x' - b``, ``y'' = y'`` plus one
+    normal error of ``sigma`` (mm) per point from ``np.random.default_rng(seed)``.
+
+    The noise of :func:`normal_case_pair` (and of the blunder widget, which adds its blunders to it).
+
+    Examples
+    --------
+    >>> normal_case_right([[0.0, 90.0], [90.0, 0.0]], sigma=0.0)
+    array([[-90.,  90.],
+           [  0.,   0.]])
+    """
+    xy = np.asarray(xy, dtype=float)
+    if float(sigma) < 0 or not np.isfinite(sigma):
+        raise ValueError(f"sigma must be a non-negative finite number; got {sigma!r}.")
+    rng = np.random.default_rng(seed)
+    right = xy - np.array([b, 0.0])
+    right[:, 1] += rng.normal(0.0, 1.0, len(xy)) * sigma
+    return right
 
 
 def _point_index(names, point, layout):

@@ -16,6 +16,7 @@ from numphot.data import printed_tables
 from numphot.experiments import layout_points, layout_qvv, table_2_6_intervals
 
 __all__ = [
+    "residual_rows_html",
     "blunder_table_html",
     "comparison_html",
     "table_2_6_html",
@@ -24,6 +25,35 @@ __all__ = [
     "plot_table_2_6",
     "plot_f_test_versus_location",
 ]
+
+
+_COLUMN_MARK = {"v": "max_abs_v", "v_bar": "max_abs_scaled", "v_minus": "max_abs_loo"}
+_MARK_LABEL = {"max_abs_v": "v", "max_abs_scaled": "v̄", "max_abs_loo": "v⁻"}
+
+
+def residual_rows_html(rows, *, flagged=None):
+    """The rows of a blunder table (``BlunderTable.rows`` or a widget's) as an HTML table in the
+    layout of Molnár's tables 2.2-2.8: ``xxx`` on the distorted points, bold numbers and
+    ``<-- max abs`` where an indicator points, ``flagged`` (a point name) shaded.
+
+    Examples
+    --------
+    >>> rows = [dict(N="1010", v=0.01, sqrt_q=0.5, v_bar=0.02, v_minus=0.04, distorted=True,
+    ...              marks=["max_abs_v"])]
+    >>> "<b>0.010</b>" in residual_rows_html(rows) and "xxx" in residual_rows_html(rows)
+    True
+    """
+    head = "<tr><th></th><th>N</th><th>v</th><th>√q<sub>ii</sub></th><th>v̄</th><th>v⁻</th><th></th></tr>"
+    body = []
+    for row in rows:
+        cells = [f"<b>{row[k]:.3f}</b>" if m in row["marks"] else f"{row[k]:.3f}" for k, m in _COLUMN_MARK.items()]
+        note = ("&lt;-- max abs " + ", ".join(_MARK_LABEL[m] for m in row["marks"])) if row["marks"] else ""
+        shade = " style='background:#fde2e2'" if flagged is not None and row["N"] == flagged else ""
+        body.append(
+            f"<tr{shade}><td>{'xxx' if row['distorted'] else ''}</td><td>{row['N']}</td><td>{cells[0]}</td>"
+            f"<td>{row['sqrt_q']:.3f}</td><td>{cells[1]}</td><td>{cells[2]}</td><td>{note}</td></tr>"
+        )
+    return f"<table style='font-family:monospace'>{head}{''.join(body)}</table>"
 
 
 def blunder_table_html(table):
@@ -35,26 +65,13 @@ def blunder_table_html(table):
     >>> "xxx" in blunder_table_html(blunder_table("E", "2010", 8, unit="sigma", model="linear"))
     True
     """
-    head = "<tr><th></th><th>N</th><th>v</th><th>√q<sub>ii</sub></th><th>v̄</th><th>v⁻</th><th></th></tr>"
-    body = []
-    for row in table.rows:
-        cells = []
-        for key in ("v", "v_bar", "v_minus"):
-            mark = {"v": "max_abs_v", "v_bar": "max_abs_scaled", "v_minus": "max_abs_loo"}[key]
-            val = f"{row[key]:.3f}"
-            cells.append(f"<b>{val}</b>" if mark in row["marks"] else val)
-        note = "&lt;-- max abs " + ", ".join(INDICATOR_LABELS[k].split()[0] for k in row["marks"]) if row["marks"] else ""
-        body.append(
-            f"<tr><td>{'xxx' if row['distorted'] else ''}</td><td>{row['N']}</td><td>{cells[0]}</td>"
-            f"<td>{row['sqrt_q']:.3f}</td><td>{cells[1]}</td><td>{cells[2]}</td><td>{note}</td></tr>"
-        )
     foot = (
         f"<p>σ<sub>0</sub> = ±{table.sigma0:.3f} mm; {html.escape(str(table.f_test))}: "
         f"{'rejected' if table.f_test.rejected else 'not rejected'}</p>"
     )
     return (
         f"<p>Layout \"{table.layout}\": right side y of point {table.point} distorted by {table.blunder:.3f} mm</p>"
-        f"<table style='font-family:monospace'>{head}{''.join(body)}</table>{foot}"
+        f"{residual_rows_html(table.rows)}{foot}"
     )
 
 

@@ -21,9 +21,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from numphot import layouts, orientation
+from numphot import layouts
+from numphot.blunder_tables import orientation_adjustment
 from numphot.blunders import INDICATORS, indicate
-from numphot.experiments import C_MM
+from numphot.experiments import C_MM, normal_case_right
+from numphot.plots.blunders import residual_rows_html
 from numphot.significance import baarda_delta0, f_test_sigma0, minimal_detectable_blunder
 
 __all__ = ["UndoStack", "check_position", "check_number", "check_seed", "Reliability", "point_reliability",
@@ -337,18 +339,6 @@ class BlunderExperiment:
 
     def html(self):
         """The table in the layout of Molnár's tables 2.2-2.8, plus the (2.13) decision."""
-        head = ("<tr><th></th><th>N</th><th>v</th><th>√q<sub>ii</sub></th><th>v̄</th><th>v⁻</th>"
-                "<th></th></tr>")
-        keys = {"v": "max_abs_v", "v_bar": "max_abs_scaled", "v_minus": "max_abs_loo"}
-        label = {"max_abs_v": "v", "max_abs_scaled": "v̄", "max_abs_loo": "v⁻"}
-        body = []
-        for row in self.rows:
-            cells = [f"<b>{row[k]:.3f}</b>" if m in row["marks"] else f"{row[k]:.3f}" for k, m in keys.items()]
-            note = ("&lt;-- max abs " + ", ".join(label[m] for m in row["marks"])) if row["marks"] else ""
-            flag = " style='background:#fde2e2'" if row["N"] == self.decision.flagged else ""
-            body.append(f"<tr{flag}><td>{'xxx' if row['distorted'] else ''}</td><td>{row['N']}</td>"
-                        f"<td>{cells[0]}</td><td>{row['sqrt_q']:.3f}</td><td>{cells[1]}</td><td>{cells[2]}</td>"
-                        f"<td>{note}</td></tr>")
         what = ", ".join(f"{k} by {v:.3f} mm" for k, v in self.blunders.items()) or "no point"
         dropped = f"; excluded: {', '.join(self.dropped)}" if self.dropped else ""
         d = self.decision
@@ -356,16 +346,14 @@ class BlunderExperiment:
                    f"<b>flag {d.flagged}</b>" if d.flagged else
                    f"(2.13): max |v̄| = {d.largest:.3f} mm ≤ δ = 3σ = {d.tolerance:.3f} mm: nothing flagged")
         return (f"<p>right side y distorted: {_html.escape(what)}{_html.escape(dropped)} (r = {self.r})</p>"
-                f"<table style='font-family:monospace'>{head}{''.join(body)}</table>"
+                f"{residual_rows_html(self.rows, flagged=d.flagged)}"
                 f"<p>σ<sub>0</sub> = ±{self.sigma0:.3f} mm; {_html.escape(str(self.f_test))}: "
                 f"{'rejected' if self.f_test.rejected else 'not rejected'}<br>{verdict}</p>")
 
 
 def _noisy_pair(names, xy, b, sigma, seed, blunders):
-    """Right image of the normal case with normal y'' errors and blunders, as numphot.experiments.normal_case_pair."""
-    rng = np.random.default_rng(seed)
-    right = xy - np.array([b, 0.0])
-    right[:, 1] += rng.normal(0.0, 1.0, len(names)) * sigma
+    """Right image of the normal case (:func:`numphot.experiments.normal_case_right`) with ``blunders`` added."""
+    right = normal_case_right(xy, sigma=sigma, seed=seed, b=b)
     for nm, size in blunders.items():
         if nm not in names:
             raise ValueError(f"blunder point: '{nm}' is not in the layout; its points are {', '.join(names)}.")
@@ -419,7 +407,7 @@ def blunder_experiment(names, xy, blunders, *, sigma=0.01, seed=0, drop=(), b=90
     if keep.sum() < 6:
         raise ValueError(f"excluded points: only {int(keep.sum())} points are left; relative orientation needs "
                          "at least 6 to check anything. Take a point back.")
-    adj = orientation.relative_orientation(xy[keep], right[keep], c).adjustment
+    adj = orientation_adjustment(xy[keep], right[keep], c)
     idx = indicate(adj)
     dec = three_sigma_decision(adj.scaled_residuals, sigma, names=kept, r=adj.r)
     return BlunderExperiment(kept, {k: v for k, v in blunders.items() if k in kept}, tuple(drop), adj.v.copy(),
