@@ -12,6 +12,7 @@ from numphot.orientation import relative_orientation, relative_orientation_secon
 from numphot.orientation_batch import relative_orientation_batch
 from numphot.orientation_results import ConvergenceError, WeakGeometryError
 from numphot.stereogram import UNKNOWNS, _jac_second, _rot, jacobian_1_9, residuals_1_9
+from solver_pairs import batch_and_single
 
 
 def _fd_jacobian(f, n=5, h=1e-6):
@@ -268,14 +269,8 @@ def test_batch_second_start_like_the_single_solver():
     # at +-0.3 rad first steps are damped: both solvers try the linearized start and keep
     # the zero start unless the other is clearly (not by round-off) lower
     ps = [random_pair(s, max_angle=0.3, max_tan=0.05, n_points=(12, 12)) for s in range(40)]
-    c = ps[0].c
-    L = np.stack([p.left * (c / p.c) for p in ps])
-    R = np.stack([p.right * (c / p.c) for p in ps])
-    b = relative_orientation_batch(L, R, c, on_failure="nan")
-    for k in range(len(ps)):
-        try:
-            r = relative_orientation(L[k], R[k], c)
-        except ValueError:
+    for k, b, r in batch_and_single(ps):
+        if r is None:
             assert not b.converged[k]
             continue
         np.testing.assert_allclose(b.elements[k], r.elements, atol=1e-9)

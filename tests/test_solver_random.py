@@ -19,9 +19,9 @@ from scipy.optimize import least_squares
 from numphot.rotation import project, rotation_matrix
 from numphot.simulate import random_pair
 from numphot.orientation import relative_orientation
-from numphot.orientation_batch import relative_orientation_batch
 from numphot.orientation_results import ConvergenceError, WeakGeometryError
 from numphot.stereogram import residuals_1_9
+from solver_pairs import batch_and_single
 
 N_PAIRS = 300
 
@@ -72,15 +72,8 @@ def test_no_silent_wrong_answer(max_angle, sigma):
 
 def test_batch_gives_the_same_answers():
     ps = [random_pair(s, max_angle=0.15, sigma=0.005, n_points=(9, 9)) for s in range(60)]
-    c = ps[0].c
-    # one principal distance per batch: rescale the image coordinates to c (a similar pair)
-    L = np.stack([p.left * (c / p.c) for p in ps])
-    R = np.stack([p.right * (c / p.c) for p in ps])
-    b = relative_orientation_batch(L, R, c, on_failure="nan")
-    for k in range(len(ps)):
-        try:
-            r = relative_orientation(L[k], R[k], c)
-        except ValueError:
+    for k, b, r in batch_and_single(ps):
+        if r is None:
             assert not b.converged[k]
             continue
         assert b.converged[k]
