@@ -27,6 +27,7 @@ __all__ = [
     "BlunderTable",
     "orientation_adjustment",
     "blunder_table",
+    "table_rows",
     "printed_table",
     "indication_frequencies",
 ]
@@ -72,14 +73,20 @@ class BlunderTable:
     @property
     def rows(self):
         """List of dict rows: N, v, sqrt_q, v_bar, v_minus, distorted, marks (indicators pointing here)."""
-        out = []
-        for i, nm in enumerate(self.names):
-            out.append(
-                dict(N=nm, v=float(self.v[i]), sqrt_q=float(self.sqrt_q[i]), v_bar=float(self.v_bar[i]),
-                     v_minus=float(self.v_minus[i]), distorted=nm == self.point,
-                     marks=[k for k in INDICATORS if self.indicated[k] == nm])
-            )
-        return out
+        return table_rows(self, distorted=(self.point,))
+
+
+def table_rows(table, distorted):
+    """Rows of a blunder table as dicts: N, v, sqrt_q, v_bar, v_minus, distorted, marks.
+
+    ``table`` has ``names``, ``v``, ``sqrt_q``, ``v_bar``, ``v_minus`` and ``indicated``
+    (indicator -> point name); ``distorted`` are the names of the blundered points;
+    ``marks`` lists the indicators that point at a row.
+    """
+    return [dict(N=nm, v=float(table.v[i]), sqrt_q=float(table.sqrt_q[i]), v_bar=float(table.v_bar[i]),
+                 v_minus=float(table.v_minus[i]), distorted=nm in distorted,
+                 marks=[k for k in INDICATORS if table.indicated[k] == nm])
+            for i, nm in enumerate(table.names)]
 
 
 def _printed(table_id):

@@ -22,8 +22,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from numphot import layouts
-from numphot.blunder_tables import orientation_adjustment
-from numphot.blunders import INDICATORS, indicate
+from numphot.blunder_tables import orientation_adjustment, table_rows
+from numphot.blunders import indicate
 from numphot.experiments import C_MM, normal_case_right
 from numphot.plots.blunders import residual_rows_html
 from numphot.significance import baarda_delta0, f_test_sigma0, minimal_detectable_blunder
@@ -332,10 +332,7 @@ class BlunderExperiment:
     @property
     def rows(self):
         """Rows N, v, sqrt_q, v_bar, v_minus, distorted, marks (as :attr:`numphot.blunder_tables.BlunderTable.rows`)."""
-        return [dict(N=nm, v=float(self.v[i]), sqrt_q=float(self.sqrt_q[i]), v_bar=float(self.v_bar[i]),
-                     v_minus=float(self.v_minus[i]), distorted=nm in self.blunders,
-                     marks=[k for k in INDICATORS if self.indicated[k] == nm])
-                for i, nm in enumerate(self.names)]
+        return table_rows(self, distorted=tuple(self.blunders))
 
     def html(self):
         """The table in the layout of Molnár's tables 2.2-2.8, plus the (2.13) decision."""
