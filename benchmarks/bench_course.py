@@ -1,11 +1,13 @@
 """Part 5: the course itself -- notebook execution times and the Q_vv explorer's response.
 
-Notebooks: every ``.ipynb`` in notebooks/, solutions/ and exercises/ is executed
+Notebooks: every ``.ipynb`` in notebooks/, solutions/, exercises/ and app/ is executed
 top to bottom by ``nbclient`` in a fresh ``python3`` kernel (the interpreter running
 the benchmark), working directory the notebook's folder, as ``pytest --nbval-lax``
 would: cells tagged ``raises-exception`` (the unanswered exercise cells) may raise,
 any other error marks the notebook as failed. The wall time includes the kernel's
-start (about what a student waits after "Restart and run all").
+start (about what a student waits after "Restart and run all") and its shutdown,
+which is immediate, as nbval's is (a graceful shutdown adds about 0.2 s per notebook
+and nothing a student waits for).
 
 Explorer: :class:`numphot.widgets.qvv.QvvExplorer` on the Agg backend with 10, 25
 and 50 points; a point is moved ``repeat`` times with ``move_point`` and the
@@ -23,9 +25,9 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["FOLDERS", "notebooks", "execute", "explorer_layout", "time_explorer"]
+__all__ = ["FOLDERS", "notebooks", "execute", "run_course", "figures", "explorer_layout", "time_explorer"]
 
-FOLDERS = ("notebooks", "solutions", "exercises")
+FOLDERS = ("notebooks", "solutions", "exercises", "app")
 
 
 def notebooks(root):
@@ -34,16 +36,19 @@ def notebooks(root):
     return [p for folder in FOLDERS for p in sorted((root / folder).glob("*.ipynb"))]
 
 
-def execute(path, *, timeout=600, env=None):
+def execute(path, *, timeout=600, env=None, cells=None):
     """Execute one notebook; returns (seconds, status) with status "ok" or the error.
 
-    ``env``: the kernel's environment (default: this process's).
+    ``env``: the kernel's environment (default: this process's). ``cells``: a list
+    that receives ``(cell index, seconds, first line)`` of every code cell, timed by
+    the kernel's own messages (from its execute_input to its reply).
     """
     import nbformat
     from nbclient import NotebookClient
 
     nb = nbformat.read(str(path), as_version=4)
-    client = NotebookClient(nb, timeout=timeout, kernel_name="python3",
+    client = NotebookClient(nb, timeout=timeout, kernel_name="python3", shutdown_kernel="immediate",
+                            record_timing=cells is not None,
                             resources={"metadata": {"path": str(Path(path).parent)}})
     t0 = time.perf_counter()
     try:
@@ -51,9 +56,57 @@ def execute(path, *, timeout=600, env=None):
         status = "ok"
     except Exception as exc:  # noqa: BLE001 - report, do not stop the benchmark
         status = f"error: {type(exc).__name__}: {str(exc).strip().splitlines()[-1][:120] if str(exc).strip() else ''}"
-    return time.perf_counter() - t0, status
+    seconds = time.perf_counter() - t0
+    if cells is not None:
+        cells.extend(_cell_times(nb))
+    return seconds, status
 
 
+def _cell_times(nb):
+    from datetime import datetime
+
+    out = []
+    for i, cell in enumerate(nb.cells):
+        t = cell.get("metadata", {}).get("execution", {})
+        if cell.cell_type == "code" and "iopub.execute_input" in t and "shell.execute_reply" in t:
+            a, b = (datetime.fromisoformat(t[k].replace("Z", "+00:00"))
+                    for k in ("iopub.execute_input", "shell.execute_reply"))
+            out.append((i, (b - a).total_seconds(), cell.source.split("\n", 1)[0][:70]))
+    return out
+
+
+def run_course(root, *, env=None, log=print):
+    """Execute every course notebook one after another; returns rows and the slowest cells.
+
+    Returns ``{"notebooks": [(path, seconds, status)], "cells": [(path, index, seconds,
+    first line)] sorted slowest first, "total": seconds}``.
+    """
+    root = Path(root)
+    rows, cells = [], []
+    for path in notebooks(root):
+        own = []
+        dt, status = execute(path, env=env, cells=own)
+        rel = path.relative_to(root).as_posix()
+        rows.append((rel, dt, status))
+        cells.extend((rel, i, t, src) for i, t, src in own)
+        log(f"  {rel}: {dt:.1f} s {status}")
+    cells.sort(key=lambda r: -r[2])
+    return {"notebooks": rows, "cells": cells, "total": sum(dt for _, dt, _ in rows)}
+
+
+def figures(course):
+    """The ``course.*`` keys of results.json."""
+    rows = course["notebooks"]
+    by_folder = {}
+    for rel, dt, _ in rows:
+        by_folder[rel.split("/", 1)[0]] = by_folder.get(rel.split("/", 1)[0], 0.0) + dt
+    slow = course["cells"][0] if course["cells"] else ("", 0, 0.0, "")
+    f = {"course.total_s": round(course["total"], 1), "course.notebooks": len(rows),
+         "course.failed": sum(st != "ok" for _, _, st in rows),
+         "course.slowest_cell_s": round(slow[2], 2), "course.slowest_cell": f"{slow[0]} [{slow[1]}]",
+         "course.cells_over_5s": sum(t > 5 for _, _, t, _ in course["cells"])}
+    f.update({f"course.{k}_s": round(v, 1) for k, v in by_folder.items()})
+    return f
 def explorer_layout(n, b=90.0, d=90.0, seed=0):
     """``n`` points spread over the model area: a jittered grid of 3 columns (mm)."""
     rng = np.random.default_rng(seed)
@@ -94,3 +147,33 @@ def time_explorer(n, *, repeat=100):
     med = statistics.median
     return {"n": n, "repeat": repeat, "recompute": med(rec), "artists": med(art), "draw": med(drw),
             "total": med(tot), "recompute_p90": float(np.percentile(rec, 90))}
+
+
+def main(argv=None):
+    """``python benchmarks/bench_course.py``: execute the course, print it, merge ``course.*``
+    into results.json."""
+    import argparse
+    import os
+    import sys
+
+    p = argparse.ArgumentParser(description="Execute every course notebook one after another.")
+    p.add_argument("--no-write", action="store_true", help="do not update results.json")
+    args = p.parse_args(argv)
+    root = Path(__file__).resolve().parent.parent
+    env = dict(os.environ)
+    env.setdefault("OPENBLAS_NUM_THREADS", "1")
+    course = run_course(root, env=env)
+    print(f"total {course['total']:.1f} s for {len(course['notebooks'])} notebooks")
+    print("slowest cells:")
+    for rel, i, t, src in course["cells"][:10]:
+        print(f"  {t:5.2f} s  {rel} [{i}]  {src}")
+    if not args.no_write:
+        sys.path.insert(0, str(Path(__file__).resolve().parent))
+        from bench_solver import write_results
+
+        write_results(figures(course))
+    return 0 if all(st == "ok" for _, _, st in course["notebooks"]) else 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -277,19 +277,21 @@ def part5(s, checks):
     checks.append(Check("5", "explorer recompute < 10 ms for 50 points", e50["recompute"] < 0.010,
                         f"{e50['recompute'] * 1e3:.2f} ms (median; recompute + artists {(e50['recompute'] + e50['artists']) * 1e3:.2f} ms; "
                         f"full Agg draw {e50['draw'] * 1e3:.0f} ms)"))
-    nbs = []
+    nbs, cells = [], []
     if s["course"]:
-        for path in co.notebooks(ROOT):
-            dt, status = co.execute(path, env=USER_ENV)
-            rel = path.relative_to(ROOT).as_posix()
-            nbs.append((rel, dt, status))
-            log(f"  {rel}: {dt:.1f} s {status}")
-        total = sum(dt for _, dt, _ in nbs)
+        course = co.run_course(ROOT, env=USER_ENV, log=log)
+        nbs, cells, total = course["notebooks"], course["cells"], course["total"]
         failed = [n for n, _, st in nbs if st != "ok"]
-        checks.append(Check("5", "whole course executes in < 3 minutes", total < 180 and not failed,
+        checks.append(Check("5", "whole course executes in < 60 s", total < 60 and not failed,
                             f"{total:.0f} s for {len(nbs)} notebooks, one after another"
                             + (f"; {len(failed)} failed: {', '.join(failed)}" if failed else "")))
-    return {"explorer": explorer, "notebooks": nbs}
+        slow = cells[0] if cells else ("-", 0, 0.0, "")
+        checks.append(Check("5", "no cell over 5 s", slow[2] <= 5,
+                            f"slowest cell {slow[2]:.1f} s ({slow[0]} [{slow[1]}])"))
+        import bench_solver
+
+        bench_solver.write_results(co.figures(course))
+    return {"explorer": explorer, "notebooks": nbs, "cells": cells}
 
 
 # ----------------------------------------------------------------------------- report

@@ -1,11 +1,13 @@
 """numphot.checks: every diagnosis of a usual mistake, the report of a task, the task definitions."""
 import math
+import subprocess
+import sys
 import re
 
 import numpy as np
 import pytest
 
-from numphot.checks import AnswerMissing, Expect, Mistake, check, expected_values, judge, task_ids
+from numphot.checks import AnswerMissing, Expect, Mistake, NotRightYet, check, expected_values, judge, task_ids
 
 
 # ------------------------------------------------------------------------------ generic diagnoses
@@ -160,6 +162,37 @@ def test_check_all_placeholders_is_answer_missing_and_success_prints(capsys):
     check("01.1", sigma0=e["sigma0"].value, std_x=e["std_x"].value)
     out = capsys.readouterr().out
     assert "all 2 answer(s) correct" in out
+
+
+def test_a_failed_check_shows_its_report_without_a_library_traceback():
+    # IPython renders an exception with _render_traceback_ by that hook alone: the student
+    # sees the report, not frames of numphot.checks
+    from IPython.core.interactiveshell import InteractiveShell
+
+    e = expected_values("01.4")
+    with pytest.raises(NotRightYet) as info:
+        check("01.4", i_v=e["i_v"].value, i_scaled=e["i_scaled"].value + 1, i_loo=...)
+    lines = info.value._render_traceback_()
+    assert "NotRightYet" in lines[0] and "Task 01.4: 2 of 3 answer(s) not right yet." in lines[0]
+    assert "\n".join(lines[1:]) == str(info.value).split("\n", 1)[1]
+    shell = InteractiveShell.instance()
+    shown = []
+    shell._showtraceback = lambda etype, evalue, stb: shown.append(stb)
+    try:
+        shell.run_cell('from numphot.checks import check\ncheck("01.1", sigma0=..., std_x=...)')
+    finally:
+        InteractiveShell.clear_instance()
+    assert shown and "AnswerMissing" in shown[0][0] and "has no value yet" in "\n".join(shown[0])
+    assert not any("_core.py" in line or "File " in line for line in shown[0])
+
+
+def test_unknown_task_loads_every_exercise_and_a_known_one_only_its_own():
+    code = ("import sys; from numphot.checks import check\n"
+            "try:\n    check('07.1', A1=..., l1=..., x1=...)\nexcept AssertionError:\n    pass\n"
+            "print(sorted(m.rsplit('.', 1)[1] for m in sys.modules if m.startswith('numphot.checks.tasks.')))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "['ex07']"
+    assert len({t.split(".")[0] for t in task_ids()}) >= 14
 
 
 def test_check_names_a_forgotten_or_unknown_answer():

@@ -362,6 +362,12 @@ def test_fifteen_point_vv_closed_form_matches_sympy():
     assert sol["vv"].free_symbols.isdisjoint({b, d, h})  # [vv]15 does not depend on b, d, h
 
 
+def test_symbolic_solution_without_residuals_is_the_same_solution():
+    full, short = symbolic_solution(POINTS9), symbolic_solution(POINTS9, residuals=False)
+    assert "v" in full and "v" not in short
+    assert all(full[k] == short[k] for k in short if k != "Qxx") and full["Qxx"] == short["Qxx"]
+
+
 # --------------------------------------------------------- weight numbers = Qxx
 @settings(max_examples=30, deadline=None)
 @given(b=lengths, d=lengths, h=lengths, which=st.sampled_from([POINTS6, POINTS9, POINTS15]))

@@ -37,6 +37,7 @@ from numphot.blunders import (
     scaled_residuals_batch,
 )
 from numphot.data import printed_table_2_6
+from numphot.distributions import binom_cdf, binom_sf, chi2_ppf, norm_ppf
 from numphot.significance import minimal_detectable_blunder
 
 __all__ = [
@@ -60,12 +61,6 @@ __all__ = [
 
 #: Molnár's point layouts of 2.2.3.1.1 (see :func:`numphot.layouts.molnar`).
 LAYOUTS = ("A", "B", "C", "D", "E", "F1", "F2")
-
-
-def _scipy_stats():
-    from scipy import stats  # deferred: scipy.stats costs seconds to import on a busy machine
-
-    return stats
 
 
 def _check_layout(layout):
@@ -409,7 +404,7 @@ def location_experiment(
     if r < 1:
         raise ValueError(f"layout {layout!r} has {n} points: relative orientation needs at least 6 to check any.")
     rng = np.random.default_rng([int(seed), LAYOUTS.index(layout)])
-    f_crit = _scipy_stats().chi2.ppf(1 - alpha, r) / r
+    f_crit = chi2_ppf(1 - alpha, r) / r
     m_all = trials * n
     true_idx = np.tile(np.arange(n), trials)  # orientation k distorts point k % n, in trial k // n
     mistakes = {k: np.zeros(bl.size) for k in INDICATORS}
@@ -616,8 +611,8 @@ def printed_p_values(table, printed=None):
         for k in INDICATORS:
             p = np.clip(np.asarray(rates[k], dtype=float), 0.0, 1.0)
             cnt = np.asarray(pt[k])
-            lo = _scipy_stats().binom.cdf(cnt, n, p)
-            hi = _scipy_stats().binom.sf(cnt - 1, n, p)
+            lo = binom_cdf(cnt, n, p)
+            hi = binom_sf(cnt - 1, n, p)
             out[lay][k] = np.minimum(1.0, 2 * np.minimum(lo, hi))
     return out
 
@@ -716,7 +711,7 @@ def wilson_interval(successes, n, confidence=0.95):
     n = np.asarray(n, dtype=float)
     if np.any(n <= 0) or np.any(k < 0) or np.any(k > n) or not np.all(np.isfinite(k)):
         raise ValueError("wilson_interval needs 0 <= successes <= n and n > 0.")
-    z = _scipy_stats().norm.ppf(0.5 + _probability(confidence, "confidence") / 2)
+    z = norm_ppf(0.5 + _probability(confidence, "confidence") / 2)
     p = k / n
     den = 1 + z**2 / n
     mid = (p + z**2 / (2 * n)) / den

@@ -79,13 +79,14 @@ def symbolic_normal_equations(names):
     return A.T * A, A.T * p
 
 
-def symbolic_solution(names):
+def symbolic_solution(names, *, residuals=True):
     """Symbolic least-squares solution for a point set: elements, ``[vv]`` and ``Qxx``.
 
     Returns a dict with the keys of :data:`ELEMENTS` (expressions in b, d, h and
     the parallaxes), ``"vv"`` (the square sum of the residuals), ``"r"``
-    (redundancy), ``"Qxx"`` (sympy Matrix) and ``"v"`` (residual vector
-    ``A x - p``).  For 15 points this takes about two seconds.
+    (redundancy), ``"Qxx"`` (sympy Matrix) and, if ``residuals`` is true, ``"v"``
+    (residual vector ``A x - p``; a third of the time for 15 points, so leave it
+    out when it is not needed).  For 15 points this takes about one second.
 
     Examples
     --------
@@ -100,10 +101,11 @@ def symbolic_solution(names):
     N, n = A.T * A, A.T * p
     Qxx = N.inv().applyfunc(sp.simplify)
     x = (Qxx * n).applyfunc(sp.factor)
-    v = (A * x - p).applyfunc(sp.cancel)
     vv = sp.factor(sp.expand((p.T * p)[0] - (n.T * x)[0]))  # v'v = p'p - n'x (normal equations)
     out = {name: x[j] for j, name in enumerate(ELEMENTS)}
-    out.update(vv=vv, Qxx=Qxx, v=v, r=A.shape[0] - 5)
+    out.update(vv=vv, Qxx=Qxx, r=A.shape[0] - 5)
+    if residuals:
+        out["v"] = (A * x - p).applyfunc(sp.cancel)
     return out
 
 

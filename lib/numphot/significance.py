@@ -11,7 +11,7 @@ a-priori standard error ``sigma`` of unit weight:
 * :func:`f_test_sigma0` -- ``sigma0**2 / sigma**2`` against ``F(r, inf)``, as
   printed under tables 2.2-2.5.
 
-``scipy.stats`` is imported inside the functions that need a quantile, so that
+The quantiles come from :mod:`numphot.distributions` (``scipy.special``), so that
 importing this module (and :mod:`numphot.blunders`) stays fast.  Lengths in mm.
 """
 from __future__ import annotations
@@ -23,6 +23,7 @@ import numpy as np
 
 from numphot._validate import positive
 from numphot.adjust import Adjustment
+from numphot.distributions import chi2_ppf, norm_ppf
 from numphot.blunders import (
     Q_TOL,
     SINGULAR_RTOL,
@@ -45,16 +46,8 @@ __all__ = [
 ]
 
 
-def _chi2_ppf(p, f):
-    from scipy import stats  # deferred: scipy.stats costs seconds to import on a busy machine
-
-    return stats.chi2.ppf(p, f)
-
-
-def _norm_ppf(p):
-    from scipy import stats  # deferred, see _chi2_ppf
-
-    return stats.norm.ppf(p)
+_chi2_ppf = chi2_ppf
+_norm_ppf = norm_ppf
 
 
 # --------------------------------------------------------------------------- Stefanovic (2.17)

@@ -7,7 +7,7 @@ student's answers by name::
 
 The expected values are computed here, inside the library, from the task's
 data (``numphot.checks.tasks``); the notebook never shows them.  Every answer
-of the task is reported (✓ or ✗) before one ``AssertionError`` lists all that
+of the task is reported (✓ or ✗) before one ``NotRightYet`` (an ``AssertionError``) lists all that
 are not right yet, each with a diagnosis of the usual mistake -- a factor 2,
 1/2 or sqrt 2, squared or not, ``n`` instead of ``r``, ``q`` instead of
 ``1 - q`` (the hat-matrix diagonal instead of ``I - H``), a transposed matrix,
@@ -25,10 +25,12 @@ Examples
 'q_ii has the wrong sign. Check the sign convention (e.g. v = A x - l).'
 """
 import functools
+import importlib
 
 from numphot.checks import _core
 from numphot.checks._core import (
     AnswerMissing,
+    NotRightYet,
     Expect,
     Mistake,
     check_array,
@@ -39,16 +41,34 @@ from numphot.checks._core import (
 )
 
 
-def _with_tasks(function):
-    """``function`` of ``_core``, run after the task modules have registered themselves.
+def _load_tasks(task_id=None):
+    """Register the task modules a call needs: ``tasks.exNN`` for ``"NN.k"``, else all of them.
 
     The tasks import ``_core`` (for ``register``, ``Expect``, ``Mistake``); loading
-    them here, on first use, keeps ``_core`` free of imports of its own users.
+    them here, on first use, keeps ``_core`` free of imports of its own users.  A check
+    cell loads only its own exercise's module, so it pays for that exercise's imports
+    alone (about 0.1 s instead of the 0.6 s of all fourteen).
     """
+    if isinstance(task_id, str):
+        number = task_id.split(".", 1)[0]
+        if number.isdigit() and len(number) == 2:
+            try:
+                importlib.import_module(f"numphot.checks.tasks.ex{number}")
+                return
+            except ModuleNotFoundError as exc:
+                if exc.name != f"numphot.checks.tasks.ex{number}":
+                    raise
+    # an unknown id (its error lists every task) or no id at all: load every module
+    from numphot.checks import tasks
+
+    tasks.load_all()
+
+
+def _with_tasks(function):
+    """``function`` of ``_core``, run after the task modules it needs have registered."""
     @functools.wraps(function)
     def wrapper(*args, **kwargs):
-        from numphot.checks import tasks  # noqa: F401  (importing registers every task)
-
+        _load_tasks(args[0] if args else kwargs.get("task_id"))
         return function(*args, **kwargs)
 
     return wrapper
@@ -64,6 +84,7 @@ __all__ = [
     "check_array",
     "check_true",
     "AnswerMissing",
+    "NotRightYet",
     "Expect",
     "Mistake",
     "judge",

@@ -16,6 +16,7 @@ from collections.abc import Callable
 import numpy as np
 
 __all__ = [
+    "NotRightYet",
     "AnswerMissing",
     "Expect",
     "Mistake",
@@ -32,7 +33,20 @@ __all__ = [
 OK, BAD = "\u2713", "\u2717"
 
 
-class AnswerMissing(AssertionError):
+class NotRightYet(AssertionError):
+    """Raised by a check when an answer is not right yet; its message is the whole report.
+
+    In a notebook it is shown as that report alone (IPython's ``_render_traceback_``
+    hook), without a traceback into the library: the student's cell is the only
+    place to look, and nothing in the library's frames would help.
+    """
+
+    def _render_traceback_(self):
+        lines = str(self).split("\n")
+        return [f"\x1b[0;31m{type(self).__name__}\x1b[0m: {lines[0]}", *lines[1:]]
+
+
+class AnswerMissing(NotRightYet):
     """Raised when every answer of a task is still a placeholder (``...`` or ``None``)."""
 
 
@@ -352,7 +366,7 @@ def check(task_id: str, **answers) -> None:
     ------
     AnswerMissing
         If every answer is still a placeholder.
-    AssertionError
+    NotRightYet
         Listing every answer that is not right, with a diagnosis, after all
         answers have been reported.
     TypeError
@@ -383,7 +397,7 @@ def check(task_id: str, **answers) -> None:
         text = f"Task {task_id}: {wrong} of {len(specs)} answer(s) not right yet.\n" + "\n".join("  " + ln for ln in lines)
         if missing == len(specs):
             raise AnswerMissing(text)
-        raise AssertionError(text)
+        raise NotRightYet(text)
     print(f"Task {task_id}:")
     for ln in lines:
         print("  " + ln)
@@ -398,7 +412,7 @@ def check_number(answer, expected, *, rtol: float = 1e-6, atol: float = 0.0, nam
 
     Raises
     ------
-    AssertionError
+    NotRightYet
         With a diagnosis (sign, factor, unit factor, NaN) that never shows the expected value.
 
     Examples
@@ -408,11 +422,11 @@ def check_number(answer, expected, *, rtol: float = 1e-6, atol: float = 0.0, nam
     >>> check_number(0.30639, 0.0053475, rtol=1e-3, name="domega")
     Traceback (most recent call last):
     ...
-    AssertionError: domega is off by the factor 180/pi: degrees instead of radians? Convert with np.radians().
+    numphot.checks._core.NotRightYet: domega is off by the factor 180/pi: degrees instead of radians? Convert with np.radians().
     """
     msg = judge(answer, Expect(expected, "number", rtol=rtol, atol=atol), name)
     if msg:
-        raise (AnswerMissing if _is_missing(answer) else AssertionError)(msg)
+        raise (AnswerMissing if _is_missing(answer) else NotRightYet)(msg)
     print(f"{name}: correct.")
 
 
@@ -424,11 +438,11 @@ def check_array(answer, expected, *, rtol: float = 1e-6, atol: float = 0.0, name
     >>> check_array([1.0, 2.0], [[1.0], [2.0]], name="x")
     Traceback (most recent call last):
     ...
-    AssertionError: x has shape (2,), but shape (2, 1) is expected (the number of entries is right: reshape, or check rows/columns).
+    numphot.checks._core.NotRightYet: x has shape (2,), but shape (2, 1) is expected (the number of entries is right: reshape, or check rows/columns).
     """
     msg = judge(answer, Expect(expected, "array", rtol=rtol, atol=atol), name)
     if msg:
-        raise (AnswerMissing if _is_missing(answer) else AssertionError)(msg)
+        raise (AnswerMissing if _is_missing(answer) else NotRightYet)(msg)
     print(f"{name}: correct.")
 
 
@@ -441,5 +455,5 @@ def check_true(condition, message: str, *, name: str = "your answer") -> None:
     if _is_missing(condition):
         raise AnswerMissing(f"{name} has no value yet: replace the placeholder ... with your computation.")
     if not bool(condition):
-        raise AssertionError(f"{name}: {message}")
+        raise NotRightYet(f"{name}: {message}")
     print(f"{name}: correct.")

@@ -1,9 +1,9 @@
 """Exercise 12 · error absorption and scaled residuals (Molnár 2.2.3.1.2, tables 2.2-2.8)."""
 import numpy as np
-from scipy import stats
 
 from numphot.blunders import leave_one_out_residuals_batch
 from numphot.data import printed_tables
+from numphot.distributions import chi2_ppf
 from numphot.experiments import layout_qvv
 from numphot.significance import f_test_sigma0
 from numphot.checks._core import Expect, Mistake, register
@@ -62,9 +62,9 @@ def _t3():
             Mistake(0.023 / 0.01, "the F test compares variances: square both standard errors."),
         )),
         "F_crit": Expect(ref.critical, rtol=1e-9, mistakes=(
-            Mistake(stats.chi2.ppf(0.95, 3), "that is the chi-square quantile; F with infinite second degrees of freedom is chi2_f / f: divide by f."),
-            Mistake(stats.chi2.ppf(0.975, 3) / 3, "the F test of sigma0 is one-sided: use the 95 % quantile."),
-            Mistake(stats.chi2.ppf(0.95, 8) / 8, "the degrees of freedom are the redundancy r = 3, not n."),
+            Mistake(chi2_ppf(0.95, 3), "that is the chi-square quantile; F with infinite second degrees of freedom is chi2_f / f: divide by f."),
+            Mistake(chi2_ppf(0.975, 3) / 3, "the F test of sigma0 is one-sided: use the 95 % quantile."),
+            Mistake(chi2_ppf(0.95, 8) / 8, "the degrees of freedom are the redundancy r = 3, not n."),
         )),
         "rejected": Expect(bool(ref.rejected), "bool", hint="Compare the ratio with the critical value."),
     }

@@ -2,28 +2,28 @@
 import math
 
 import numpy as np
-from scipy import stats
 
 from numphot.data import printed_table_2_6
-from numphot.experiments import asymptotic_mistake_rates, layout_qvv, table_2_6, table_2_6_intervals
+from numphot.distributions import norm_ppf
+from numphot.experiments import asymptotic_mistake_rates, layout_qvv, table_2_6, table_2_6_intervals, wilson_interval
 from numphot.significance import baarda_delta0, minimal_detectable_blunder
 from numphot.checks._core import Expect, Mistake, register
 
-z = stats.norm.ppf(0.975)
+z = norm_ppf(0.975)
 
 
 @register("13.1")
 def _t1():
     printed = printed_table_2_6()
     k, n = int(printed["E"]["max_abs_scaled"][2]), int(printed["E"]["n"])
-    ref = stats.binomtest(k, n).proportion_ci(0.95, method="wilson")
+    low, high = wilson_interval(k, n, 0.95)   # tests/test_distributions.py: = scipy's binomtest(...).proportion_ci
     p = k / n
     wald = z * math.sqrt(p * (1 - p) / n)
     return {
-        "lo": Expect(ref.low, rtol=1e-9, mistakes=(Mistake(p - wald, "that is the Wald interval p +- z sqrt(p(1-p)/n); use Wilson's formula."),
-                                                     Mistake(ref.high, "lo and hi are swapped."))),
-        "hi": Expect(ref.high, rtol=1e-9, mistakes=(Mistake(p + wald, "that is the Wald interval p +- z sqrt(p(1-p)/n); use Wilson's formula."),
-                                                      Mistake(ref.low, "lo and hi are swapped."))),
+        "lo": Expect(low, rtol=1e-9, mistakes=(Mistake(p - wald, "that is the Wald interval p +- z sqrt(p(1-p)/n); use Wilson's formula."),
+                                                     Mistake(high, "lo and hi are swapped."))),
+        "hi": Expect(high, rtol=1e-9, mistakes=(Mistake(p + wald, "that is the Wald interval p +- z sqrt(p(1-p)/n); use Wilson's formula."),
+                                                      Mistake(low, "lo and hi are swapped."))),
     }
 
 
@@ -63,8 +63,8 @@ def _t4():
     q = np.diag(Q)
     return {
         "delta0": Expect(d0, rtol=1e-9, mistakes=(
-            Mistake(stats.norm.ppf(1 - 0.001) + stats.norm.ppf(0.80), "the w-test is two-sided: use z of 1 - alpha/2."),
-            Mistake(stats.norm.ppf(1 - 0.001 / 2) + stats.norm.ppf(0.20), "the power term is z of beta = 0.80 (positive), not of 1 - beta."),
+            Mistake(norm_ppf(1 - 0.001) + norm_ppf(0.80), "the w-test is two-sided: use z of 1 - alpha/2."),
+            Mistake(norm_ppf(1 - 0.001 / 2) + norm_ppf(0.20), "the power term is z of beta = 0.80 (positive), not of 1 - beta."),
         )),
         "mdb": Expect(mdb, "array", rtol=1e-9, mistakes=(
             Mistake(d0 * 0.01 / q, "divide by the square root of q_ii."),
