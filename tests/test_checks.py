@@ -81,25 +81,25 @@ def test_placeholder_says_no_value_yet():
     [
         ("01.1", "sigma0", lambda e: e["sigma0"].mistakes[0].value, "divided [vv] by n"),      # n vs r
         ("01.2", "r_i", lambda e: 1 - e["r_i"].value, "hat matrix"),                          # 1 - q vs q
-        ("11.1", "q_E", lambda e: 1 - e["q_E"].value, "hat matrix"),
-        ("12.1", "absorbed", lambda e: e["kept"].value, "the part that stays"),
+        ("12.1", "q_E", lambda e: 1 - e["q_E"].value, "hat matrix"),
+        ("13.1", "absorbed", lambda e: e["kept"].value, "the part that stays"),
         ("01.3", "v_minus", lambda e: e["v_minus"].mistakes[1].value, "scaled residual"),     # v/sqrt(q) for v-
-        ("12.2", "v_minus", lambda e: e["v_bar"].value, "not the left-out residual"),
+        ("13.2", "v_minus", lambda e: e["v_bar"].value, "not the left-out residual"),
         ("01.3", "v_minus", lambda e: e["v_minus"].mistakes[2].value, "index 2"),             # off-by-one point
         ("03.1", "vv9", lambda e: e["vv9"].mistakes[0].value, "literal reading of (8)"),
         ("03.1", "mu9", lambda e: e["mu9"].mistakes[0].value, "factor 1/2"),                  # missing 1/2 in (9)
         ("03.3", "dbz6", lambda e: e["dbz6"].mistakes[0].value, "wrong pair of points"),      # wrong point of a pair
-        ("11.4", "v_minus_pair", lambda e: e["v_minus_pair"].mistakes[0].value, "single-point formula"),
-        ("12.3", "F_crit", lambda e: e["F_crit"].mistakes[0].value, "divide by f"),           # F test, f forgotten
-        ("12.3", "ratio", lambda e: e["ratio"].mistakes[0].value, "variances"),               # squared vs not
+        ("12.4", "v_minus_pair", lambda e: e["v_minus_pair"].mistakes[0].value, "single-point formula"),
+        ("13.3", "F_crit", lambda e: e["F_crit"].mistakes[0].value, "divide by f"),           # F test, f forgotten
+        ("13.3", "ratio", lambda e: e["ratio"].mistakes[0].value, "variances"),               # squared vs not
         ("06.2", "Q5", lambda e: e["Q5"].mistakes[2].value, "off by one"),
         ("06.3", "m_X10", lambda e: e["m_X10"].mistakes[0].value, "square root"),
-        ("13.2", "n_needed", lambda e: e["n_needed"].value + 1, "off by one"),
-        ("13.2", "n_needed", lambda e: e["n_needed"].mistakes[0].value, "half-width"),
+        ("14.2", "n_needed", lambda e: e["n_needed"].value + 1, "off by one"),
+        ("14.2", "n_needed", lambda e: e["n_needed"].mistakes[0].value, "half-width"),
         ("02.6", "r_corner", lambda e: e["r_corner"].mistakes[0].value, "hat matrix"),
         ("07.3", "X_model", lambda e: e["X_model"].value[:, ::-1].copy()[:, ::-1] * 1000, "1000"),  # units
         ("07.1", "A1", lambda e: e["A1"].value.T, "transposed"),
-        ("14.1", "M", lambda e: e["M"].value / 1000, "1/1000"),
+        ("15.1", "M", lambda e: e["M"].value / 1000, "1/1000"),
         ("04.1", "mu15", lambda e: e["mu15"].mistakes[0].value, "divided [vv] by n"),
     ],
 )
@@ -176,5 +176,5 @@ def test_every_exercise_has_at_least_three_checked_tasks():
     per = {}
     for t in task_ids():
         per.setdefault(t.split(".")[0], []).append(t)
-    assert sorted(per) == [f"{k:02d}" for k in range(1, 15)]
+    assert sorted(per) == [f"{k:02d}" for k in range(1, 16) if k != 8]  # exercise 08 comes with the split of 07
     assert all(len(v) >= 3 for v in per.values()), {k: len(v) for k, v in per.items()}

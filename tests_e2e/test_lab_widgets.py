@@ -1,7 +1,7 @@
 """The course widgets in a real JupyterLab, driven by mouse and keyboard in headless Chromium.
 
 test_qvv_explorer_in_lab
-    Chapter 11, run with *Run > Run All Cells*.  One orientation point of the
+    Chapter 12, run with *Run > Run All Cells*.  One orientation point of the
     Q_vv explorer is dragged with the mouse on the ipympl canvas, then the
     *move +y* button and the *remove* button are pressed.  After every step the
     readout the browser shows (n, r, trace(Qvv), q_ii and sqrt(q_ii) of every
@@ -20,7 +20,7 @@ test_parallax_sliders_in_lab
     printed 0.001 mm), and the kernel must hold the same slider values.
 
 test_negative_control
-    The Q_vv test run against two deliberately broken copies of chapter 11
+    The Q_vv test run against two deliberately broken copies of chapter 12
     (written to a git-ignored work dir and deleted afterwards): a callback that
     raises, and a callback one step behind (it redraws the layout before the
     last change).  The scenario must fail in both, with a message naming the
@@ -43,7 +43,7 @@ from helpers import (E2EError, E2ETimeout, check_preview, check_targets, diff_re
                      parse_parallax_readout, parse_qvv_table, plot_area, read_meters, run_all_cells, screen_mapping, seconds,
                      wait_until)
 
-CH11 = "notebooks/11-geometric-weights.ipynb"
+CH12 = "notebooks/12-geometric-weights.ipynb"
 CH02 = "notebooks/02-y-parallax-and-relative-orientation.ipynb"
 
 
@@ -61,7 +61,7 @@ def page(page, lab_server):
 @pytest.fixture
 def untouched():
     """Fail if a test changed a notebook of the repo (the browser must never save)."""
-    paths = [REPO / CH11, REPO / CH02]
+    paths = [REPO / CH12, REPO / CH02]
     before = {p: _digest(p) for p in paths}
     yield
     changed = [str(p.relative_to(REPO)) for p in paths if _digest(p) != before[p]]
@@ -211,7 +211,7 @@ def qvv_scenario(page, server, relpath, artifacts, tag, point="1030", target=(25
 
 
 def test_qvv_explorer_in_lab(lab_server, page, artifacts, untouched, record_property):
-    t, figures = qvv_scenario(page, lab_server, CH11, artifacts, "lab-qvv")
+    t, figures = qvv_scenario(page, lab_server, CH12, artifacts, "lab-qvv")
     n, r = t.pop("n_before"), t.pop("r_after")
     assert r == n - 1 - 5, (n, r)          # one point removed, 5 unknowns
     record_bench("explorer_lab", {k: figures[k] for k in BENCH_KEYS})
@@ -239,8 +239,8 @@ def test_no_stuck_drag_in_lab(lab_server, page, artifacts, untouched):
     Run on a 1366 x 768 screen with the file browser open: the explorer must fit without sideways
     scrolling and show every row of its readout table."""
     page.set_viewport_size({"width": 1366, "height": 768})
-    open_notebook(page, lab_server, CH11)
-    run_all_cells(page, CH11)
+    open_notebook(page, lab_server, CH12)
+    run_all_cells(page, CH12)
     kid = lab_state(page)["kernel_id"]
     out, fig, heat, readout = explorer_parts(page)
     fig.scroll_into_view_if_needed()
@@ -318,8 +318,8 @@ IPYMPL_CELL = ("%matplotlib widget\n"
 
 
 def _ipympl_copy(repo_work_dir, name):
-    """Chapter 11 with the first (ipympl) explorer instead of the bqplot one, in the git-ignored work dir."""
-    src = json.loads((REPO / CH11).read_text())
+    """Chapter 12 with the first (ipympl) explorer instead of the bqplot one, in the git-ignored work dir."""
+    src = json.loads((REPO / CH12).read_text())
     for cell in src["cells"]:
         if cell["cell_type"] == "code" and "QvvExplorer.from_layout" in "".join(cell["source"]):
             cell["source"] = IPYMPL_CELL
@@ -348,7 +348,7 @@ def _open_ipympl(page, server, rel):
 
 def test_ipympl_baseline_in_lab(lab_server, page, artifacts, repo_work_dir, record_property):
     """The first (ipympl) explorer dragged the same way, for the benchmark: no target asserted."""
-    path = _ipympl_copy(repo_work_dir, "11-ipympl-baseline.ipynb")
+    path = _ipympl_copy(repo_work_dir, "12-ipympl-baseline.ipynb")
     rel = str(path.relative_to(REPO))
     try:
         kid, out, canvas = _open_ipympl(page, lab_server, rel)
@@ -382,7 +382,7 @@ def test_stuck_drag_is_caught_on_the_old_explorer(lab_server, page, artifacts, r
     """Negative control of ``test_no_stuck_drag_in_lab``: the first (ipympl) explorer, kept as the
     benchmark baseline, still has the defect -- a press on a point, a release outside the figure,
     and the bare mouse drags the point on. The same check must see it there."""
-    path = _ipympl_copy(repo_work_dir, "11-ipympl-stuck.ipynb")
+    path = _ipympl_copy(repo_work_dir, "12-ipympl-stuck.ipynb")
     rel = str(path.relative_to(REPO))
     try:
         kid, out, canvas = _open_ipympl(page, lab_server, rel)
@@ -446,16 +446,16 @@ _BREAK = {
 
 @pytest.fixture
 def broken_copy(repo_work_dir):
-    """Write chapter 11 plus a last cell that breaks the explorer into the git-ignored work dir."""
+    """Write chapter 12 plus a last cell that breaks the explorer into the git-ignored work dir."""
     made = []
 
     def make(kind):
-        src = json.loads((REPO / CH11).read_text())
+        src = json.loads((REPO / CH12).read_text())
         cell = {"cell_type": "code", "execution_count": None, "id": f"e2e-break-{kind}", "metadata": {},
                 "outputs": [], "source": "# test-only: break the Q_vv explorer on purpose\n"
                                          "from numphot.widgets.qvv import QvvExplorer\n" + _BREAK[kind]}
         src["cells"].append(cell)
-        path = repo_work_dir / f"11-broken-{kind}.ipynb"
+        path = repo_work_dir / f"12-broken-{kind}.ipynb"
         path.write_text(json.dumps(src, indent=1))
         made.append(path)
         return str(path.relative_to(REPO))

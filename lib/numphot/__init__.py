@@ -50,7 +50,7 @@ Geometric weights and blunders (Molnár 2.2)
 
 Pictures and widgets (import the numerics; never imported by them)
     :mod:`numphot.plots`           matplotlib figures and HTML tables, one module per topic
-    :mod:`numphot.widgets`         the interactive figures of chapters 00, 02, 11, 12
+    :mod:`numphot.widgets`         the interactive figures of chapters 00, 02, 12, 13
 
 Units are mm and radians unless a docstring says otherwise; residuals are
 *computed minus observed*, ``v = A x - l``, throughout.

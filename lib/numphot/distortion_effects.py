@@ -1,4 +1,4 @@
-"""What radial distortion does to relative orientation (chapter 10; Hallert 4, Molnár App. I).
+"""What radial distortion does to relative orientation (chapter 11; Hallert 4, Molnár App. I).
 
 The y-parallaxes that the distortion (I.5) of a lens causes in Hallert's
 orientation points (:func:`distortion_y_parallaxes`), and the orientation errors
@@ -25,7 +25,7 @@ def distortion_y_parallaxes(b, d, c, names=("11", "13", "31", "33", "51", "53"),
     ``p = y'' - y'`` (right minus left, mm): the convention of :mod:`numphot.parallax`,
     where moving the right projection centre by ``+dby`` gives ``p = -dby``.  With it
     Hallert's six-point ``dphi`` and ``dbz`` equal Molnár's ``phi`` and ``Bz`` of the
-    same distorted pair (chapter 10).
+    same distorted pair (chapter 11).
 
     Parameters
     ----------

@@ -190,7 +190,7 @@ def measurements_from_strip(sim, *, repeats=2, sigma_reading=0.002, reading_blun
     return out
 
 
-#: Point blunders of the capstone strip, ``(photo, point) -> (dx, dy)`` mm (chapter 14).
+#: Point blunders of the capstone strip, ``(photo, point) -> (dx, dy)`` mm (chapter 15).
 PLANTED = {
     (2, "1021"): (0.0, 0.08),   # y: a vertical parallax in model 1 (relative orientation)
     (3, "3040"): (0.10, 0.0),   # x on the middle photograph of pass point 3040 (connection 2-3)

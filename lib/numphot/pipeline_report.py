@@ -1,5 +1,5 @@
 """What the self-checking chain found: the flagged observations, the comparison with the
-simulated truth and the REPORT of programs PHOTO and MODEL (chapter 14, Molnár 1-2).
+simulated truth and the REPORT of programs PHOTO and MODEL (chapter 15, Molnár 1-2).
 
 The chain itself is :mod:`numphot.pipeline`; this module only summarizes its results.
 """

@@ -17,6 +17,6 @@ module                     draws
 ``plots.systematic``       film deformation, distortion (Molnár App. I)
 ``plots.residuals``        ``Qvv`` heat maps, residual bars, geometric weights
 ``plots.blunders``         Table 2.6, MDB, tables 2.2-2.8 as HTML (Molnár 2.2)
-``plots.pipeline``         the capstone strip (chapter 14)
+``plots.pipeline``         the capstone strip (chapter 15)
 =========================  ==================================================
 """

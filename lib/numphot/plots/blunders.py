@@ -1,4 +1,4 @@
-"""Pictures and HTML tables of blunder detection (chapters 11-13): Molnár 2.2.2-2.2.3.
+"""Pictures and HTML tables of blunder detection (chapters 12-14): Molnár 2.2.2-2.2.3.
 
 Presentation only: every number comes from :mod:`numphot.blunders`,
 :mod:`numphot.significance`, :mod:`numphot.experiments` and

@@ -1,4 +1,4 @@
-"""Pictures of the self-checking processing chain of the capstone (chapter 14).
+"""Pictures of the self-checking processing chain of the capstone (chapter 15).
 
 Presentation only: the numbers come from :mod:`numphot.pipeline`; every function draws
 into matplotlib axes that the caller made.

@@ -1,4 +1,4 @@
-"""Pictures of strip formation and homogenization (chapters 08-09, Molnár 1.23-1.27).
+"""Pictures of strip formation and homogenization (chapters 09-10, Molnár 1.23-1.27).
 
 Presentation only: the numbers come from :mod:`numphot.strip`; every function draws
 into matplotlib axes that the caller made.

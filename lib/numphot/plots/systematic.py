@@ -1,4 +1,4 @@
-"""Pictures of systematic image errors (chapter 10, Molnár App. I): film deformation, distortion, their effect on orientation.
+"""Pictures of systematic image errors (chapter 11, Molnár App. I): film deformation, distortion, their effect on orientation.
 
 Presentation only: the numbers come from :mod:`numphot.systematic`; every function draws
 into matplotlib axes that the caller made.

@@ -1,66 +1,54 @@
-"""Exercise 09 · strip homogenization (Molnár 1.24-1.27)."""
+"""Exercise 09 · model coordinates and strip formation (Molnár 1.22-1.23, App. III, V)."""
 from functools import cache
 
 import numpy as np
 
 from numphot.checks._core import Expect, Mistake, register
 from numphot.simulate import strip as simulate_strip
-from numphot.homogenization import deformation_1_24, deformation_1_25, homogenize_strip
 from numphot.strip_orientation import orient_strip
-
-N = 6
 
 
 @cache
 def data():
-    rng = np.random.default_rng(9)
-    injected = {k: (rng.normal(0, 3e-4), rng.normal(0, 3e-4)) for k in range(2, N)}
-    sim = simulate_strip(N, seed=40, sigma_x=0.003, sigma_y=0.003)
-    strip = orient_strip(sim, sim.c, errors=injected).formation
-    weak_sim = simulate_strip(N, seed=40, sigma_x=0.003, sigma_y=0.003, jitter=0.0, base_variation=0.0)
-    weak = orient_strip(weak_sim, weak_sim.c, errors=injected).formation
-    return strip, weak
+    sim = simulate_strip(4, seed=30, sigma_x=0.1, sigma_y=0.007, base_variation=0.0, jitter=0.0)
+    oriented = orient_strip(sim, sim.c)
+    con = oriented.formation.connections[1]
+    names, P_strip, _ = oriented.formation.pass_point_table(1)
+    model2 = dict(zip(*oriented.models[1], strict=True))
+    P_model = np.array([model2[n] for n in names])
+    return con, np.asarray(P_strip, float), P_model
 
 
 @register("09.1")
 def _t1():
-    Y, Z, B = 80.0, 152.0, 90.0
-    dw1, dk1, dw2, dk2 = 2e-4, 0.0, -1e-4, 3e-4
-    return {
-        "dZ": Expect(deformation_1_25(Y, Z, B, dw1, dw2, dk1, dk2), rtol=1e-10, mistakes=(
-            Mistake(Y * Z * ((dw1 + dw2) / Z + (dk1 - dk2) / B), "the kappa difference is next minus previous: dk'' - dk'."),
-            Mistake(Y * Z * ((dw1 - dw2) / Z + (dk2 - dk1) / B), "the two omega errors add up in (1.25); they do not cancel."),
-        )),
-        "dY": Expect(deformation_1_24(Y, Z, B, dw1, dw2, dk1, dk2), rtol=1e-10, mistakes=(
-            Mistake(-Y**2 * ((dw1 + dw2) / Z + (dk2 - dk1) / B), "the omega term of (1.24) has the factor 1/(2Z)."),
-            Mistake(-Y**2 * ((dw1 + dw2) / (2 * Z) + (dk1 - dk2) / B), "the kappa difference is next minus previous: dk'' - dk'."),
-        )),
-    }
+    con, Ps, Pm = data()
+    dy_m, dy_s = Pm[:, 1] - Pm[:, 1].mean(), Ps[:, 1] - Ps[:, 1].mean()
+    return {"m": Expect(con.m, rtol=1e-10, mistakes=(
+        Mistake(1 / con.m, "that is the scale upside down: m takes model 2 into the strip system."),
+        Mistake(float((Pm[:, 1] @ Ps[:, 1]) / (Pm[:, 1] @ Pm[:, 1])), "use the coordinates about the gravity centres, not the raw ones."),
+        Mistake(float((dy_m @ dy_s) / (dy_s @ dy_s)), "divide by the square sum of the model-2 coordinates, not of the strip ones."),
+    ))}
 
 
 @register("09.2")
 def _t2():
-    strip, _ = data()
-    out = {}
-    for key, h in (("factor_ok", homogenize_strip(strip, "omega-kappa", sigma_Y=0.004, sigma_Z=0.008)),
-                   ("factor_planes", homogenize_strip(strip, "planes", sigma_Z=0.008))):
-        f = h.rms_before[1] / h.rms_after[1]
-        out[key] = Expect(f, rtol=1e-6, mistakes=(
-            Mistake(1 / f, "that is after divided by before; the improvement factor is before / after."),
-            Mistake(h.rms_before[0] / h.rms_after[0], "that is the factor of the Y discrepancies; Z is the second column of rms_before/rms_after."),
-        ))
-    return out
+    con, Ps, Pm = data()
+    return {
+        "X0": Expect(con.shift, "array", rtol=1e-9, atol=1e-9),
+        "D": Expect(con.discrepancies, "array", rtol=1e-8, atol=1e-9),
+    }
 
 
 @register("09.3")
 def _t3():
-    _, weak = data()
-    cp = homogenize_strip(weak, "planes").condition
-    ch = homogenize_strip(weak, "hyperboloids").condition
-    cw = homogenize_strip(weak, "hyperboloids", sigma_prior=1e-3).condition
+    con, Ps, Pm = data()
+    D = np.asarray(con.discrepancies)
     return {
-        "worse": Expect("hyperboloids" if ch > cp else "planes", "name"),
-        "cond_planes": Expect(cp, rtol=1e-6),
-        "cond_hyp": Expect(ch, rtol=1e-6),
-        "cond_hyp_weighted": Expect(cw, rtol=1e-6),
+        "rms": Expect(con.rms, "array", rtol=1e-8, mistakes=(
+            Mistake(np.sqrt(np.sum(D**2, axis=0)), "divide the square sum by the number of points before the root."),
+            Mistake(np.sqrt(np.sum(D**2, axis=0) / (len(D) - 1)), "the RMS divides by n, the number of points, not by n - 1."),
+        )),
+        "ratio": Expect(con.rms[2] / con.rms[0], rtol=1e-6, mistakes=(
+            Mistake(con.rms[0] / con.rms[2], "that is the ratio upside down: RMS dZ over RMS dX."),
+        )),
     }

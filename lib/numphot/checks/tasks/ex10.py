@@ -1,72 +1,66 @@
-"""Exercise 10 · systematic image errors (Molnár App. I, Hallert 4)."""
+"""Exercise 10 · strip homogenization (Molnár 1.24-1.27)."""
 from functools import cache
 
 import numpy as np
 
 from numphot.checks._core import Expect, Mistake, register
-from numphot.simulate import FIDUCIALS
-from numphot.systematic import hyperbolic_fiducial_transformation, radial_distortion_correction, random_film_deformation
-from numphot.distortion_effects import distortion_orientation_errors, distortion_y_parallaxes
+from numphot.simulate import strip as simulate_strip
+from numphot.homogenization import deformation_1_24, deformation_1_25, homogenize_strip
+from numphot.strip_orientation import orient_strip
+
+N = 6
 
 
 @cache
 def data():
-    film = random_film_deformation(12, torsion_sd=2e-7)
-    measured = film.inverse(FIDUCIALS, two_stage=False)
-    return measured, hyperbolic_fiducial_transformation(measured, FIDUCIALS)
+    rng = np.random.default_rng(9)
+    injected = {k: (rng.normal(0, 3e-4), rng.normal(0, 3e-4)) for k in range(2, N)}
+    sim = simulate_strip(N, seed=40, sigma_x=0.003, sigma_y=0.003)
+    strip = orient_strip(sim, sim.c, errors=injected).formation
+    weak_sim = simulate_strip(N, seed=40, sigma_x=0.003, sigma_y=0.003, jitter=0.0, base_variation=0.0)
+    weak = orient_strip(weak_sim, weak_sim.c, errors=injected).formation
+    return strip, weak
 
 
 @register("10.1")
 def _t1():
-    _, T = data()
-    return {"a": Expect(np.asarray(T.a), "array", rtol=1e-9, atol=1e-15)}
+    Y, Z, B = 80.0, 152.0, 90.0
+    dw1, dk1, dw2, dk2 = 2e-4, 0.0, -1e-4, 3e-4
+    return {
+        "dZ": Expect(deformation_1_25(Y, Z, B, dw1, dw2, dk1, dk2), rtol=1e-10, mistakes=(
+            Mistake(Y * Z * ((dw1 + dw2) / Z + (dk1 - dk2) / B), "the kappa difference is next minus previous: dk'' - dk'."),
+            Mistake(Y * Z * ((dw1 - dw2) / Z + (dk2 - dk1) / B), "the two omega errors add up in (1.25); they do not cancel."),
+        )),
+        "dY": Expect(deformation_1_24(Y, Z, B, dw1, dw2, dk1, dk2), rtol=1e-10, mistakes=(
+            Mistake(-Y**2 * ((dw1 + dw2) / Z + (dk2 - dk1) / B), "the omega term of (1.24) has the factor 1/(2Z)."),
+            Mistake(-Y**2 * ((dw1 + dw2) / (2 * Z) + (dk1 - dk2) / B), "the kappa difference is next minus previous: dk'' - dk'."),
+        )),
+    }
 
 
 @register("10.2")
 def _t2():
-    _, T = data()
-    st = T.statistics(S=230.0)
-    a, S = np.asarray(T.a), 230.0
-    return {
-        "torsion_x": Expect(st["torsion_x"], rtol=1e-9, mistakes=(Mistake(a[0, 2] * S, "(I.4) multiplies a13 by S squared."),)),
-        "torsion_y": Expect(st["torsion_y"], rtol=1e-9, mistakes=(Mistake(a[1, 2] * S, "(I.4) multiplies a23 by S squared."),)),
-        "affine": Expect(st["affine_deformation"], rtol=1e-9),
-    }
+    strip, _ = data()
+    out = {}
+    for key, h in (("factor_ok", homogenize_strip(strip, "omega-kappa", sigma_Y=0.004, sigma_Z=0.008)),
+                   ("factor_planes", homogenize_strip(strip, "planes", sigma_Z=0.008))):
+        f = h.rms_before[1] / h.rms_after[1]
+        out[key] = Expect(f, rtol=1e-6, mistakes=(
+            Mistake(1 / f, "that is after divided by before; the improvement factor is before / after."),
+            Mistake(h.rms_before[0] / h.rms_after[0], "that is the factor of the Y discrepancies; Z is the second column of rms_before/rms_after."),
+        ))
+    return out
 
 
 @register("10.3")
 def _t3():
-    xy, c3 = np.array([70.0, -50.0]), -4e-9
-    corr = radial_distortion_correction([xy], c3=c3)[0]
-    r = np.hypot(*xy)
+    _, weak = data()
+    cp = homogenize_strip(weak, "planes").condition
+    ch = homogenize_strip(weak, "hyperboloids").condition
+    cw = homogenize_strip(weak, "hyperboloids", sigma_prior=1e-3).condition
     return {
-        "corr": Expect(corr, "array", rtol=1e-9, mistakes=(
-            Mistake(xy * c3 * r, "the radial correction is c3 r^3 along the radius: (dx, dy) = (x, y) c3 r^2."),
-            Mistake(xy / r * c3 * r**2, "the radial correction is c3 r^3, not c3 r^2."),
-        )),
-        "xy_c": Expect(xy + corr, "array", rtol=1e-12, mistakes=(
-            Mistake(xy - corr, "the corrections are added to the measured coordinates."),
-        )),
+        "worse": Expect("hyperboloids" if ch > cp else "planes", "name"),
+        "cond_planes": Expect(cp, rtol=1e-6),
+        "cond_hyp": Expect(ch, rtol=1e-6),
+        "cond_hyp_weighted": Expect(cw, rtol=1e-6),
     }
-
-
-@register("10.4")
-def _t4():
-    b, d, h = 90.0, 80.0, 152.0
-    p = distortion_y_parallaxes(b, d, h, c3=-5e-9)
-    molnar = distortion_orientation_errors(b, d, h, c3=-5e-9)["molnar"]
-    return {
-        "dbz": Expect(molnar["bz"], rtol=2e-3, mistakes=(
-            Mistake(h / (2 * d) * (p["51"] - p["11"]), "wrong pair of points: (3) uses the right column, 13 and 53."),
-        )),
-        "dphi": Expect(molnar["phi"], rtol=2e-3, mistakes=(
-            Mistake(molnar["phi"] * b, "(4) divides by 2 d b: the factor 1/b is missing."),
-        )),
-    }
-
-
-@register("10.5")
-def _t5():
-    return {"zero": Expect(["dby", "dkappa", "domega"], "names", mistakes=(
-        Mistake(["dbz", "dphi"], "those two are exactly the ones that absorb the distortion."),
-    ))}

@@ -1,84 +1,72 @@
-"""Exercise 11 · geometric weights (Molnár 2.1-2.21, App. VIII-X)."""
+"""Exercise 11 · systematic image errors (Molnár App. I, Hallert 4)."""
+from functools import cache
+
 import numpy as np
 
-from numphot.adjust import adjust
 from numphot.checks._core import Expect, Mistake, register
-from numphot.layouts import molnar, normal_case_design_matrix, qvv_summary, simulate_parallaxes
+from numphot.simulate import FIDUCIALS
+from numphot.systematic import hyperbolic_fiducial_transformation, radial_distortion_correction, random_film_deformation
+from numphot.distortion_effects import distortion_orientation_errors, distortion_y_parallaxes
 
-b, d, c = 90.0, 90.0, 152.0
-sigma = 0.01
-HAT = "these are the diagonal elements of the hat matrix H = A (A^T A)^-1 A^T; Qvv = I - H."
+
+@cache
+def data():
+    film = random_film_deformation(12, torsion_sd=2e-7)
+    measured = film.inverse(FIDUCIALS, two_stage=False)
+    return measured, hyperbolic_fiducial_transformation(measured, FIDUCIALS)
 
 
 @register("11.1")
 def _t1():
-    names, xy = molnar("E", b, d)
-    q = qvv_summary(xy, b, c).qii
-    return {
-        "q_E": Expect(q, "array", rtol=1e-8, atol=1e-10, mistakes=(Mistake(1 - q, HAT),)),
-        "r_E": Expect(float(len(names) - 5), rtol=1e-9, mistakes=(
-            Mistake(float(len(names)), "that is n; the trace of Qvv is the redundancy r = n - u."),
-            Mistake(5.0, "that is u, the trace of the hat matrix; the trace of Qvv is r = n - u."),
-        )),
-    }
+    _, T = data()
+    return {"a": Expect(np.asarray(T.a), "array", rtol=1e-9, atol=1e-15)}
 
 
 @register("11.2")
 def _t2():
-    names, xy = molnar("F2", b, d)
-    res = adjust(normal_case_design_matrix(xy, b, c), np.zeros(len(names)))
-    q = res.redundancy_numbers
-    mdb = res.minimal_detectable_blunder(sigma, k=3)
+    _, T = data()
+    st = T.statistics(S=230.0)
+    a, S = np.asarray(T.a), 230.0
     return {
-        "nabla_min": Expect(mdb, "array", rtol=1e-6, mistakes=(
-            Mistake(3 * sigma / q, "(2.14) divides by the square root of q_ii."),
-            Mistake(3 * sigma * np.sqrt(q), "(2.14) divides by sqrt(q_ii); you multiplied."),
-            Mistake(3 * sigma / np.sqrt(1 - q), "you used 1 - q_ii (the hat-matrix diagonal) instead of q_ii."),
-        )),
-        "worst": Expect(names[int(np.argmax(mdb))], "name", mistakes=(
-            Mistake(names[int(np.argmin(mdb))], "that point has the smallest minimal detectable blunder: it is the best checked."),
-        )),
+        "torsion_x": Expect(st["torsion_x"], rtol=1e-9, mistakes=(Mistake(a[0, 2] * S, "(I.4) multiplies a13 by S squared."),)),
+        "torsion_y": Expect(st["torsion_y"], rtol=1e-9, mistakes=(Mistake(a[1, 2] * S, "(I.4) multiplies a23 by S squared."),)),
+        "affine": Expect(st["affine_deformation"], rtol=1e-9),
     }
 
 
 @register("11.3")
 def _t3():
-    names, xy = molnar("F2", b, d)
-    candidates = {"1011": (45.0, 90.0), "1021": (45.0, 45.0), "1031": (45.0, 0.0),
-                  "1020": (0.0, 45.0), "2020": (90.0, 45.0)}
-    smallest = {k: qvv_summary(np.vstack([xy, p]), b, c).qii.min() for k, p in candidates.items()}
-    best = max(smallest, key=smallest.get)
+    xy, c3 = np.array([70.0, -50.0]), -4e-9
+    corr = radial_distortion_correction([xy], c3=c3)[0]
+    r = np.hypot(*xy)
     return {
-        "best": Expect(best, "name", mistakes=(
-            Mistake(min(smallest, key=smallest.get), "that candidate makes the smallest q_ii smallest, not largest."),
+        "corr": Expect(corr, "array", rtol=1e-9, mistakes=(
+            Mistake(xy * c3 * r, "the radial correction is c3 r^3 along the radius: (dx, dy) = (x, y) c3 r^2."),
+            Mistake(xy / r * c3 * r**2, "the radial correction is c3 r^3, not c3 r^2."),
         )),
-        "q_min_best": Expect(smallest[best], rtol=1e-6),
+        "xy_c": Expect(xy + corr, "array", rtol=1e-12, mistakes=(
+            Mistake(xy - corr, "the corrections are added to the measured coordinates."),
+        )),
     }
 
 
 @register("11.4")
 def _t4():
-    names, xy = molnar("C", b, d)
-    A, l, _ = simulate_parallaxes(xy, b, c, sigma=sigma, seed=4, blunder=(6, 0.08))
-    res = adjust(A, l)
-    pair = [5, 6]
-    keep = ~np.isin(np.arange(len(names)), pair)
-    x_minus = adjust(A[keep], l[keep]).x
-    single = res.v[pair] / np.diag(res.Qvv)[pair]
-    return {"v_minus_pair": Expect(A[pair] @ x_minus - l[pair], "array", rtol=1e-8, mistakes=(
-        Mistake(single, "that is the single-point formula v_i / q_ii for each point; a pair needs the inverse of its 2x2 block of Qvv."),
-        Mistake(res.v[pair], "those are the residuals of the full adjustment; both points must be left out."),
-        Mistake(np.linalg.solve(res.Qvv[np.ix_(pair, pair)], res.v[pair][::-1]), "the residuals are in the wrong order: v of 2010 first, then 2020."),
-    ))}
+    b, d, h = 90.0, 80.0, 152.0
+    p = distortion_y_parallaxes(b, d, h, c3=-5e-9)
+    molnar = distortion_orientation_errors(b, d, h, c3=-5e-9)["molnar"]
+    return {
+        "dbz": Expect(molnar["bz"], rtol=2e-3, mistakes=(
+            Mistake(h / (2 * d) * (p["51"] - p["11"]), "wrong pair of points: (3) uses the right column, 13 and 53."),
+        )),
+        "dphi": Expect(molnar["phi"], rtol=2e-3, mistakes=(
+            Mistake(molnar["phi"] * b, "(4) divides by 2 d b: the factor 1/b is missing."),
+        )),
+    }
 
 
 @register("11.5")
 def _t5():
-    names, xy = molnar("D", b, d)
-    A = normal_case_design_matrix(xy, b, c)
-    Q = np.eye(len(names)) - A @ np.linalg.solve(A.T @ A, A.T)
-    i, j = names.index("1030"), names.index("2030")
-    rho = float(Q[i, j] / np.sqrt(Q[i, i] * Q[j, j]))
-    return {"rho_pair": Expect(rho, rtol=1e-6, mistakes=(
-        Mistake(float(Q[i, j]), "that is q_ij itself; the correlation divides by sqrt(q_ii q_jj)."),
+    return {"zero": Expect(["dby", "dkappa", "domega"], "names", mistakes=(
+        Mistake(["dbz", "dphi"], "those two are exactly the ones that absorb the distortion."),
     ))}

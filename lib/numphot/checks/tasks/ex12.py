@@ -1,88 +1,84 @@
-"""Exercise 12 · error absorption and scaled residuals (Molnár 2.2.3.1.2, tables 2.2-2.8)."""
+"""Exercise 12 · geometric weights (Molnár 2.1-2.21, App. VIII-X)."""
 import numpy as np
-from scipy import stats
 
-from numphot.blunders import leave_one_out_residuals_batch
-from numphot.data import printed_tables
-from numphot.experiments import layout_qvv
-from numphot.significance import f_test_sigma0
+from numphot.adjust import adjust
 from numphot.checks._core import Expect, Mistake, register
+from numphot.layouts import molnar, normal_case_design_matrix, qvv_summary, simulate_parallaxes
 
-
-def _layout():
-    names, Q = layout_qvv("E")
-    return list(names), np.asarray(Q, float)
+b, d, c = 90.0, 90.0, 152.0
+sigma = 0.01
+HAT = "these are the diagonal elements of the hat matrix H = A (A^T A)^-1 A^T; Qvv = I - H."
 
 
 @register("12.1")
 def _t1():
-    names, Q = _layout()
-    j, i = names.index("2010"), names.index("1011")
-    q = Q[j, j]
+    names, xy = molnar("E", b, d)
+    q = qvv_summary(xy, b, c).qii
     return {
-        "kept": Expect(q, rtol=1e-9, mistakes=(
-            Mistake(1 - q, "that is the part swallowed by the adjustment (the hat-matrix diagonal), not the part kept."),
-            Mistake(np.sqrt(q), "the share kept in the own residual is q_jj itself (v_j = q_jj x blunder), not its square root."),
-        )),
-        "absorbed": Expect(1 - q, rtol=1e-9, mistakes=(
-            Mistake(q, "that is the part that stays in the residual; the absorbed part is 1 - q_jj."),
-        )),
-        "kept_1011": Expect(Q[i, j], rtol=1e-9, atol=1e-12, mistakes=(
-            Mistake(Q[i, i], "that is the diagonal element of 1011; the effect of a blunder in 2010 on 1011 is q_ij."),
+        "q_E": Expect(q, "array", rtol=1e-8, atol=1e-10, mistakes=(Mistake(1 - q, HAT),)),
+        "r_E": Expect(float(len(names) - 5), rtol=1e-9, mistakes=(
+            Mistake(float(len(names)), "that is n; the trace of Qvv is the redundancy r = n - u."),
+            Mistake(5.0, "that is u, the trace of the hat matrix; the trace of Qvv is r = n - u."),
         )),
     }
 
 
 @register("12.2")
 def _t2():
-    t = printed_tables()["2.2"]
-    v, sq = np.asarray(t["v"], float), np.asarray(t["sqrt_q"], float)
-    vbar = v / sq
-    vm = leave_one_out_residuals_batch(t["v"], np.diag(np.square(t["sqrt_q"])))
-    names = list(t["names"])
+    names, xy = molnar("F2", b, d)
+    res = adjust(normal_case_design_matrix(xy, b, c), np.zeros(len(names)))
+    q = res.redundancy_numbers
+    mdb = res.minimal_detectable_blunder(sigma, k=3)
     return {
-        "v_bar": Expect(vbar, "array", rtol=1e-9, mistakes=(
-            Mistake(v / sq**2, "that is v / q: the left-out residual; the scaled residual divides by sqrt(q)."),
-            Mistake(v * sq, "(2.4) divides by sqrt(q); you multiplied."),
+        "nabla_min": Expect(mdb, "array", rtol=1e-6, mistakes=(
+            Mistake(3 * sigma / q, "(2.14) divides by the square root of q_ii."),
+            Mistake(3 * sigma * np.sqrt(q), "(2.14) divides by sqrt(q_ii); you multiplied."),
+            Mistake(3 * sigma / np.sqrt(1 - q), "you used 1 - q_ii (the hat-matrix diagonal) instead of q_ii."),
         )),
-        "v_minus": Expect(vm, "array", rtol=1e-9, mistakes=(
-            Mistake(vbar, "that is the scaled residual v / sqrt(q) (2.4), not the left-out residual v / q (2.6)."),
-        )),
-        "worst": Expect(names[int(np.argmax(np.abs(vbar)))], "name", mistakes=(
-            Mistake(names[int(np.argmax(np.abs(v)))], "that is the point of the largest |v|, not of the largest |v_bar|."),
+        "worst": Expect(names[int(np.argmax(mdb))], "name", mistakes=(
+            Mistake(names[int(np.argmin(mdb))], "that point has the smallest minimal detectable blunder: it is the best checked."),
         )),
     }
 
 
 @register("12.3")
 def _t3():
-    ref = f_test_sigma0(0.023, 0.01, 3)
+    names, xy = molnar("F2", b, d)
+    candidates = {"1011": (45.0, 90.0), "1021": (45.0, 45.0), "1031": (45.0, 0.0),
+                  "1020": (0.0, 45.0), "2020": (90.0, 45.0)}
+    smallest = {k: qvv_summary(np.vstack([xy, p]), b, c).qii.min() for k, p in candidates.items()}
+    best = max(smallest, key=smallest.get)
     return {
-        "ratio": Expect(ref.ratio, rtol=1e-9, mistakes=(
-            Mistake(0.023 / 0.01, "the F test compares variances: square both standard errors."),
+        "best": Expect(best, "name", mistakes=(
+            Mistake(min(smallest, key=smallest.get), "that candidate makes the smallest q_ii smallest, not largest."),
         )),
-        "F_crit": Expect(ref.critical, rtol=1e-9, mistakes=(
-            Mistake(stats.chi2.ppf(0.95, 3), "that is the chi-square quantile; F with infinite second degrees of freedom is chi2_f / f: divide by f."),
-            Mistake(stats.chi2.ppf(0.975, 3) / 3, "the F test of sigma0 is one-sided: use the 95 % quantile."),
-            Mistake(stats.chi2.ppf(0.95, 8) / 8, "the degrees of freedom are the redundancy r = 3, not n."),
-        )),
-        "rejected": Expect(bool(ref.rejected), "bool", hint="Compare the ratio with the critical value."),
+        "q_min_best": Expect(smallest[best], rtol=1e-6),
     }
 
 
 @register("12.4")
 def _t4():
-    names, Q = _layout()
-    sq = np.sqrt(np.diag(Q))
-    wrong_v, wrong_vbar = [], []
-    for j, name in enumerate(names):
-        col = np.abs(Q[:, j])
-        if np.argmax(col) != j:
-            wrong_v.append(name)
-        vb = col / sq
-        if np.sum(vb >= vb[j] * (1 - 1e-3)) > 1:
-            wrong_vbar.append(name)
-    return {
-        "wrong_v": Expect(wrong_v, "names"),
-        "wrong_vbar": Expect(wrong_vbar, "names"),
-    }
+    names, xy = molnar("C", b, d)
+    A, l, _ = simulate_parallaxes(xy, b, c, sigma=sigma, seed=4, blunder=(6, 0.08))
+    res = adjust(A, l)
+    pair = [5, 6]
+    keep = ~np.isin(np.arange(len(names)), pair)
+    x_minus = adjust(A[keep], l[keep]).x
+    single = res.v[pair] / np.diag(res.Qvv)[pair]
+    return {"v_minus_pair": Expect(A[pair] @ x_minus - l[pair], "array", rtol=1e-8, mistakes=(
+        Mistake(single, "that is the single-point formula v_i / q_ii for each point; a pair needs the inverse of its 2x2 block of Qvv."),
+        Mistake(res.v[pair], "those are the residuals of the full adjustment; both points must be left out."),
+        Mistake(np.linalg.solve(res.Qvv[np.ix_(pair, pair)], res.v[pair][::-1]), "the residuals are in the wrong order: v of 2010 first, then 2020."),
+    ))}
+
+
+@register("12.5")
+def _t5():
+    names, xy = molnar("D", b, d)
+    A = normal_case_design_matrix(xy, b, c)
+    Q = np.eye(len(names)) - A @ np.linalg.solve(A.T @ A, A.T)
+    i, j = names.index("1030"), names.index("2030")
+    rho = float(Q[i, j] / np.sqrt(Q[i, i] * Q[j, j]))
+    return {"rho_pair": Expect(rho, rtol=1e-6, mistakes=(
+        Mistake(float(Q[i, j]), "that is q_ij itself; the correlation divides by sqrt(q_ii q_jj)."),
+    ))}

@@ -1,88 +1,88 @@
-"""Exercise 13 · comparing blunder indicators (Molnár 2.2.3.1.3, Table 2.6)."""
-import math
-
+"""Exercise 13 · error absorption and scaled residuals (Molnár 2.2.3.1.2, tables 2.2-2.8)."""
 import numpy as np
 from scipy import stats
 
-from numphot.data import printed_table_2_6
-from numphot.experiments import asymptotic_mistake_rates, layout_qvv, table_2_6, table_2_6_intervals
-from numphot.significance import baarda_delta0, minimal_detectable_blunder
+from numphot.blunders import leave_one_out_residuals_batch
+from numphot.data import printed_tables
+from numphot.experiments import layout_qvv
+from numphot.significance import f_test_sigma0
 from numphot.checks._core import Expect, Mistake, register
 
-z = stats.norm.ppf(0.975)
+
+def _layout():
+    names, Q = layout_qvv("E")
+    return list(names), np.asarray(Q, float)
 
 
 @register("13.1")
 def _t1():
-    printed = printed_table_2_6()
-    k, n = int(printed["E"]["max_abs_scaled"][2]), int(printed["E"]["n"])
-    ref = stats.binomtest(k, n).proportion_ci(0.95, method="wilson")
-    p = k / n
-    wald = z * math.sqrt(p * (1 - p) / n)
+    names, Q = _layout()
+    j, i = names.index("2010"), names.index("1011")
+    q = Q[j, j]
     return {
-        "lo": Expect(ref.low, rtol=1e-9, mistakes=(Mistake(p - wald, "that is the Wald interval p +- z sqrt(p(1-p)/n); use Wilson's formula."),
-                                                     Mistake(ref.high, "lo and hi are swapped."))),
-        "hi": Expect(ref.high, rtol=1e-9, mistakes=(Mistake(p + wald, "that is the Wald interval p +- z sqrt(p(1-p)/n); use Wilson's formula."),
-                                                      Mistake(ref.low, "lo and hi are swapped."))),
+        "kept": Expect(q, rtol=1e-9, mistakes=(
+            Mistake(1 - q, "that is the part swallowed by the adjustment (the hat-matrix diagonal), not the part kept."),
+            Mistake(np.sqrt(q), "the share kept in the own residual is q_jj itself (v_j = q_jj x blunder), not its square root."),
+        )),
+        "absorbed": Expect(1 - q, rtol=1e-9, mistakes=(
+            Mistake(q, "that is the part that stays in the residual; the absorbed part is 1 - q_jj."),
+        )),
+        "kept_1011": Expect(Q[i, j], rtol=1e-9, atol=1e-12, mistakes=(
+            Mistake(Q[i, i], "that is the diagonal element of 1011; the effect of a blunder in 2010 on 1011 is q_ij."),
+        )),
     }
 
 
 @register("13.2")
 def _t2():
-    n = int(math.ceil(z**2 * 0.2 * 0.8 / 0.02**2))
-    return {"n_needed": Expect(n, "int", mistakes=(
-        Mistake(int(math.ceil(z**2 * 0.2 * 0.8 / 0.04**2)), "h is the half-width of the interval (2 points), not its full width."),
-        Mistake(int(math.ceil(1.645**2 * 0.2 * 0.8 / 0.02**2)), "a 95 % two-sided interval needs z = 1.96, not the one-sided 1.645."),
-        Mistake(int(math.ceil(z * 0.2 * 0.8 / 0.02**2)), "z enters squared."),
-    ))}
+    t = printed_tables()["2.2"]
+    v, sq = np.asarray(t["v"], float), np.asarray(t["sqrt_q"], float)
+    vbar = v / sq
+    vm = leave_one_out_residuals_batch(t["v"], np.diag(np.square(t["sqrt_q"])))
+    names = list(t["names"])
+    return {
+        "v_bar": Expect(vbar, "array", rtol=1e-9, mistakes=(
+            Mistake(v / sq**2, "that is v / q: the left-out residual; the scaled residual divides by sqrt(q)."),
+            Mistake(v * sq, "(2.4) divides by sqrt(q); you multiplied."),
+        )),
+        "v_minus": Expect(vm, "array", rtol=1e-9, mistakes=(
+            Mistake(vbar, "that is the scaled residual v / sqrt(q) (2.4), not the left-out residual v / q (2.6)."),
+        )),
+        "worst": Expect(names[int(np.argmax(np.abs(vbar)))], "name", mistakes=(
+            Mistake(names[int(np.argmax(np.abs(v)))], "that is the point of the largest |v|, not of the largest |v_bar|."),
+        )),
+    }
 
 
 @register("13.3")
 def _t3():
-    names, Q = layout_qvv("C")
-    names = list(names)
-    top = np.argmax(np.abs(Q), axis=0)
-    blamed = {names[j]: names[i] for j, i in enumerate(top) if i != j}
-    top_signed = np.argmax(Q, axis=0)
+    ref = f_test_sigma0(0.023, 0.01, 3)
     return {
-        "plateau_v": Expect(asymptotic_mistake_rates(Q)["max_abs_v"], rtol=1e-9, mistakes=(
-            Mistake(float(np.mean(top_signed != np.arange(len(names)))), "take the absolute values of the column before looking for its largest entry."),
+        "ratio": Expect(ref.ratio, rtol=1e-9, mistakes=(
+            Mistake(0.023 / 0.01, "the F test compares variances: square both standard errors."),
         )),
-        "blamed": Expect(blamed, "mapping", mistakes=(
-            Mistake({v: k for k, v in blamed.items()}, "keys and values are swapped: map the blundered point to the point blamed."),
+        "F_crit": Expect(ref.critical, rtol=1e-9, mistakes=(
+            Mistake(stats.chi2.ppf(0.95, 3), "that is the chi-square quantile; F with infinite second degrees of freedom is chi2_f / f: divide by f."),
+            Mistake(stats.chi2.ppf(0.975, 3) / 3, "the F test of sigma0 is one-sided: use the 95 % quantile."),
+            Mistake(stats.chi2.ppf(0.95, 8) / 8, "the degrees of freedom are the redundancy r = 3, not n."),
         )),
+        "rejected": Expect(bool(ref.rejected), "bool", hint="Compare the ratio with the critical value."),
     }
 
 
 @register("13.4")
 def _t4():
-    names, Q = layout_qvv("E")
-    names = list(names)
-    d0 = baarda_delta0(0.001, 0.80)[1]
-    mdb = minimal_detectable_blunder(Q, 0.01, alpha=0.001, beta=0.80)
-    q = np.diag(Q)
+    names, Q = _layout()
+    sq = np.sqrt(np.diag(Q))
+    wrong_v, wrong_vbar = [], []
+    for j, name in enumerate(names):
+        col = np.abs(Q[:, j])
+        if np.argmax(col) != j:
+            wrong_v.append(name)
+        vb = col / sq
+        if np.sum(vb >= vb[j] * (1 - 1e-3)) > 1:
+            wrong_vbar.append(name)
     return {
-        "delta0": Expect(d0, rtol=1e-9, mistakes=(
-            Mistake(stats.norm.ppf(1 - 0.001) + stats.norm.ppf(0.80), "the w-test is two-sided: use z of 1 - alpha/2."),
-            Mistake(stats.norm.ppf(1 - 0.001 / 2) + stats.norm.ppf(0.20), "the power term is z of beta = 0.80 (positive), not of 1 - beta."),
-        )),
-        "mdb": Expect(mdb, "array", rtol=1e-9, mistakes=(
-            Mistake(d0 * 0.01 / q, "divide by the square root of q_ii."),
-            Mistake(d0 * 0.01 / np.sqrt(1 - q), "you used 1 - q_ii (the hat-matrix diagonal) instead of q_ii."),
-        )),
-        "weakest": Expect([nm for nm, m in zip(names, mdb, strict=True) if m > mdb.max() - 0.001], "names", mistakes=(
-            Mistake([nm for nm, m in zip(names, mdb, strict=True) if m < mdb.min() + 0.001], "those are the strongest points (smallest mdb)."),
-        )),
+        "wrong_v": Expect(wrong_v, "names"),
+        "wrong_vbar": Expect(wrong_vbar, "names"),
     }
-
-
-@register("13.5")
-def _t5():
-    sizes = np.arange(3, 16)
-    tab = table_2_6(layouts=("C",), blunders=sizes, trials=50, seed=1)
-    hi = table_2_6_intervals(tab, trials=50)["C"]["max_abs_scaled"][1]
-    ok = hi < 0.05
-    safe = int(next(s for i, s in enumerate(sizes) if ok[i:].all()))
-    first = int(next(s for i, s in enumerate(sizes) if ok[i]))
-    mistakes = (Mistake(first, "that is the first size below 5 %, but the bound rises above 5 % again later: it must stay below."),) if first != safe else ()
-    return {"safe_from": Expect(safe, "int", mistakes=mistakes)}

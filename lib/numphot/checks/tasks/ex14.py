@@ -1,79 +1,88 @@
-"""Exercise 14 · capstone: a self-checking strip (Molnár 1-2, App. I-III)."""
-import dataclasses
-from functools import cache
+"""Exercise 14 · comparing blunder indicators (Molnár 2.2.3.1.3, Table 2.6)."""
+import math
 
 import numpy as np
+from scipy import stats
 
-from numphot.tolerances import mu_xy, mu_z, tolerance_relative_orientation
+from numphot.data import printed_table_2_6
+from numphot.experiments import asymptotic_mistake_rates, layout_qvv, table_2_6, table_2_6_intervals
+from numphot.significance import baarda_delta0, minimal_detectable_blunder
 from numphot.checks._core import Expect, Mistake, register
-from numphot.pipeline import PLANTED_FIDUCIALS, model, photo, planted_strip
-from numphot.pipeline_report import compare_with_truth, flagged
 
-t = 0.010
-
-
-@cache
-def data():
-    sim, camera, measurements = planted_strip()
-    return sim, camera, measurements, [photo(m, camera, t=t) for m in measurements]
+z = stats.norm.ppf(0.975)
 
 
 @register("14.1")
 def _t1():
-    t2, c2, p2 = 0.015, 152.67, 90.0
-    M = 2.9e6 / c2
+    printed = printed_table_2_6()
+    k, n = int(printed["E"]["max_abs_scaled"][2]), int(printed["E"]["n"])
+    ref = stats.binomtest(k, n).proportion_ci(0.95, method="wilson")
+    p = k / n
+    wald = z * math.sqrt(p * (1 - p) / n)
     return {
-        "M": Expect(M, rtol=1e-6, mistakes=(Mistake(3500.0 * 1000.0 / c2, "the flying height above the terrain is H - h, not H."),)),
-        "delta": Expect(tolerance_relative_orientation(t2), rtol=1e-9),
-        "mu_XY": Expect(mu_xy(t2, M), rtol=1e-6, mistakes=(
-            Mistake(3 * t2, "(2.18) grows with the scale beyond 1 : 3000; the scale term is missing."),
-        )),
-        "mu_Z": Expect(mu_z(t2, c2, p2), rtol=1e-9, mistakes=(
-            Mistake(5 * p2 / c2 * t2, "the ratio is c/p (principal distance over parallax), not p/c."),
-        )),
+        "lo": Expect(ref.low, rtol=1e-9, mistakes=(Mistake(p - wald, "that is the Wald interval p +- z sqrt(p(1-p)/n); use Wilson's formula."),
+                                                     Mistake(ref.high, "lo and hi are swapped."))),
+        "hi": Expect(ref.high, rtol=1e-9, mistakes=(Mistake(p + wald, "that is the Wald interval p +- z sqrt(p(1-p)/n); use Wilson's formula."),
+                                                      Mistake(ref.low, "lo and hi are swapped."))),
     }
 
 
 @register("14.2")
 def _t2():
-    sim, camera, measurements, photos = data()
-    fid = measurements[2].fiducials - np.array([[0.0, 0.0], PLANTED_FIDUCIALS[(3, 2)], [0.0, 0.0], [0.0, 0.0]])
-    clean3 = photo(dataclasses.replace(measurements[2], fiducials=fid), camera, t=t)
-    tx, tc = photos[2].fiducials.torsion_x, clean3.fiducials.torsion_x
-    k = (tx - tc) / 0.05
-    return {
-        "torsion_x": Expect(tx, rtol=1e-9),
-        "torsion_clean": Expect(tc, rtol=1e-9, mistakes=(
-            Mistake(2 * tx - tc, "you added the planted error instead of subtracting it (the torsion is linear in it)."),
-        )),
-        "k": Expect(k, rtol=1e-6),
-        "e_min": Expect(3 * t / abs(k), rtol=1e-6, mistakes=(Mistake(t / abs(k), "PHOTO flags at 3 t, not at t."),)),
-    }
-
-
-@cache
-def _run(blunders):
-    sim, camera, ms = planted_strip(blunders=dict(blunders), reading_blunders={}, fiducial_blunders={})
-    return sim, model([photo(m, camera, t=t) for m in ms], camera, t=t)
+    n = int(math.ceil(z**2 * 0.2 * 0.8 / 0.02**2))
+    return {"n_needed": Expect(n, "int", mistakes=(
+        Mistake(int(math.ceil(z**2 * 0.2 * 0.8 / 0.04**2)), "h is the half-width of the interval (2 points), not its full width."),
+        Mistake(int(math.ceil(1.645**2 * 0.2 * 0.8 / 0.02**2)), "a 95 % two-sided interval needs z = 1.96, not the one-sided 1.645."),
+        Mistake(int(math.ceil(z * 0.2 * 0.8 / 0.02**2)), "z enters squared."),
+    ))}
 
 
 @register("14.3")
 def _t3():
-    sim_x, res_x = _run((((2, "1031"), (0.10, 0.0)),))
-    n_flags = sum(len(v) for v in flagged(res_x.photos, res_x).values())
-    names, d, _ = compare_with_truth(res_x, dict(zip(sim_x.names, sim_x.ground, strict=True)))
-    i = list(names).index("1031")
+    names, Q = layout_qvv("C")
+    names = list(names)
+    top = np.argmax(np.abs(Q), axis=0)
+    blamed = {names[j]: names[i] for j, i in enumerate(top) if i != j}
+    top_signed = np.argmax(Q, axis=0)
     return {
-        "n_flags": Expect(n_flags, "int"),
-        "dZ_1031": Expect(d[i, 2], rtol=1e-6, mistakes=(Mistake(d[i, 1], "that is the Y error; Z is the third coordinate."),)),
+        "plateau_v": Expect(asymptotic_mistake_rates(Q)["max_abs_v"], rtol=1e-9, mistakes=(
+            Mistake(float(np.mean(top_signed != np.arange(len(names)))), "take the absolute values of the column before looking for its largest entry."),
+        )),
+        "blamed": Expect(blamed, "mapping", mistakes=(
+            Mistake({v: k for k, v in blamed.items()}, "keys and values are swapped: map the blundered point to the point blamed."),
+        )),
     }
 
 
 @register("14.4")
 def _t4():
-    _, res_y = _run((((5, "4020"), (0.0, 0.05)),))
-    f = flagged(res_y.photos, res_y)
-    hits = [k for k, v in f.items() if any((x[1] if isinstance(x, tuple) else x) == "4020" for x in v)]
-    return {"stage_y": Expect(hits[0], "name", mistakes=(
-        Mistake("connection", "that is where the x error of the chapter was caught; a y error shows earlier."),
-    ))}
+    names, Q = layout_qvv("E")
+    names = list(names)
+    d0 = baarda_delta0(0.001, 0.80)[1]
+    mdb = minimal_detectable_blunder(Q, 0.01, alpha=0.001, beta=0.80)
+    q = np.diag(Q)
+    return {
+        "delta0": Expect(d0, rtol=1e-9, mistakes=(
+            Mistake(stats.norm.ppf(1 - 0.001) + stats.norm.ppf(0.80), "the w-test is two-sided: use z of 1 - alpha/2."),
+            Mistake(stats.norm.ppf(1 - 0.001 / 2) + stats.norm.ppf(0.20), "the power term is z of beta = 0.80 (positive), not of 1 - beta."),
+        )),
+        "mdb": Expect(mdb, "array", rtol=1e-9, mistakes=(
+            Mistake(d0 * 0.01 / q, "divide by the square root of q_ii."),
+            Mistake(d0 * 0.01 / np.sqrt(1 - q), "you used 1 - q_ii (the hat-matrix diagonal) instead of q_ii."),
+        )),
+        "weakest": Expect([nm for nm, m in zip(names, mdb, strict=True) if m > mdb.max() - 0.001], "names", mistakes=(
+            Mistake([nm for nm, m in zip(names, mdb, strict=True) if m < mdb.min() + 0.001], "those are the strongest points (smallest mdb)."),
+        )),
+    }
+
+
+@register("14.5")
+def _t5():
+    sizes = np.arange(3, 16)
+    tab = table_2_6(layouts=("C",), blunders=sizes, trials=50, seed=1)
+    hi = table_2_6_intervals(tab, trials=50)["C"]["max_abs_scaled"][1]
+    ok = hi < 0.05
+    safe = int(next(s for i, s in enumerate(sizes) if ok[i:].all()))
+    first = int(next(s for i, s in enumerate(sizes) if ok[i]))
+    mistakes = (Mistake(first, "that is the first size below 5 %, but the bound rises above 5 % again later: it must stay below."),) if first != safe else ()
+    return {"safe_from": Expect(safe, "int", mistakes=mistakes)}

@@ -1,0 +1,79 @@
+"""Exercise 15 · capstone: a self-checking strip (Molnár 1-2, App. I-III)."""
+import dataclasses
+from functools import cache
+
+import numpy as np
+
+from numphot.tolerances import mu_xy, mu_z, tolerance_relative_orientation
+from numphot.checks._core import Expect, Mistake, register
+from numphot.pipeline import PLANTED_FIDUCIALS, model, photo, planted_strip
+from numphot.pipeline_report import compare_with_truth, flagged
+
+t = 0.010
+
+
+@cache
+def data():
+    sim, camera, measurements = planted_strip()
+    return sim, camera, measurements, [photo(m, camera, t=t) for m in measurements]
+
+
+@register("15.1")
+def _t1():
+    t2, c2, p2 = 0.015, 152.67, 90.0
+    M = 2.9e6 / c2
+    return {
+        "M": Expect(M, rtol=1e-6, mistakes=(Mistake(3500.0 * 1000.0 / c2, "the flying height above the terrain is H - h, not H."),)),
+        "delta": Expect(tolerance_relative_orientation(t2), rtol=1e-9),
+        "mu_XY": Expect(mu_xy(t2, M), rtol=1e-6, mistakes=(
+            Mistake(3 * t2, "(2.18) grows with the scale beyond 1 : 3000; the scale term is missing."),
+        )),
+        "mu_Z": Expect(mu_z(t2, c2, p2), rtol=1e-9, mistakes=(
+            Mistake(5 * p2 / c2 * t2, "the ratio is c/p (principal distance over parallax), not p/c."),
+        )),
+    }
+
+
+@register("15.2")
+def _t2():
+    sim, camera, measurements, photos = data()
+    fid = measurements[2].fiducials - np.array([[0.0, 0.0], PLANTED_FIDUCIALS[(3, 2)], [0.0, 0.0], [0.0, 0.0]])
+    clean3 = photo(dataclasses.replace(measurements[2], fiducials=fid), camera, t=t)
+    tx, tc = photos[2].fiducials.torsion_x, clean3.fiducials.torsion_x
+    k = (tx - tc) / 0.05
+    return {
+        "torsion_x": Expect(tx, rtol=1e-9),
+        "torsion_clean": Expect(tc, rtol=1e-9, mistakes=(
+            Mistake(2 * tx - tc, "you added the planted error instead of subtracting it (the torsion is linear in it)."),
+        )),
+        "k": Expect(k, rtol=1e-6),
+        "e_min": Expect(3 * t / abs(k), rtol=1e-6, mistakes=(Mistake(t / abs(k), "PHOTO flags at 3 t, not at t."),)),
+    }
+
+
+@cache
+def _run(blunders):
+    sim, camera, ms = planted_strip(blunders=dict(blunders), reading_blunders={}, fiducial_blunders={})
+    return sim, model([photo(m, camera, t=t) for m in ms], camera, t=t)
+
+
+@register("15.3")
+def _t3():
+    sim_x, res_x = _run((((2, "1031"), (0.10, 0.0)),))
+    n_flags = sum(len(v) for v in flagged(res_x.photos, res_x).values())
+    names, d, _ = compare_with_truth(res_x, dict(zip(sim_x.names, sim_x.ground, strict=True)))
+    i = list(names).index("1031")
+    return {
+        "n_flags": Expect(n_flags, "int"),
+        "dZ_1031": Expect(d[i, 2], rtol=1e-6, mistakes=(Mistake(d[i, 1], "that is the Y error; Z is the third coordinate."),)),
+    }
+
+
+@register("15.4")
+def _t4():
+    _, res_y = _run((((5, "4020"), (0.0, 0.05)),))
+    f = flagged(res_y.photos, res_y)
+    hits = [k for k, v in f.items() if any((x[1] if isinstance(x, tuple) else x) == "4020" for x in v)]
+    return {"stage_y": Expect(hits[0], "name", mistakes=(
+        Mistake("connection", "that is where the x error of the chapter was caught; a y error shows earlier."),
+    ))}
