@@ -432,7 +432,7 @@ def report(s, machine, versions, checks, p1, p2, p3, p4, p5, methods, missing, e
             "squares no larger than at the minimum scipy finds from the truth. *largest deviation*: from "
             "the truth (noise-free) or from scipy's minimum where both reached the same sum of squares.\n")
         add(p6["random_table"])
-        add("\n" + "For Molnár's iteration with noise, *silent wrong* counts its fixed points that are not the least-squares minimum: (1.21) balances a simplified equation, so its sum of squares is a little larger than the minimum (the elements differ by a small fraction of a standard deviation, chapter 07, section 13); noise-free, the 4 wrong ones at ±0.15 rad are fixed points 0.45-0.86 rad from the truth." + "\n")
+        add("\n" + "For Molnár's iteration with noise, *silent wrong* counts its fixed points that are not the least-squares minimum: (1.21) balances a simplified equation, so its sum of squares is a little larger than the minimum (the elements differ by a small fraction of a standard deviation, chapter 08, section 7); noise-free, the 4 wrong ones at ±0.15 rad are fixed points 0.45-0.86 rad from the truth." + "\n")
     add("\n## What limits the numbers\n")
     add(limits(p1, p2, p3, p5))
     return "\n".join(L) + "\n"

@@ -37,8 +37,8 @@ def _cells(path):
     return nbformat.read(path, as_version=4).cells
 
 
-def test_all_fifteen_chapters_and_the_bibliography():
-    assert [p.name[:2] for p in CHAPTERS] == [f"{k:02d}" for k in range(16) if k != 8]  # chapter 08 comes with the split of 07
+def test_all_sixteen_chapters_and_the_bibliography():
+    assert [p.name[:2] for p in CHAPTERS] == [f"{k:02d}" for k in range(16)]
     assert len(ENTRIES) >= 11
     for author, anchors in AUTHORS.items():
         assert all(a in ENTRIES for a in anchors), author

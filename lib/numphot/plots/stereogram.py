@@ -1,4 +1,4 @@
-"""Pictures of relative orientation by a normal stereogram (chapter 07, Molnár 1.1-1.21).
+"""Pictures of relative orientation by a normal stereogram (chapters 07-08, Molnár 1.1-1.22).
 
 Presentation only: the numbers come from :mod:`numphot.stereogram`; every function draws
 into matplotlib axes that the caller made.
