@@ -97,8 +97,11 @@ def test_placeholder_says_no_value_yet():
         ("14.2", "n_needed", lambda e: e["n_needed"].value + 1, "off by one"),
         ("14.2", "n_needed", lambda e: e["n_needed"].mistakes[0].value, "half-width"),
         ("02.6", "r_corner", lambda e: e["r_corner"].mistakes[0].value, "hat matrix"),
-        ("07.3", "X_model", lambda e: e["X_model"].value[:, ::-1].copy()[:, ::-1] * 1000, "1000"),  # units
-        ("07.1", "A1", lambda e: e["A1"].value.T, "transposed"),
+        ("08.3", "X_model", lambda e: e["X_model"].value[:, ::-1].copy()[:, ::-1] * 1000, "1000"),  # units
+        ("08.1", "A1", lambda e: e["A1"].value.T, "transposed"),
+        ("07.1", "py0", lambda e: -e["py0"].value, "remainder y-parallax (1.8) is y' - y''_0"),  # v for p_y0
+        ("07.1", "sigma0", lambda e: e["sigma0"].mistakes[0].value, "redundancy r = n - 5"),  # n vs r
+        ("07.2", "x0_113", lambda e: e["x0_113"].mistakes[0].value, "not y' / y''_0"),       # factor inverted
         ("15.1", "M", lambda e: e["M"].value / 1000, "1/1000"),
         ("04.1", "mu15", lambda e: e["mu15"].mistakes[0].value, "divided [vv] by n"),
     ],
@@ -176,5 +179,5 @@ def test_every_exercise_has_at_least_three_checked_tasks():
     per = {}
     for t in task_ids():
         per.setdefault(t.split(".")[0], []).append(t)
-    assert sorted(per) == [f"{k:02d}" for k in range(1, 16) if k != 8]  # exercise 08 comes with the split of 07
+    assert sorted(per) == [f"{k:02d}" for k in range(1, 16)]
     assert all(len(v) >= 3 for v in per.values()), {k: len(v) for k, v in per.items()}

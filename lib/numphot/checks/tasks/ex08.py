@@ -1,0 +1,80 @@
+"""Exercise 08 · solving the relative orientation: Molnár's iteration (1.21), the model (1.22), Q_vv."""
+from functools import cache
+
+import numpy as np
+
+from numphot import stereogram as st
+from numphot.orientation import relative_orientation, relor_sample
+from numphot.checks._core import Expect, Mistake, register
+
+
+@cache
+def data():
+    d = relor_sample()
+    names, left, right, c = d["names"], d["left"], d["right"], d["c"]
+    ro = relative_orientation(left, right, c, names=names, method="molnar")   # the iteration of Tasks 1-2
+    return list(names), np.asarray(left, float), np.asarray(right, float), float(c), ro
+
+
+@register("08.1")
+def _t1():
+    names, left, right, c, ro = data()
+    A, l = st.observation_equations(left, right, c)
+    h = ro.history[0]
+    x1 = np.array([h.domega, h.dphi, h.dkappa, h.tan_tau, h.tan_nu])
+    return {
+        "A1": Expect(A, "array", rtol=1e-9, atol=1e-12),
+        "l1": Expect(l, "array", rtol=1e-9, atol=1e-12, mistakes=(
+            Mistake(-l, "the absolute term of (1.21) is y' - y''_t (left minus right)."),
+        )),
+        "x1": Expect(x1, "array", rtol=1e-9, atol=1e-13),
+    }
+
+
+@register("08.2")
+def _t2():
+    names, left, right, c, ro = data()
+    return {
+        "elements": Expect(np.asarray(ro.elements, float), "array", rtol=1e-8, atol=1e-11),
+        "n_iter": Expect(float(ro.iterations), atol=1.0, generic=False),
+    }
+
+
+@register("08.3")
+def _t3():
+    names, left, right, c, ro = data()
+    xy0, rt = st.normal_stereogram(ro, left, right)
+    px0 = left[:, 0] - xy0[:, 0]
+    X = st.model_coordinates(ro, left, right)
+    Bx = st.default_Bx(px0)
+    m = Bx / px0
+    return {
+        "px0": Expect(px0, "array", rtol=1e-9, mistakes=(
+            Mistake(left[:, 0] - rt[:, 0], "that is x' - x''_t; the horizontal parallax of the normal stereogram uses x''_0 (1.14)."),
+        )),
+        "Bx": Expect(Bx, rtol=1e-12, mistakes=(
+            Mistake(float(np.mean(px0)), "that is the plain mean parallax; program MODEL has its own convention for the base (1.2.2.5, st.default_Bx)."),
+        )),
+        "X_model": Expect(X, "array", rtol=1e-8, mistakes=(
+            Mistake(np.column_stack([m * left[:, 0], m * left[:, 1], -m * c]), "Y of (1.22) is the mean of y' and y''_0."),
+            Mistake(np.column_stack([m * left[:, 0], m * (left[:, 1] + xy0[:, 1]) / 2, m * c]), "Z is -c times the scale: the model lies below the projection centre."),
+        )),
+    }
+
+
+@register("08.4")
+def _t4():
+    names, left, right, c, ro = data()
+    A, _ = st.observation_equations(left, ro.right_t, c)
+    Q = np.eye(len(names)) - A @ np.linalg.solve(A.T @ A, A.T)
+    return {
+        "predict_rank": Expect(1, "int", mistakes=(
+            Mistake(6, "Qvv is n x n, but its rank is the redundancy r = n - u."),
+            Mistake(5, "that is the number of unknowns u; the rank of Qvv is r = n - u."),
+        )),
+        "q_diag": Expect(np.diag(Q), "array", rtol=1e-6, atol=1e-10, mistakes=(
+            Mistake(1 - np.diag(Q), "these are the diagonal elements of the hat matrix H; Qvv = I - H."),
+        )),
+        "rank_Qvv": Expect(1, "int"),
+        "ratio": Expect(Q[0] / Q[0, 0], "array", rtol=1e-6, atol=1e-9),
+    }
