@@ -48,7 +48,7 @@ def test_bad_input_is_named(call, what):
 
 def test_no_scipy_stats_for_the_tests_and_the_exercise_checks():
     # one quantile must not cost the 0.7 s of scipy.stats in a notebook
-    code = ("import sys, numphot.significance, numphot.experiments, numphot.checks.tasks.ex12, "
-            "numphot.checks.tasks.ex13; print('scipy.stats' in sys.modules)")
+    code = ("import sys, numphot.significance, numphot.experiments, numphot.checks.tasks.ex13, "
+            "numphot.checks.tasks.ex14; print('scipy.stats' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
