@@ -25,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["FOLDERS", "notebooks", "execute", "run_course", "figures", "explorer_layout", "time_explorer"]
+__all__ = ["FOLDERS", "FLOOR_CELLS", "notebooks", "execute", "floor", "run_course", "figures", "explorer_layout", "time_explorer"]
 
 FOLDERS = ("notebooks", "solutions", "exercises", "app")
 
@@ -75,6 +75,31 @@ def _cell_times(nb):
     return out
 
 
+#: What every notebook of a kind pays before its own content: a fresh kernel (start and stop),
+#: the imports and, for a chapter, the inline backend and one small figure.
+FLOOR_CELLS = {
+    "exercise or solution": ["import numpy as np\nfrom numphot.adjust import adjust\nfrom numphot.checks import check"],
+    "chapter": ["%matplotlib inline\nimport matplotlib.pyplot as plt\nimport numpy as np\nfrom numphot.adjust import adjust",
+                "fig, ax = plt.subplots(figsize=(4, 3))\nax.plot([0, 1], [0, 1])\nplt.show()"],
+}
+
+
+def floor(*, env=None, repeat=3):
+    """Median seconds of a notebook that has only the fixed part of each kind (:data:`FLOOR_CELLS`)."""
+    import tempfile
+
+    import nbformat
+    from nbformat.v4 import new_code_cell, new_notebook
+
+    out = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for kind, cells in FLOOR_CELLS.items():
+            path = Path(tmp) / "floor.ipynb"
+            nbformat.write(new_notebook(cells=[new_code_cell(c) for c in cells]), str(path))
+            out[kind] = statistics.median(execute(path, env=env)[0] for _ in range(repeat))
+    return out
+
+
 def run_course(root, *, env=None, log=print):
     """Execute every course notebook one after another; returns rows and the slowest cells.
 
@@ -91,7 +116,10 @@ def run_course(root, *, env=None, log=print):
         cells.extend((rel, i, t, src) for i, t, src in own)
         log(f"  {rel}: {dt:.1f} s {status}")
     cells.sort(key=lambda r: -r[2])
-    return {"notebooks": rows, "cells": cells, "total": sum(dt for _, dt, _ in rows)}
+    fl = floor(env=env)
+    chapters = sum(r[0].startswith("notebooks/") for r in rows)
+    fixed = chapters * fl["chapter"] + (len(rows) - chapters) * fl["exercise or solution"]
+    return {"notebooks": rows, "cells": cells, "total": sum(dt for _, dt, _ in rows), "floor": fl, "fixed": fixed}
 
 
 def figures(course):
@@ -106,6 +134,10 @@ def figures(course):
          "course.slowest_cell_s": round(slow[2], 2), "course.slowest_cell": f"{slow[0]} [{slow[1]}]",
          "course.cells_over_5s": sum(t > 5 for _, _, t, _ in course["cells"])}
     f.update({f"course.{k}_s": round(v, 1) for k, v in by_folder.items()})
+    f["course.floor_chapter_s"] = round(course["floor"]["chapter"], 2)
+    f["course.floor_exercise_s"] = round(course["floor"]["exercise or solution"], 2)
+    f["course.fixed_s"] = round(course["fixed"], 1)
+    f["course.content_s"] = round(course["total"] - course["fixed"], 1)
     return f
 def explorer_layout(n, b=90.0, d=90.0, seed=0):
     """``n`` points spread over the model area: a jittered grid of 3 columns (mm)."""
@@ -164,6 +196,9 @@ def main(argv=None):
     env.setdefault("OPENBLAS_NUM_THREADS", "1")
     course = run_course(root, env=env)
     print(f"total {course['total']:.1f} s for {len(course['notebooks'])} notebooks")
+    fl = course["floor"]
+    print(f"fixed part: {course['fixed']:.1f} s (a chapter {fl['chapter']:.2f} s, an exercise or solution "
+          f"{fl['exercise or solution']:.2f} s before its content); the content: {course['total'] - course['fixed']:.1f} s")
     print("slowest cells:")
     for rel, i, t, src in course["cells"][:10]:
         print(f"  {t:5.2f} s  {rel} [{i}]  {src}")

@@ -291,7 +291,8 @@ def part5(s, checks):
         import bench_solver
 
         bench_solver.write_results(co.figures(course))
-    return {"explorer": explorer, "notebooks": nbs, "cells": cells}
+    return {"explorer": explorer, "notebooks": nbs, "cells": cells,
+            "floor": course["floor"] if s["course"] else None, "fixed": course["fixed"] if s["course"] else None}
 
 
 # ----------------------------------------------------------------------------- report
@@ -415,8 +416,17 @@ def report(s, machine, versions, checks, p1, p2, p3, p4, p5, methods, missing, e
         add(f"\nNotebooks, executed one after another with nbclient (fresh kernel each, start-up included; "
             f"the kernels get the caller's environment, BLAS threads {USER_ENV.get('OPENBLAS_NUM_THREADS', 'default')}): "
             f"total **{total:.0f} s** for {len(p5['notebooks'])} notebooks.\n")
+        fl = p5["floor"]
+        add(f"\nOf these, **{p5['fixed']:.0f} s** are the fixed part every notebook pays before its content, measured on "
+            f"notebooks that contain nothing else (`bench_course.FLOOR_CELLS`): {fl['chapter']:.2f} s for a chapter (kernel start "
+            f"and stop, numpy, `numphot.adjust` with scipy.linalg, the inline backend and one small figure) and "
+            f"{fl['exercise or solution']:.2f} s for an exercise or solution (kernel, numpy, `numphot.adjust`, `numphot.checks`); "
+            f"the course's own content takes the remaining **{total - p5['fixed']:.0f} s**.\n")
         add(md_table(["notebook", "seconds", "status"], [[n, f"{dt:.1f}", st] for n, dt, st in p5["notebooks"]]
                      + [["**total**", f"**{total:.1f}**", ""]]))
+        add("\nThe slowest cells (the kernel's own timing, from its execute_input to its reply):\n")
+        add(md_table(["cell", "seconds", "first line"],
+                     [[f"{n} [{i}]", f"{t:.2f}", f"`{src}`"] for n, i, t, src in p5["cells"][:10]]))
     else:
         add("\nNotebooks not executed in this run (`--quick` or `--no-course`).\n")
     if p6 is not None:
@@ -488,7 +498,8 @@ def limits(p1, p2, p3, p5):
     if p5["notebooks"]:
         top = sorted(p5["notebooks"], key=lambda r: -r[1])[:3]
         notes.append("- **course**: the slowest notebooks are " + ", ".join(f"{n} ({dt:.1f} s)" for n, dt, _ in top)
-                     + "; about 1 s of every notebook is the kernel's start.")
+                     + f"; {p5['fixed']:.0f} s of the {sum(dt for _, dt, _ in p5['notebooks']):.0f} s are the fixed cost of "
+                     f"{len(p5['notebooks'])} fresh kernels and their imports.")
     return "\n".join(notes) + "\n"
 
 
