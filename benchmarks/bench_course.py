@@ -9,13 +9,11 @@ start (about what a student waits after "Restart and run all") and its shutdown,
 which is immediate, as nbval's is (a graceful shutdown adds about 0.2 s per notebook
 and nothing a student waits for).
 
-Explorer: :class:`numphot.widgets.qvv.QvvExplorer` on the Agg backend with 10, 25
-and 50 points; a point is moved ``repeat`` times with ``move_point`` and the
-explorer's own ``timings`` are collected: ``recompute``
-(:func:`numphot.layouts.qvv_summary`), ``artists`` (updating the artists and the
-readout) and ``draw_idle`` (on Agg a full render of the figure; ipympl renders
-with Agg in the kernel too, once the kernel is idle, and sends the picture to the
-browser, so this is also what a student waits for).
+Explorer: :class:`numphot.widgets.qvv.QvvExplorer` (bqplot) and, for comparison, the
+matplotlib baseline :class:`numphot.widgets.qvv_ipympl.QvvExplorerIpympl` on the Agg
+backend, with 10, 25 and 50 points; a point is moved ``repeat`` times with ``move_point``
+and the explorer's own ``timings`` are collected (:func:`time_explorer`). What the browser
+then does is measured by the browser tests (``widget.*`` in results.json).
 """
 from __future__ import annotations
 
@@ -150,35 +148,52 @@ def explorer_layout(n, b=90.0, d=90.0, seed=0):
     return [f"P{k + 1}" for k in range(n)], xy
 
 
-def time_explorer(n, *, repeat=100):
-    """Median seconds of recompute, artists and draw for ``n`` points."""
+def time_explorer(n, *, repeat=100, kind="bqplot"):
+    """Median seconds of one move of a point for ``n`` points, in the kernel.
+
+    ``kind="bqplot"``: :class:`numphot.widgets.qvv.QvvExplorer` (the course's explorer, drawn
+    in the browser): *recompute* (:func:`numphot.layouts.qvv_summary`) and *send* (new values
+    for the bqplot marks and the readout; the browser draws them). ``kind="ipympl"``:
+    :class:`numphot.widgets.qvv_ipympl.QvvExplorerIpympl` (the baseline drawn by matplotlib)
+    on the Agg backend: *recompute*, *artists* and *draw* (a full Agg render, which ipympl also
+    does in the kernel before it sends a picture).
+    """
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from numphot.widgets.qvv import QvvExplorer
-
+    if kind == "bqplot":
+        from numphot.widgets.qvv import QvvExplorer as Explorer
+        parts = ("recompute", "send")
+    elif kind == "ipympl":
+        from numphot.widgets.qvv_ipympl import QvvExplorerIpympl as Explorer
+        parts = ("recompute", "artists", "draw_idle")
+    else:
+        raise ValueError(f"kind={kind!r}: use 'bqplot' or 'ipympl'.")
     names, xy = explorer_layout(n)
-    ex = QvvExplorer(names, xy)
-    rec, art, drw, tot = [], [], [], []
+    ex = Explorer(names, xy)
+    got = {k: [] for k in parts}
+    tot = []
     for k in range(repeat):
         dx = 2.0 if k % 2 == 0 else -2.0
         p = ex.xy[0]
+        ex.timings = {}
         t0 = time.perf_counter()
         ex.move_point(names[0], p[0] + dx, p[1])
         tot.append(time.perf_counter() - t0)
         t = ex.timings
         if not t or ex.summary is None or ex.summary.n != n:
-            raise RuntimeError(f"the explorer did not update for {n} points: {ex.panel.message}")
-        ex.timings = {}
-        rec.append(t["recompute"])
-        art.append(t["artists"])
-        drw.append(t["draw_idle"])
-    plt.close(ex.fig)
+            raise RuntimeError(f"the {kind} explorer did not update for {n} points: {ex.panel.message}")
+        for key in parts:
+            got[key].append(t[key])
+    if getattr(ex, "fig", None) is not None and kind == "ipympl":
+        plt.close(ex.fig)
     med = statistics.median
-    return {"n": n, "repeat": repeat, "recompute": med(rec), "artists": med(art), "draw": med(drw),
-            "total": med(tot), "recompute_p90": float(np.percentile(rec, 90))}
+    out = {"kind": kind, "n": n, "repeat": repeat, "total": med(tot),
+           "recompute_p90": float(np.percentile(got["recompute"], 90))}
+    out.update({("draw" if key == "draw_idle" else key): med(v) for key, v in got.items()})
+    return out
 
 
 def main(argv=None):

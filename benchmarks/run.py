@@ -273,10 +273,11 @@ def part5(s, checks):
 
     log("part 5: course")
     explorer = [co.time_explorer(n, repeat=s["explorer_repeat"]) for n in (10, 25, 50)]
+    baseline = [co.time_explorer(n, repeat=s["explorer_repeat"], kind="ipympl") for n in (10, 25, 50)]
     e50 = explorer[-1]
-    checks.append(Check("5", "explorer recompute < 10 ms for 50 points", e50["recompute"] < 0.010,
-                        f"{e50['recompute'] * 1e3:.2f} ms (median; recompute + artists {(e50['recompute'] + e50['artists']) * 1e3:.2f} ms; "
-                        f"full Agg draw {e50['draw'] * 1e3:.0f} ms)"))
+    checks.append(Check("5", "explorer answers a move in < 10 ms for 50 points (kernel side)", e50["total"] < 0.010,
+                        f"{e50['total'] * 1e3:.2f} ms (median; recompute {e50['recompute'] * 1e3:.2f} ms, "
+                        f"send {e50['send'] * 1e3:.2f} ms; the matplotlib baseline {baseline[-1]['total'] * 1e3:.0f} ms)"))
     nbs, cells = [], []
     if s["course"]:
         course = co.run_course(ROOT, env=USER_ENV, log=log)
@@ -291,7 +292,7 @@ def part5(s, checks):
         import bench_solver
 
         bench_solver.write_results(co.figures(course))
-    return {"explorer": explorer, "notebooks": nbs, "cells": cells,
+    return {"explorer": explorer, "baseline": baseline, "notebooks": nbs, "cells": cells,
             "floor": course["floor"] if s["course"] else None, "fixed": course["fixed"] if s["course"] else None}
 
 
@@ -403,14 +404,18 @@ def report(s, machine, versions, checks, p1, p2, p3, p4, p5, methods, missing, e
     add(f"\nBatched is {p4['ratio']:,.0f}× faster per orientation.\n")
     # ---- part 5
     add("\n## 5. The course\n")
-    add("Q_vv explorer (`numphot.widgets.qvv.QvvExplorer`, Agg backend), one point moved "
-        f"{p5['explorer'][0]['repeat']} times, medians: *recompute* is `qvv_summary`, *artists* the update of "
-        "the artists and readout, *draw* a full Agg render (ipympl also renders with Agg in the kernel, so "
-        "this is the latency a student sees while dragging).\n")
-    add(md_table(["points", "recompute", "recompute p90", "artists", "draw (Agg)", "move_point total"],
+    add("Q_vv explorer (`numphot.widgets.qvv.QvvExplorer`, bqplot), one point moved "
+        f"{p5['explorer'][0]['repeat']} times, medians of the kernel's side: *recompute* is `qvv_summary`, *send* "
+        "the new values for the bqplot marks and the readout (the browser then draws them; the browser tests "
+        "measure that, `widget.*` in results.json). For comparison the matplotlib baseline "
+        "(`numphot.widgets.qvv_ipympl.QvvExplorerIpympl`, Agg backend): *artists* updates the artists, *draw* is "
+        "the full Agg render that ipympl also does in the kernel before it sends a picture.\n")
+    add(md_table(["points", "recompute", "recompute p90", "send", "move_point total", "baseline: artists",
+                  "baseline: draw (Agg)", "baseline: total"],
                  [[e["n"], f"{e['recompute'] * 1e3:.2f} ms", f"{e['recompute_p90'] * 1e3:.2f} ms",
-                   f"{e['artists'] * 1e3:.2f} ms", f"{e['draw'] * 1e3:.1f} ms", f"{e['total'] * 1e3:.1f} ms"]
-                  for e in p5["explorer"]]))
+                   f"{e['send'] * 1e3:.2f} ms", f"{e['total'] * 1e3:.2f} ms", f"{m['artists'] * 1e3:.2f} ms",
+                   f"{m['draw'] * 1e3:.1f} ms", f"{m['total'] * 1e3:.1f} ms"]
+                  for e, m in zip(p5["explorer"], p5["baseline"], strict=True)]))
     if p5["notebooks"]:
         total = sum(dt for _, dt, _ in p5["notebooks"])
         add(f"\nNotebooks, executed one after another with nbclient (fresh kernel each, start-up included; "
@@ -490,11 +495,10 @@ def limits(p1, p2, p3, p5):
         notes.append(f"- **residual diagnostics**: numphot and statsmodels agree to ~1e-12; for n = {big['n']} numphot "
                      f"takes {big['t_numphot'] * 1e3:.1f} ms, statsmodels {big['t_statsmodels'] * 1e3:.1f} ms{why}; "
                      f"brute force {big['t_brute'] * 1e3:.1f} ms.")
-    e50 = p5["explorer"][-1]
-    notes.append(f"- **Q_vv explorer**: the recompute takes {e50['recompute'] * 1e3:.1f} ms for 50 points, the Agg draw "
-                 f"{e50['draw'] * 1e3:.0f} ms. About half of the draw is text (a profile of one run): 50 point labels and "
-                 "the tick labels, laid out again on every move (the axis limits follow the points). Blitting the moving artists, or fewer labels, "
-                 "would make dragging smooth.")
+    e50, m50 = p5["explorer"][-1], p5["baseline"][-1]
+    notes.append(f"- **Q_vv explorer**: for 50 points the kernel answers a move in {e50['total'] * 1e3:.1f} ms "
+                 f"(recompute {e50['recompute'] * 1e3:.1f} ms); the matplotlib baseline needs {m50['total'] * 1e3:.0f} ms, "
+                 f"almost all of it the Agg draw ({m50['draw'] * 1e3:.0f} ms), which is why the course draws with bqplot.")
     if p5["notebooks"]:
         top = sorted(p5["notebooks"], key=lambda r: -r[1])[:3]
         notes.append("- **course**: the slowest notebooks are " + ", ".join(f"{n} ({dt:.1f} s)" for n, dt, _ in top)
