@@ -422,7 +422,7 @@ def report(s, machine, versions, checks, p1, p2, p3, p4, p5, methods, missing, e
             f"the kernels get the caller's environment, BLAS threads {USER_ENV.get('OPENBLAS_NUM_THREADS', 'default')}): "
             f"total **{total:.0f} s** for {len(p5['notebooks'])} notebooks.\n")
         fl = p5["floor"]
-        add(f"\nOf these, **{p5['fixed']:.0f} s** are the fixed part every notebook pays before its content, measured on "
+        add(f"Of these, **{p5['fixed']:.0f} s** are the fixed part every notebook pays before its content, measured on "
             f"notebooks that contain nothing else (`bench_course.FLOOR_CELLS`): {fl['chapter']:.2f} s for a chapter (kernel start "
             f"and stop, numpy, `numphot.adjust` with scipy.linalg, the inline backend and one small figure) and "
             f"{fl['exercise or solution']:.2f} s for an exercise or solution (kernel, numpy, `numphot.adjust`, `numphot.checks`); "
