@@ -5,6 +5,7 @@ printed parallaxes, and distortion read from the symmetry of the residuals (chap
   results may lie from values recomputed from parallaxes rounded to 3 decimals;
 * :func:`recompute_appendix`, :func:`format_comparison` -- every data set of
   the appendix (:mod:`numphot.data`), printed next to recomputed;
+  :func:`auxiliary_residuals` -- the six-point solution in the auxiliary points;
 * :func:`symmetry_components`, :func:`symmetry_rms`, :func:`distortion_parallaxes`
   -- radial distortion leaves residuals of a particular symmetry.
 
@@ -18,6 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from numphot._validate import positive_lengths
+from numphot.data import hallert_auxiliary_positions
 
 from numphot.parallax import (
     ELEMENTS,
@@ -27,6 +29,7 @@ from numphot.parallax import (
     _grid,
     _names,
     design_matrix,
+    design_matrix_xy,
     point_xy,
     relative_orientation,
     solution_coefficients,
@@ -42,6 +45,7 @@ __all__ = [
     "AppendixCheck",
     "recompute_appendix",
     "format_comparison",
+    "auxiliary_residuals",
     "distortion_parallaxes",
 ]
 
@@ -358,6 +362,66 @@ def recompute_appendix(dataset):
         residuals={n: r6.residuals[n] for n in printed_res if n in r6.residuals},
         printed_residuals=printed_res, solution6=r6,
     )
+
+
+def auxiliary_residuals(dataset, solution, positions=None):
+    """Residuals of a six-point solution in the auxiliary points 11a ... 53a, next to the printed ones.
+
+    ``v = A(x, y) x6 - p`` (mm; the sign of Hallert's printed residual column,
+    :func:`numphot.parallax.relative_orientation`), with the rows of the
+    y-parallax model (1)-(5) at the auxiliary positions
+    (:func:`numphot.parallax.design_matrix_xy`).  The positions are not printed:
+    by default those inferred from the printed residuals
+    (:func:`numphot.data.hallert_auxiliary_positions`, as ``(x/b, y/d)``).
+
+    Parameters
+    ----------
+    dataset : numphot.data.HallertDataset
+        Needs ``b, h, d``, ``parallaxes(known_only=False)`` and ``residuals(known_only=False)``.
+    solution : RelativeOrientation
+        The six-point solution, e.g. ``recompute_appendix(dataset).solution6`` (``.x`` in
+        the order of :data:`ELEMENTS`).
+    positions : dict, optional
+        ``{name: (x/b, y/d)}``.
+
+    Returns
+    -------
+    names : list of str
+    computed : ndarray (k,)
+        mm.
+    printed : ndarray (k,)
+        Hallert's printed residuals (mm; NaN where the cell is empty).
+
+    Raises
+    ------
+    ValueError
+        If the data set lacks a parallax of an auxiliary point or the solution does not
+        hold five elements.
+
+    Examples
+    --------
+    >>> from numphot.data import hallert_dataset
+    >>> ds = hallert_dataset("B", "Dowdy")
+    >>> names, v, printed = auxiliary_residuals(ds, recompute_appendix(ds).solution6)
+    >>> names[0], bool(abs(v[0] - printed[0]) < 0.002)
+    ('11a', True)
+    """
+    if positions is None:
+        positions = hallert_auxiliary_positions()
+    x6 = np.asarray(getattr(solution, "x", solution), dtype=float)
+    if x6.shape != (5,):
+        raise ValueError(f"solution must hold the five elements {ELEMENTS}; got shape {x6.shape}.")
+    names = list(positions)
+    p_all = dataset.parallaxes(known_only=False)
+    missing = [n for n in names if n not in p_all]
+    if missing:
+        raise ValueError(f"{dataset.label}: no parallax for the auxiliary points {missing}; pass positions=... for "
+                         "the points it has.")
+    xy = np.array([[positions[n][0] * dataset.b, positions[n][1] * dataset.d] for n in names])
+    p_aux = np.array([p_all[n] for n in names])
+    printed_all = dataset.residuals(known_only=False)
+    printed = np.array([printed_all.get(n, np.nan) for n in names], dtype=float)
+    return names, design_matrix_xy(xy, dataset.b, dataset.h) @ x6 - p_aux, printed
 
 
 def format_comparison(checks):

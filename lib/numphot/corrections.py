@@ -45,7 +45,7 @@ Contents
   elements -> corrections and parallaxes -> corrections.
 - :func:`dh_absolute`, :func:`absolute_correction_matrix` -- Hallert (12).
 - :func:`elevation_error_matrices`, :func:`standard_error_h`,
-  :func:`standard_error_h_printed`, :func:`mean_square_h`,
+  :func:`standard_error_h_general`, :func:`standard_error_h_printed`, :func:`mean_square_h`,
   :func:`mean_square_h_printed` -- the elevation accuracy of the appendix.
 - :func:`tilt_error_matrices`, :func:`tilt_standard_errors`,
   :func:`tilt_standard_errors_printed` -- ``M_phi1 = M_phi2, M_omega1, M_omega2``.
@@ -62,9 +62,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from numphot._validate import finite, named_vector, positive_lengths
+from numphot.adjust import adjust
 
 from numphot.conventions import CONVENTION, check_convention, hallert_xy, row_sign
-from numphot.parallax import ELEMENTS, POINTS6, six_point_coefficients, six_point_solution
+from numphot.parallax import ELEMENTS, POINTS6, design_matrix, six_point_coefficients, six_point_solution
 
 __all__ = [
     "CONTROL_POINTS",
@@ -80,6 +81,7 @@ __all__ = [
     "plane_weights",
     "elevation_error_matrices",
     "standard_error_h",
+    "standard_error_h_general",
     "standard_error_h_printed",
     "mean_square_h",
     "mean_square_h_printed",
@@ -552,6 +554,66 @@ def standard_error_h(x, y, b, d, h, mu, mu_x=None):
     mu, mu_x = _mu(mu, mu_x)
     Fy, Fx = elevation_error_matrices(x, y, b, d, h)
     return np.sqrt(mu**2 * (Fy**2).sum(axis=1) + mu_x**2 * (Fx**2).sum(axis=1))
+
+
+def standard_error_h_general(x, y, b, d, h, mu, mu_x=None):
+    """Standard error of the final elevations the long way: ``Qxx`` of the elements, then (11) and (12).
+
+    The same ``M_h`` as :func:`standard_error_h`, built from its parts instead
+    of from the parallax matrices:
+
+    * ``Qxx`` -- the cofactor matrix of the five elements from the six-point
+      least-squares adjustment of :mod:`numphot.adjust` (Hallert's weight and
+      correlation numbers of (1)-(5));
+    * ``D = C(x, y) - W(x, y) C_c`` -- the coefficients of the elements in the
+      elevation correction (11) at the point, minus the plane (12) through their
+      values at the control points 11, 51, 33 (``W``: :func:`plane_weights`,
+      ``C``: :func:`element_coefficients`), which the absolute orientation absorbs;
+    * the x-parallax part: an x-parallax error ``e`` moves an elevation by
+      ``h/b e`` in the point itself and, through the plane, by ``-W h/b e`` at
+      the control points.
+
+    ``M_h² = mu² D Qxx D^T + mu_x² (h/b)² (1 + W_11² + W_51² + W_33²)`` (general
+    law of error propagation, uncorrelated parallaxes).  With ``mu_x = mu`` it is
+    Hallert's printed appendix formula (:func:`standard_error_h_printed`).
+
+    Parameters
+    ----------
+    x, y : array_like
+        Model coordinates (mm), course frame (row 1 at ``y = -d``); the
+        variances are the same in the mirrored frame.
+    b, d, h : float
+        Base, half model width and projection distance (mm, > 0).
+    mu : float
+        Standard error of one y-parallax (mm, >= 0).
+    mu_x : float, optional
+        Standard error of one x-parallax (mm), default ``mu``.
+
+    Returns
+    -------
+    ndarray, shape (m,)
+        mm.
+
+    Raises
+    ------
+    ValueError
+        If ``b, d, h`` are not positive, ``mu`` or ``mu_x`` is negative, or
+        ``x, y`` are not finite.
+
+    Examples
+    --------
+    >>> standard_error_h_general([50.0, 100.0], [0.0, 100.0], 100, 100, 150, mu=0.01).round(5)
+    array([0.01798, 0.02704])
+    """
+    b, d, h = positive_lengths(b=b, d=d, h=h)
+    mu, mu_x = _mu(mu, mu_x)
+    x, y = _xy(x, y)
+    x, y = x.ravel(), y.ravel()
+    Qxx = adjust(design_matrix(POINTS6, b, d, h), np.zeros(6)).Qxx          # weight numbers of (1)-(5)
+    xc, yc = hallert_xy(list(CONTROL_POINTS), b, d).T
+    W = plane_weights(x, y, b, d)                                          # the plane of (12)
+    D = element_coefficients(x, y, b, h)["h"] - W @ element_coefficients(xc, yc, b, h)["h"]   # (11) - plane
+    return np.sqrt(mu**2 * np.einsum("ij,jk,ik->i", D, Qxx, D) + mu_x**2 * (h / b) ** 2 * (1 + (W**2).sum(axis=1)))
 
 
 def standard_error_h_printed(x, y, b, d, h, mu):

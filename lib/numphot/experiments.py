@@ -11,7 +11,8 @@
 * the large-blunder plateaus that ``Qvv`` alone predicts
   (:func:`asymptotic_mistake_rates`, from (2.2) and (2.20));
 * the minimal detectable blunders of every layout
-  (:func:`minimal_detectable_blunders_by_layout`, (2.14) and Baarda's).
+  (:func:`minimal_detectable_blunders_by_layout`, (2.14) and Baarda's), and how
+  often a blunder of exactly that size is found (:func:`detection_rate`).
 
 Every experiment is seeded (``np.random.default_rng``).  Lengths in mm, blunder
 sizes in units of ``sigma`` unless stated otherwise.
@@ -57,6 +58,8 @@ __all__ = [
     "wilson_interval",
     "table_2_6_intervals",
     "minimal_detectable_blunders_by_layout",
+    "DetectionRate",
+    "detection_rate",
 ]
 
 #: Molnár's point layouts of 2.2.3.1.1 (see :func:`numphot.layouts.molnar`).
@@ -718,3 +721,104 @@ def wilson_interval(successes, n, confidence=0.95):
     half = z * np.sqrt(p * (1 - p) / n + z**2 / (4 * n**2)) / den
     return np.clip(mid - half, 0.0, 1.0), np.clip(mid + half, 0.0, 1.0)
 
+
+
+@dataclass(frozen=True)
+class DetectionRate:
+    """Result of :func:`detection_rate`.
+
+    Attributes
+    ----------
+    rate : float
+        Fraction of the trials in which ``|v_i| / sqrt(q_ii) > k sigma``.
+    standard_error : float
+        Binomial standard error of ``rate``, ``sqrt(rate (1 - rate) / trials)``.
+    trials : int
+    found : int
+        Number of trials in which the blunder was found (``rate * trials``).
+    """
+
+    rate: float
+    standard_error: float
+    trials: int
+    found: int
+
+
+def detection_rate(Qvv, point, blunder, sigma, *, k=3.0, trials=4000, seed=1) -> DetectionRate:
+    """How often a blunder in one observation is found by its scaled residual (Monte Carlo).
+
+    Every trial draws independent normal errors ``e`` of standard deviation
+    ``sigma`` for the ``n`` observations, adds ``blunder`` to observation
+    ``point`` and forms the residuals by Molnár (2.2), ``v = -Q_vv e`` (unit
+    weights; sign: ``v`` = computed minus observed).  The blunder counts as found
+    when the scaled residual (2.4), ``|v_i| / sqrt(q_ii)``, exceeds ``k sigma``
+    -- the test behind the minimal detectable blunder (2.14),
+    ``k sigma / sqrt(q_ii)``.  A blunder of exactly that size gives an expected
+    scaled residual of ``k sigma`` and is found about half the time.
+
+    Parameters
+    ----------
+    Qvv : array_like (n, n)
+        Cofactor matrix of the residuals (dimensionless; unit weights).
+    point : int
+        Index of the blundered observation, ``0 <= point < n``.
+    blunder : float
+        Size of the blunder, in the unit of the observations (e.g. m or mm).
+    sigma : float
+        Standard deviation of one observation (same unit, > 0).
+    k : float
+        Critical value in units of ``sigma`` (default 3, as in (2.14)).
+    trials : int
+        Number of simulated sets of errors (>= 1).
+    seed : int
+        Seed of ``np.random.default_rng``.
+
+    Returns
+    -------
+    DetectionRate
+
+    Raises
+    ------
+    ValueError
+        If ``Qvv`` is not a finite square matrix, ``q_ii`` of ``point`` is zero
+        (an uncheckable observation), or ``sigma``, ``k``, ``trials`` are out of range.
+    TypeError
+        If ``point`` or ``trials`` is not an integer.
+
+    Examples
+    --------
+    >>> Q = np.eye(4) - np.full((4, 4), 0.25)        # four repeated measurements of one length
+    >>> mdb = 3 * 0.01 / np.sqrt(Q[0, 0])            # (2.14) with sigma = 0.01
+    >>> result = detection_rate(Q, 0, mdb, 0.01, trials=2000, seed=0)
+    >>> 0.45 < result.rate < 0.55, round(result.standard_error, 3)
+    (True, 0.011)
+    """
+    Q = np.asarray(Qvv, dtype=float)
+    if Q.ndim != 2 or Q.shape[0] != Q.shape[1]:
+        raise ValueError(f"Qvv must be a square (n, n) cofactor matrix; got shape {Q.shape}.")
+    _check_qvv(Q)
+    n = Q.shape[0]
+    point = _integer(point, "point")
+    if not 0 <= point < n:
+        raise ValueError(f"point must be an observation index 0 ... {n - 1}; got {point}.")
+    q = Q[point, point]
+    if q <= 0:
+        raise ValueError(
+            f"observation {point} has q_ii = {q:.3g}: its residual is always zero and no blunder in it can be found. "
+            "Choose another point or add observations that check it."
+        )
+    blunder = float(blunder)
+    if not np.isfinite(blunder):
+        raise ValueError(f"blunder must be a finite number; got {blunder!r}.")
+    sigma = positive(sigma, "sigma", "standard deviation")
+    k = positive(k, "k", "critical value in units of sigma")
+    trials = _integer(trials, "trials", minimum=1)
+    rng = np.random.default_rng(seed)
+    errors = rng.normal(0.0, sigma, (trials, n))
+    errors[:, point] += blunder
+    v = -(errors @ Q.T)                                             # (2.2): v = -Q_vv e
+    hits = np.abs(v[:, point]) / np.sqrt(q) > k * sigma             # (2.4) against k sigma
+    found = int(hits.sum())
+    rate = found / trials
+    return DetectionRate(rate=rate, standard_error=float(np.sqrt(rate * (1.0 - rate) / trials)),
+                         trials=trials, found=found)

@@ -265,6 +265,27 @@ class StripFormation:
         return np.array([c.rms for c in self.connections[1:]])
 
     @property
+    def rms_all(self):
+        """(3,) RMS of ``ΔX, ΔY, ΔZ`` over the pass points of all zones together (mm).
+
+        ``sqrt(mean(Δ²))`` over every pass point of the strip, one number per
+        coordinate: the figure that homogenization reduces
+        (:attr:`numphot.homogenization.Homogenization.rms_before` is its
+        ``ΔY, ΔZ`` part).
+
+        Examples
+        --------
+        >>> from numphot.simulate import strip as simulate_strip
+        >>> from numphot.strip_orientation import orient_strip
+        >>> o = orient_strip(simulate_strip(3, seed=8), 152.0)
+        >>> o.formation.rms_all.shape, bool(o.formation.rms_all.max() < 1e-6)
+        ((3,), True)
+        """
+        if self.n_models < 2:
+            raise ValueError("a strip of one model has no pass-point discrepancies; connect at least two models.")
+        return np.sqrt(np.mean(np.vstack(self.discrepancies) ** 2, axis=0))
+
+    @property
     def scales(self):
         return np.array([c.m for c in self.connections])
 

@@ -25,7 +25,9 @@ Contents
   transformation (least squares when redundant).
 - :func:`hyperbolic_fiducial_transformation` -- four corner fiducials, the
   hyperbolic ("bilinear") affine transformation (I.1), applied in the two stages
-  of (I.2); statistics (I.3), (I.4).
+  of (I.2); statistics (I.3), (I.4); its torsion part alone
+  (:meth:`HyperbolicTransformation.torsion_part`).
+- :func:`film_deformation_grid` -- the deformation on a grid (for pictures).
 - :func:`strip_deformation_statistics` -- systematic, standard and maximal
   random part of a deformation figure over the photographs of a strip.
 - :func:`radial_distortion_correction` (I.5), :func:`correct_radial_distortion`,
@@ -50,6 +52,7 @@ __all__ = [
     "HyperbolicTransformation",
     "affine_fiducial_transformation",
     "hyperbolic_fiducial_transformation",
+    "film_deformation_grid",
     "strip_deformation_statistics",
     "strip_film_statistics",
     "radial_distortion_correction",
@@ -317,6 +320,34 @@ class HyperbolicTransformation:
             f"a13={self.a[0, 2]:.3g}, a23={self.a[1, 2]:.3g} 1/mm are far too large for a film deformation."
         )
 
+    def torsion_part(self):
+        """The torsion part of the transformation alone: (I.1) with ``a13, a23`` and an identity linear part.
+
+        ``[[1, 0, a13], [0, 1, a23]]`` about the calibrated fiducial 1 (``x1 = X1``):
+        no scale, shear or rotation, only the hyperbolic corrections
+        ``dX = a13 (x - X1)(y - Y1)``, ``dY = a23 (x - X1)(y - Y1)`` of (I.2) (mm;
+        added to the measured coordinates, the sign convention of this module).
+        Its torsion figures ``torsion_x, torsion_y`` of (I.4) are those of the
+        whole transformation.
+
+        Returns
+        -------
+        HyperbolicTransformation
+            Residuals, redundancy and ``sigma0`` are those of ``self`` (the fit they describe).
+
+        Examples
+        --------
+        >>> T = random_film_deformation(3, torsion_sd=3e-7)
+        >>> P = T.torsion_part()
+        >>> P.M.tolist(), bool(np.all(P.a[:, 2] == T.a[:, 2]))
+        ([[1.0, 0.0], [0.0, 1.0]], True)
+        >>> P.statistics()["torsion_x"] == T.statistics()["torsion_x"]
+        True
+        """
+        a = np.array([[1.0, 0.0, self.a[0, 2]], [0.0, 1.0, self.a[1, 2]]])
+        return HyperbolicTransformation(a=a, x1=self.X1, X1=self.X1, residuals=self.residuals, r=self.r,
+                                        sigma0=self.sigma0)
+
     def statistics(self, S=230.0):
         """Deformation figures of the photograph (Molnár I.3, I.4 and the linear part).
 
@@ -406,6 +437,49 @@ def hyperbolic_fiducial_transformation(measured, calibrated) -> HyperbolicTransf
     residuals = np.vstack([[0.0, 0.0], np.column_stack([fx.v, fy.v])])
     sigma0 = float(np.sqrt((fx.vTPv + fy.vTPv) / (2 * r))) if r > 0 else float("nan")
     return HyperbolicTransformation(a=a, x1=m[0].copy(), X1=k[0].copy(), residuals=residuals, r=r, sigma0=sigma0)
+
+
+def film_deformation_grid(transformation, half_size=110.0, n=9):
+    """The film deformation on a square grid: true positions and the displacement measured minus true.
+
+    The grid has ``n x n`` points over ``-half_size <= x, y <= half_size`` (mm,
+    image coordinates about the centre of the photograph).  The displacement of
+    a point is where the deformed film shows it minus where it is,
+    ``transformation.inverse(X) - X`` (mm): the opposite of the correction
+    that ``transformation`` adds.
+
+    Parameters
+    ----------
+    transformation : HyperbolicTransformation or AffineTransformation
+        Measured -> corrected (e.g. from a fiducial fit or :func:`random_film_deformation`).
+    half_size : float
+        Half the side of the grid (mm, > 0).
+    n : int
+        Grid points per side (>= 2).
+
+    Returns
+    -------
+    X : ndarray (n*n, 2)
+        Grid positions (mm), x varying fastest.
+    displacement : ndarray (n*n, 2)
+        mm.
+
+    Examples
+    --------
+    >>> X, dX = film_deformation_grid(random_film_deformation(3, scale_sd=3e-5, shear_sd=2e-5), n=3)
+    >>> X.shape, bool(np.abs(dX).max() < 0.05)       # hundredths of a millimetre
+    ((9, 2), True)
+    """
+    if not hasattr(transformation, "inverse"):
+        raise TypeError(f"transformation must be a fiducial transformation with an inverse(); got {type(transformation).__name__}.")
+    half_size = float(half_size)
+    if not np.isfinite(half_size) or half_size <= 0:
+        raise ValueError(f"half_size must be a positive length in mm; got {half_size!r}.")
+    if isinstance(n, bool) or int(n) != n or n < 2:
+        raise ValueError(f"n must be a whole number of grid points per side, at least 2; got {n!r}.")
+    g = np.linspace(-half_size, half_size, int(n))
+    X = np.stack(np.meshgrid(g, g), -1).reshape(-1, 2)
+    return X, transformation.inverse(X) - X
 
 
 def strip_deformation_statistics(values, photos=None):

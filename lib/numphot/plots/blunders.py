@@ -184,11 +184,24 @@ def plot_mdb(mdb, *, ax=None):
     return ax.figure
 
 
-def plot_layout_weights(layouts=("B", "C", "D", "E", "F1"), *, axes=None):
+def plot_layout_weights(layouts=("B", "C", "D", "E", "F1"), *, axes=None, size=300.0, key=(0.3, 0.6, 0.9)):
     """Scheme of each point distribution with ``sqrt(q_ii)`` written at the points (Molnár 2.2.3.1.1).
 
-    Marker area grows with the geometric weight ``1 - q_ii`` (small ``q_ii``:
-    strong absorption of the point's own error).
+    Marker area ``∝ q_ii``, i.e. diameter ``∝ sqrt(q_ii)`` as in the layout
+    drawings of chapter 12 (:func:`numphot.plots.residuals.draw_geometric_weights`),
+    and colour ``∝ sqrt(q_ii)``: a small marker is a point that absorbs most of
+    its own error.  A legend below the panels shows the markers of ``key``.
+
+    Parameters
+    ----------
+    layouts : sequence of str
+        Molnár's layouts (:data:`numphot.experiments.LAYOUTS`).
+    axes : sequence of Axes, optional
+        One per layout (default: a new figure with one row).
+    size : float
+        Marker area in points² for ``q_ii = 1`` (> 0).
+    key : sequence of float
+        Values of ``sqrt(q_ii)`` shown in the size legend (empty: no legend).
 
     Returns
     -------
@@ -197,11 +210,16 @@ def plot_layout_weights(layouts=("B", "C", "D", "E", "F1"), *, axes=None):
     Examples
     --------
     >>> import matplotlib; matplotlib.use("Agg")
-    >>> len(plot_layout_weights(("D", "E")).axes)
-    2
+    >>> fig = plot_layout_weights(("D", "E"))
+    >>> len(fig.axes), [t.get_text() for t in fig.legends[0].get_texts()]
+    (2, ['√q = 0.3', '√q = 0.6', '√q = 0.9'])
     """
     import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
 
+    size = float(size)
+    if not np.isfinite(size) or size <= 0:
+        raise ValueError(f"size must be a positive marker area in points²; got {size!r}.")
     if axes is None:
         fig, axes = plt.subplots(1, len(layouts), figsize=(2.4 * len(layouts), 2.9), squeeze=False)
         axes = axes[0]
@@ -209,11 +227,11 @@ def plot_layout_weights(layouts=("B", "C", "D", "E", "F1"), *, axes=None):
         names, xy = layout_points(lay)
         _, Q = layout_qvv(lay)
         q = np.diag(Q)
-        ax.scatter(xy[:, 0], xy[:, 1], s=20 + 200 * (1 - q), c=np.sqrt(q), cmap="viridis", vmin=0.2, vmax=1.0)
+        ax.scatter(xy[:, 0], xy[:, 1], s=size * q, c=np.sqrt(q), cmap="viridis", vmin=0.2, vmax=1.0)
         seen = {}
         for (x, y), s_ in zip(xy, np.sqrt(q), strict=True):
-            key = (round(x, 6), round(y, 6))
-            seen[key] = seen.get(key, []) + [s_]
+            key_xy = (round(x, 6), round(y, 6))
+            seen[key_xy] = seen.get(key_xy, []) + [s_]
         for (x, y), vals in seen.items():  # points at one place (layout "D") get one label
             txt = f"{vals[0]:.2f}" + (f" ×{len(vals)}" if len(vals) > 1 else "")
             ax.annotate(txt, (x, y), fontsize=7, xytext=(4, 4), textcoords="offset points")
@@ -224,8 +242,12 @@ def plot_layout_weights(layouts=("B", "C", "D", "E", "F1"), *, axes=None):
         ax.set_yticks([])
         ax.set_title(f'"{lay}": n = {len(names)}, r = {len(names) - 5}', fontsize=9)
     fig = axes[0].figure
-    fig.suptitle("√q_ii at the points (marker size ~ geometric weight 1 − q_ii)", fontsize=9)
+    fig.suptitle("√q_ii at the points; marker diameter and colour ∝ √q_ii (as in chapter 12)", fontsize=9)
     fig.tight_layout()
+    if len(key):
+        handles = [Line2D([], [], marker="o", ls="", color="0.5", markersize=np.sqrt(size * s**2), label=f"√q = {s}")
+                   for s in key]          # markersize is a diameter: sqrt of the scatter area
+        fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=8, bbox_to_anchor=(0.5, -0.08))
     return fig
 
 

@@ -11,7 +11,7 @@ import numpy as np
 from numphot.layouts import qvv_summary
 from numphot.plots.drawing import draw_points
 
-__all__ = ["qvv_heatmap", "residual_bars", "draw_geometric_weights"]
+__all__ = ["qvv_heatmap", "residual_bars", "draw_geometric_weights", "plot_qii_grid"]
 
 
 def qvv_heatmap(ax, Qvv, names=None, *, annotate=None, cmap="RdBu_r"):
@@ -169,3 +169,79 @@ def draw_geometric_weights(ax, names, xy, summary=None, *, b=None, d=None, title
     if title:
         ax.set_title(title, fontsize=10)
     return circles
+
+
+def plot_qii_grid(ax, xy, qii, *, xlabels=None, ylabels=None, title="q_ii on the grid", colorbar=True, fmt=".2f"):
+    """The redundancy numbers ``q_ii`` of a rectangular grid layout as an image, values written in the cells.
+
+    The points are placed by their coordinates: one image column per distinct
+    ``x`` (left to right, increasing), one image row per distinct ``y`` (top to
+    bottom, decreasing: ``+d`` on top as in the layout drawings).  Colour scale
+    ``viridis`` from 0 (not checked) to 1 (fully checked), the diagonal of
+    ``Q_vv`` of Molnár (2.3) (dimensionless).
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+    xy : array_like (n, 2)
+        Point positions (mm) on a full rectangular grid (every x with every y, once).
+    qii : array_like (n,)
+        ``q_ii`` of the points, in the order of ``xy``.
+    xlabels, ylabels : sequence of str, optional
+        Tick labels of the columns (increasing x) and rows (decreasing y);
+        default the coordinates in mm.
+    title : str
+    colorbar : bool
+        Add a colour bar next to ``ax``.
+    fmt : str
+        Format of the written values.
+
+    Returns
+    -------
+    matplotlib.image.AxesImage
+
+    Raises
+    ------
+    ValueError
+        If the points do not form a full rectangular grid, or the lengths disagree.
+
+    Examples
+    --------
+    >>> from matplotlib.figure import Figure
+    >>> ax = Figure().add_subplot()
+    >>> im = plot_qii_grid(ax, [[0, 1], [1, 1], [0, -1], [1, -1]], [0.1, 0.2, 0.3, 0.4], colorbar=False)
+    >>> im.get_array().tolist()
+    [[0.1, 0.2], [0.3, 0.4]]
+    """
+    xy = np.asarray(xy, dtype=float)
+    q = np.asarray(qii, dtype=float)
+    if xy.ndim != 2 or xy.shape[1] != 2 or not np.all(np.isfinite(xy)):
+        raise ValueError(f"xy must be finite point positions of shape (n, 2); got shape {xy.shape}.")
+    if q.shape != (len(xy),):
+        raise ValueError(f"qii must hold one value per point, shape ({len(xy)},); got shape {q.shape}.")
+    xs = np.unique(xy[:, 0])
+    ys = np.unique(xy[:, 1])[::-1]
+    if len(xs) * len(ys) != len(xy):
+        raise ValueError(
+            f"the {len(xy)} points are not a full rectangular grid ({len(xs)} distinct x, {len(ys)} distinct y); "
+            "draw the layout with draw_geometric_weights instead."
+        )
+    for labels, n, what in ((xlabels, len(xs), "xlabels"), (ylabels, len(ys), "ylabels")):
+        if labels is not None and len(labels) != n:
+            raise ValueError(f"{what} must have {n} entries (one per grid {'column' if what == 'xlabels' else 'row'}); "
+                             f"got {len(labels)}.")
+    grid = np.full((len(ys), len(xs)), np.nan)
+    for (x, y), val in zip(xy, q, strict=True):
+        i, j = int(np.flatnonzero(ys == y)[0]), int(np.flatnonzero(xs == x)[0])
+        if not np.isnan(grid[i, j]):
+            raise ValueError(f"two points at ({x:g}, {y:g}); a grid layout has one point per position.")
+        grid[i, j] = val
+    im = ax.imshow(grid, cmap="viridis", vmin=0, vmax=1)
+    for (i, j), val in np.ndenumerate(grid):
+        ax.text(j, i, format(val, fmt), ha="center", va="center", color="w")
+    ax.set_xticks(range(len(xs)), [f"{x:g}" for x in xs] if xlabels is None else list(xlabels))
+    ax.set_yticks(range(len(ys)), [f"{y:g}" for y in ys] if ylabels is None else list(ylabels))
+    ax.set_title(title, fontsize=10)
+    if colorbar:
+        ax.figure.colorbar(im, ax=ax, fraction=0.05)
+    return im

@@ -7,10 +7,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from numphot.systematic import _points, radial_distortion_correction
+from numphot.systematic import _points, film_deformation_grid, radial_distortion_correction
 
 __all__ = [
     "plot_film_deformation",
+    "plot_film_deformation_keyed",
     "plot_radial_correction",
     "plot_orientation_errors",
 ]
@@ -36,10 +37,7 @@ def plot_film_deformation(ax, transformation, half_size=110.0, n=9, exaggeration
     -------
     matplotlib.quiver.Quiver
     """
-    g = np.linspace(-half_size, half_size, n)
-    X = np.stack(np.meshgrid(g, g), -1).reshape(-1, 2)
-    x = transformation.inverse(X)
-    d = x - X
+    X, d = film_deformation_grid(transformation, half_size, n)
     q = ax.quiver(X[:, 0], X[:, 1], d[:, 0], d[:, 1], angles="xy", scale_units="xy",
                   scale=1.0 / exaggeration, color="tab:blue")
     if fiducials is not None:
@@ -50,6 +48,68 @@ def plot_film_deformation(ax, transformation, half_size=110.0, n=9, exaggeration
     ax.set_ylabel("y (mm)")
     ax.set_title(f"film deformation, arrows x{exaggeration:g}", fontsize=10)
     return q
+
+
+def plot_film_deformation_keyed(ax, transformation, label, *, fiducials=None, arrow=20.0, half_size=110.0, n=9,
+                                extent=135.0):
+    """Arrows of a film deformation scaled to a readable length, with a key that gives it in µm.
+
+    The exaggeration is chosen so that the largest arrow is about ``arrow`` mm of
+    the drawn photograph: ``arrow / largest displacement`` rounded to hundreds
+    (to two significant digits if that would be zero).  A quiver key above the
+    axes shows an arrow of ``arrow`` mm on the page and the true length it
+    stands for (µm); the title names ``label`` and the exaggeration.  The arrows
+    are those of :func:`plot_film_deformation` (measured minus corrected,
+    :func:`numphot.systematic.film_deformation_grid`).
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+    transformation : HyperbolicTransformation or AffineTransformation
+        E.g. a fiducial fit, or its :meth:`~numphot.systematic.HyperbolicTransformation.torsion_part`.
+    label : str
+        What is drawn, e.g. ``"whole deformation"``.
+    fiducials : array_like (k, 2), optional
+        Drawn as red crosses.
+    arrow : float
+        Length of the largest arrow on the page (mm of the drawing, > 0).
+    half_size, n
+        The grid (see :func:`plot_film_deformation`).
+    extent : float
+        The axes show ``-extent ... extent`` mm in x and y.
+
+    Returns
+    -------
+    quiver : matplotlib.quiver.Quiver
+    exaggeration : float
+
+    Raises
+    ------
+    ValueError
+        If ``arrow`` is not positive or the transformation does not deform the grid.
+
+    Examples
+    --------
+    >>> from matplotlib.figure import Figure
+    >>> from numphot.systematic import random_film_deformation
+    >>> q, ex = plot_film_deformation_keyed(Figure().add_subplot(), random_film_deformation(3), "film")
+    >>> ex
+    100.0
+    """
+    arrow = float(arrow)
+    if not np.isfinite(arrow) or arrow <= 0:
+        raise ValueError(f"arrow must be a positive length on the page in mm; got {arrow!r}.")
+    _, d = film_deformation_grid(transformation, half_size, n)
+    largest = np.hypot(*d.T).max()                                    # mm
+    if not largest > 0:
+        raise ValueError("the transformation does not move any grid point; there is no deformation to draw.")
+    ex = float(round(arrow / largest, -2)) or float(f"{arrow / largest:.2g}")
+    q = plot_film_deformation(ax, transformation, half_size=half_size, n=n, exaggeration=ex, fiducials=fiducials)
+    ax.quiverkey(q, 0.8, 1.03, arrow / ex, f"{arrow / ex * 1000:.0f} µm", labelpos="W", coordinates="axes")
+    ax.set_title(f"{label}: arrows x{ex:g}", fontsize=10, pad=16)
+    ax.set_xlim(-extent, extent)
+    ax.set_ylim(-extent, extent)
+    return q, ex
 
 
 def plot_radial_correction(ax, r_max=150.0, **coefficients):
