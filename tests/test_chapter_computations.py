@@ -268,3 +268,108 @@ def test_film_statistics_are_chapter_15s_inline_i3_i4():
     affine = (np.sqrt((a[0, 0]**2 + a[0, 1]**2) / (a[1, 0]**2 + a[1, 1]**2)) - 1) * 230.0
     assert abs(stats["affine_deformation"] - affine) < 1e-15
     assert np.allclose(np.abs([stats["torsion_x"], stats["torsion_y"]]), np.abs(a[:, 2]) * 230.0**2, rtol=1e-15)
+
+
+# --- chapter 10: what the nuisance unknowns cannot absorb ---------------------------------------
+
+def test_without_nuisance_is_chapter_10s_projection():
+    from numphot.homogenization import homogenization_design
+
+    flat = simulate_strip(3, terrain="flat", max_angle=0.0, max_base=0.0, base_variation=0.0, jitter=0.0, seed=1)
+    pert = orient_strip(flat, flat.c, errors={2: (0.0, 1e-4)})
+    des = homogenization_design(pert.formation, "omega-kappa", keep=("first",))
+    nuisance = des.A[:, des.n_main:]
+    v = des.l
+    inline = v - nuisance @ np.linalg.lstsq(nuisance, v, rcond=None)[0]
+    out = des.without_nuisance(v)
+    assert np.allclose(out, inline, rtol=0, atol=1e-12)
+    assert np.allclose(nuisance.T @ out, 0, atol=1e-12)                   # orthogonal to the nuisance columns
+    assert np.allclose(des.without_nuisance(out), out, atol=1e-12)        # a projection
+    with pytest.raises(ValueError, match="one value per correction equation"):
+        des.without_nuisance(v[:-1])
+    with pytest.raises(ValueError, match="NaN"):
+        des.without_nuisance(np.full_like(v, np.nan))
+
+
+# --- chapter 12: shared labels of coinciding points ----------------------------------------------
+
+def test_merge_labels_is_chapter_12s_relabelling():
+    from numphot.layouts import molnar
+    from numphot.plots.residuals import draw_geometric_weights
+
+    nm, p = molnar("D", 90.0, 90.0)
+    ax = Figure().add_subplot()
+    draw_geometric_weights(ax, nm, p, b=90.0, d=90.0)
+    texts = {t.get_text(): t for t in ax.texts if t.get_text() in nm}        # the chapter's former loop
+    for i, a in enumerate(nm):
+        for j in range(i + 1, len(nm)):
+            if a in texts and nm[j] in texts and np.hypot(*(p[i] - p[j])) < 3.0:
+                texts[a].set_text(f"{texts[a].get_text()}/{nm[j]}")
+                texts.pop(nm[j]).remove()
+    inline = sorted(t.get_text() for t in ax.texts)
+    ax2 = Figure().add_subplot()
+    draw_geometric_weights(ax2, nm, p, b=90.0, d=90.0, merge_labels=3.0)
+    assert sorted(t.get_text() for t in ax2.texts) == inline and "1010/1020" in inline
+    ax3 = Figure().add_subplot()
+    draw_geometric_weights(ax3, nm, p, merge_labels=None)
+    assert {t.get_text() for t in ax3.texts} >= set(nm)                       # default: every name shown
+    with pytest.raises(ValueError, match="merge_labels"):
+        draw_geometric_weights(Figure().add_subplot(), nm, p, merge_labels=-1)
+
+
+# --- chapter 15: the fiducial band over the whole format -----------------------------------------
+
+def test_strip_layout_band_is_the_whole_format():
+    from numphot.pipeline import model, photo, planted_strip
+    from numphot.plots.pipeline import plot_strip_layout
+
+    _, camera, measurements = planted_strip()
+    result = model([photo(m, camera, t=0.010) for m in measurements], camera, t=0.010)
+    ax = Figure().add_subplot()
+    art = plot_strip_layout(ax, result)
+    assert list(art["fiducial_bands"]) == [3]
+    lo, hi = art["fiducial_bands"][3]
+    half_width = 115.0 * result.Bx / result.tolerances["p"]                  # the chapter's former patch
+    assert abs((hi - lo) - 2 * half_width) < 1e-9
+    spans = [pt for pt in ax.patches if pt.get_height() == 1]
+    assert len(spans) == 1 and abs(spans[0].get_x() - lo) < 1e-12 and abs(spans[0].get_width() - (hi - lo)) < 1e-9
+    with pytest.raises(ValueError, match="format_half"):
+        plot_strip_layout(Figure().add_subplot(), result, format_half=0)
+
+
+# --- chapters 00 and 01: figures from one call ---------------------------------------------------
+
+def test_layouts_overview_is_chapter_00s_figure():
+    import matplotlib.pyplot as plt
+    from numphot import layouts
+    from numphot.plots.drawing import plot_layouts_overview
+
+    fig = plot_layouts_overview(90.0, 90.0)
+    assert len(fig.axes) == 5 and len(fig.legends) == 1
+    for ax, n in zip(fig.axes[:3], (6, 9, 15), strict=True):
+        names, xy = layouts.hallert(n, 90.0, 90.0)
+        assert {t.get_text() for t in ax.texts} >= set(names)
+        assert ax.get_xlim() == (-27.0, 117.0) and np.allclose(ax.get_ylim(), (-121.5, 121.5))
+    assert fig.axes[3].get_title() == "Molnár, example B (15 points)" and fig.axes[4].get_xlabel() == "x' (mm)"
+    plt.close(fig)
+    with pytest.raises(ValueError, match="at least one layout"):
+        plot_layouts_overview(90.0, 90.0, hallert=(), molnar=())
+    with pytest.raises(ValueError, match="b"):
+        plot_layouts_overview(0.0, 90.0)
+
+
+def test_redundancy_numbers_picture():
+    from numphot.plots.residuals import plot_redundancy_numbers
+
+    data = spot_heights(12, sigma=0.01, seed=7)
+    res = adjust(plane_design_matrix(data.XY), data.z)
+    fig = Figure()
+    ax = fig.add_subplot()
+    sc = plot_redundancy_numbers(ax, data.names, data.XY, res.redundancy_numbers)
+    assert np.allclose(sc.get_sizes(), 900 * res.redundancy_numbers, rtol=1e-12)
+    assert np.allclose(sc.get_offsets(), data.XY) and len(fig.axes) == 2
+    assert [t.get_text() for t in ax.texts] == list(data.names)
+    with pytest.raises(ValueError, match="one name and one redundancy number"):
+        plot_redundancy_numbers(Figure().add_subplot(), data.names[:3], data.XY, res.redundancy_numbers)
+    with pytest.raises(ValueError, match="size"):
+        plot_redundancy_numbers(Figure().add_subplot(), data.names, data.XY, res.redundancy_numbers, size=0)

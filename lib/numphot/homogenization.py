@@ -163,6 +163,49 @@ class HomogenizationDesign:
     rows: list  # per zone: (slice of ΔY rows or None, slice of ΔZ rows)
     free: list
 
+    def without_nuisance(self, v):
+        """The part of ``v`` that the nuisance unknowns of the zones cannot absorb.
+
+        Model connection (1.23) already removed a Y shift and scale and a Z shift
+        per zone; the design carries them as nuisance columns
+        ``N = A[:, n_main:]``.  This returns the residual of the unweighted
+        least-squares fit of ``v`` by those columns, ``v - N N^+ v``: what of a
+        discrepancy vector (or of a prediction ``A x`` by (1.24), (1.25)) is left
+        to compare after the connection (mm, the units of ``l``).
+
+        Parameters
+        ----------
+        v : array_like (len(l),)
+            One value per correction equation (e.g. ``l`` or ``A @ x``).
+
+        Returns
+        -------
+        ndarray (len(l),)
+
+        Raises
+        ------
+        ValueError
+            If ``v`` has not one value per equation or is not finite.
+
+        Examples
+        --------
+        >>> from numphot.simulate import strip as simulate_strip
+        >>> from numphot.strip_orientation import orient_strip
+        >>> des = homogenization_design(orient_strip(simulate_strip(3, seed=1), 152.0).formation, keep=("first",))
+        >>> N = des.A[:, des.n_main:]
+        >>> bool(np.abs(des.without_nuisance(N @ np.ones(N.shape[1]))).max() < 1e-9)   # fully absorbed
+        True
+        """
+        v = np.asarray(v, dtype=float)
+        if v.shape != self.l.shape:
+            raise ValueError(f"v must hold one value per correction equation, shape {self.l.shape}; got {v.shape}.")
+        if not np.all(np.isfinite(v)):
+            raise ValueError("v contains NaN or infinite values; give finite discrepancies in mm.")
+        nuisance = self.A[:, self.n_main:]
+        if nuisance.shape[1] == 0:
+            return v.copy()
+        return v - nuisance @ np.linalg.lstsq(nuisance, v, rcond=None)[0]
+
     @property
     def condition(self):
         """Condition number of the column-equilibrated, weighted design matrix."""

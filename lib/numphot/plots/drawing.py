@@ -25,6 +25,8 @@ Contents
 - :func:`draw_element_patterns` -- one small panel per orientation element.
 - :func:`draw_dependent_pair` -- a 3-D sketch of the dependent pair and of
   its five elements.
+- :func:`plot_layouts_overview` -- Hallert's and Molnár's layouts side by side
+  on one scale (chapter 00).
 """
 from __future__ import annotations
 
@@ -54,6 +56,7 @@ __all__ = [
     "format_value",
     "draw_element_patterns",
     "draw_dependent_pair",
+    "plot_layouts_overview",
 ]
 
 #: Keys of :func:`hallert_layout`: Hallert's symmetric layouts, taken from
@@ -765,3 +768,75 @@ def draw_dependent_pair(ax, b, d, h, *, names="15"):
     ax.set_zlabel("z (mm)")
     ax.set_box_aspect((b, 2 * d, h))
     return art
+
+
+def plot_layouts_overview(b=90.0, d=90.0, *, hallert=(6, 9, 15), molnar=("B", "E"), figsize=(15, 5.6)):
+    """Hallert's and Molnár's point layouts side by side, on one scale (chapter 00).
+
+    One panel per layout: Hallert's ``n``-point layouts (:func:`numphot.layouts.hallert`,
+    points ``11`` … ``53``, course frame with row 1 at ``y = -d`` on top,
+    model area outlined) and Molnár's (:func:`numphot.layouts.molnar`, ``1010`` …
+    ``2050`` in the left image, ``y'`` up).  Every panel shows
+    ``-0.3 b … 1.3 b`` by ``-1.35 d … 1.35 d`` with equal scales; a key below
+    explains Molnár's two columns.
+
+    Parameters
+    ----------
+    b, d : float
+        Base and half model width (mm, > 0).
+    hallert : sequence of int
+        Hallert's layouts (6, 9, 15); 6 is von Gruber's.
+    molnar : sequence of str
+        Molnár's layouts (``"A"`` … ``"F2"``).
+    figsize : (float, float)
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Raises
+    ------
+    ValueError
+        If ``b`` or ``d`` is not positive, or no layout is asked for.
+
+    Examples
+    --------
+    >>> import matplotlib; matplotlib.use("Agg")
+    >>> fig = plot_layouts_overview(90, 90)
+    >>> [ax.get_title() for ax in fig.axes][::4]
+    ['Hallert, 6 points (von Gruber)', 'Molnár, example E (8 points)']
+    """
+    import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
+
+    from numphot import layouts
+    from numphot.plots.conventions import label_course_frame
+
+    b, d = positive_lengths(b=b, d=d)
+    hallert, molnar = tuple(hallert), tuple(molnar)
+    if not hallert + molnar:
+        raise ValueError("give at least one layout in hallert=(6, 9, 15) or molnar=('B', 'E').")
+    fig, axes = plt.subplots(1, len(hallert) + len(molnar), figsize=figsize, squeeze=False)
+    axes = list(axes[0])
+    for ax, n in zip(axes[:len(hallert)], hallert, strict=True):
+        names, xy = layouts.hallert(n, b, d)
+        draw_points(ax, names, xy, outline=(b, d))
+        ax.set_title(f"Hallert, {n} points" + (" (von Gruber)" if n == 6 else ""))
+        label_course_frame(ax, "y (mm)")                    # row 1 on top: y = -d there
+    for ax, key in zip(axes[len(hallert):], molnar, strict=True):
+        names, xy = layouts.molnar(key, b, d)
+        draw_layout_molnar(ax, names, xy)
+        ax.set_title(f"Molnár, example {key} ({len(names)} points)")
+        ax.set_ylabel("y' (mm)")
+    if molnar:
+        key_handles = [Line2D([], [], color="tab:blue", marker="o", ls="",
+                              label="10… left column (x' = 0) and intermediate"),
+                       Line2D([], [], color="tab:orange", marker="s", ls="", label="20… right column (x' = b)")]
+        fig.legend(handles=key_handles, loc="lower right", ncol=2, fontsize=8)
+    for i, ax in enumerate(axes):
+        ax.set_xlim(-0.3 * b, 1.3 * b)
+        ax.set_ylim(-1.35 * d, 1.35 * d)
+        ax.set_aspect("equal", adjustable="box")           # fixed limits and equal scales, no warnings
+        ax.set_xlabel("x (mm)" if i < len(hallert) else "x' (mm)")
+    fig.tight_layout(rect=(0, 0.05, 1, 1))
+    return fig

@@ -15,11 +15,30 @@ __all__ = [
 ]
 
 
-def plot_strip_layout(ax, result):
+def plot_strip_layout(ax, result, *, format_half=115.0):
     """Plan of the strip with every point flagged at the stage that caught it.
 
-    Returns a dict of the artists.
+    A photograph whose fiducials failed the torsion check is shaded over its
+    whole format, ``centre ± format_half`` at image scale converted to model scale
+    (``Bx / p``): every point measured in it is suspect.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+    result : numphot.pipeline.StripResult
+        From :func:`numphot.pipeline.model`.
+    format_half : float
+        Half the side of the photograph (mm at image scale, > 0; 23 cm format: 115).
+
+    Returns
+    -------
+    dict
+        The artists; ``"fiducial_bands"`` maps each photograph with a fiducial
+        error to the X range ``(low, high)`` of its band (mm, model scale).
     """
+    format_half = float(format_half)
+    if not np.isfinite(format_half) or format_half <= 0:
+        raise ValueError(f"format_half must be half the side of the photograph in mm (e.g. 115); got {format_half!r}.")
     pts = result.final_formation.points()
     names = list(pts)
     xyz = np.array([pts[n] for n in names])
@@ -50,9 +69,13 @@ def plot_strip_layout(ax, result):
             art[stage] = ax.plot(P[:, 0], P[:, 1], mk, ms=11, mfc="none", mec=col, mew=2, label=lab)[0]
             for n, q in zip(nm, P, strict=True):
                 ax.annotate(n, q[:2], xytext=(5, 5), textcoords="offset points", fontsize=8, color=col)
+    art["fiducial_bands"] = {}
+    half_width = format_half * scale                              # the whole format at model scale
     for k, ph in enumerate(result.photos):
         if ph.fiducials.error:
-            ax.axvspan(centres[k, 0] - 10, centres[k, 0] + 10, color="tab:green", alpha=0.2)
+            band = (centres[k, 0] - half_width, centres[k, 0] + half_width)
+            art["fiducial_bands"][ph.photo] = band
+            ax.axvspan(*band, color="tab:green", alpha=0.2)
             ax.annotate(f"fiducial error\nphoto {ph.photo}", (centres[k, 0], centres[k, 1]), xytext=(0, -30),
                         textcoords="offset points", fontsize=8, color="tab:green", ha="center")
     ax.set_aspect("equal")

@@ -11,7 +11,7 @@ import numpy as np
 from numphot.layouts import qvv_summary
 from numphot.plots.drawing import draw_points
 
-__all__ = ["qvv_heatmap", "residual_bars", "draw_geometric_weights", "plot_qii_grid"]
+__all__ = ["qvv_heatmap", "residual_bars", "draw_geometric_weights", "plot_qii_grid", "plot_redundancy_numbers"]
 
 
 def qvv_heatmap(ax, Qvv, names=None, *, annotate=None, cmap="RdBu_r"):
@@ -121,7 +121,8 @@ def residual_bars(ax, names, series, *, unit="mm", highlight=None):
     return bars
 
 
-def draw_geometric_weights(ax, names, xy, summary=None, *, b=None, d=None, title=None, scale=40.0):
+def draw_geometric_weights(ax, names, xy, summary=None, *, b=None, d=None, title=None, scale=40.0,
+                           merge_labels=None):
     """Draw a layout with circles of diameter ``∝ sqrt(q_ii)``, the scheme of Molnár's figures.
 
     Poorly checked points get red circles; nearly singular pairs are joined by
@@ -139,6 +140,9 @@ def draw_geometric_weights(ax, names, xy, summary=None, *, b=None, d=None, title
     title : str, optional
     scale : float
         Circle diameter in points for ``sqrt(q_ii) = 1``.
+    merge_labels : float, optional
+        Points closer than this (mm) share one label ``"1010/1020"`` instead of
+        overprinting each other (Molnár's layout D has two points at each corner).
 
     Returns
     -------
@@ -154,13 +158,21 @@ def draw_geometric_weights(ax, names, xy, summary=None, *, b=None, d=None, title
     >>> circles = draw_geometric_weights(ax, names, xy, b=90, d=90)
     >>> len(circles.get_sizes())
     6
+    >>> names, xy = molnar("D")
+    >>> _ = draw_geometric_weights(ax := Figure().add_subplot(), names, xy, merge_labels=3.0)
+    >>> sorted(t.get_text() for t in ax.texts)
+    ['1010/1020', '1030', '1040/1050', '2010/2020', '2030', '2040/2050']
     """
+    if merge_labels is not None and not (np.isfinite(float(merge_labels)) and float(merge_labels) >= 0):
+        raise ValueError(f"merge_labels must be a non-negative distance in mm; got {merge_labels!r}.")
     s = qvv_summary(xy, names=names) if summary is None else summary
     xy = np.asarray(xy, dtype=float)
     outline = (b, d) if b is not None and d is not None else None
     for i, j, _ in s.dependent_pairs:
         ax.plot(xy[[i, j], 0], xy[[i, j], 1], ls="--", color="#b35c00", lw=1.2, zorder=2)
     draw_points(ax, names, xy, outline=outline, size=10, fontsize=7)
+    if merge_labels is not None:
+        _merge_close_labels(ax, list(names), xy, float(merge_labels))
     bad = set(s.weak) | set(s.uncheckable)
     circles = ax.scatter(xy[:, 0], xy[:, 1], s=(scale * s.sqrt_qii) ** 2, facecolors="none",
                          edgecolors=["#b00020" if i in bad else "tab:blue" for i in range(s.n)],
@@ -169,6 +181,17 @@ def draw_geometric_weights(ax, names, xy, summary=None, *, b=None, d=None, title
     if title:
         ax.set_title(title, fontsize=10)
     return circles
+
+
+def _merge_close_labels(ax, names, xy, within):
+    """Join the labels of points closer than ``within`` (mm) into one ``"a/b"`` label."""
+    texts = {t.get_text(): t for t in ax.texts if t.get_text() in names}
+    for i, a in enumerate(names):
+        for j in range(i + 1, len(names)):
+            other = names[j]
+            if a in texts and other in texts and np.hypot(*(xy[i] - xy[j])) < within:
+                texts[a].set_text(f"{texts[a].get_text()}/{other}")
+                texts.pop(other).remove()
 
 
 def plot_qii_grid(ax, xy, qii, *, xlabels=None, ylabels=None, title="q_ii on the grid", colorbar=True, fmt=".2f"):
@@ -245,3 +268,65 @@ def plot_qii_grid(ax, xy, qii, *, xlabels=None, ylabels=None, title="q_ii on the
     if colorbar:
         ax.figure.colorbar(im, ax=ax, fraction=0.05)
     return im
+
+
+def plot_redundancy_numbers(ax, names, XY, r, *, size=900.0, colorbar=True, unit="m"):
+    """The redundancy numbers ``r_i = q_ii`` at the points: circle area and colour ``∝ r_i`` (chapter 01).
+
+    Molnár (2.3): ``q_ii`` is the share of an observation's own error that shows
+    in its residual, between 0 (not checked at all) and 1 (fully checked).
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+    names : sequence of str
+        Point names, written next to the points.
+    XY : array_like (n, 2)
+        Point positions (in ``unit``).
+    r : array_like (n,)
+        Redundancy numbers ``q_ii`` (dimensionless, 0 ... 1).
+    size : float
+        Circle area in points² for ``r_i = 1`` (> 0).
+    colorbar : bool
+        Add a colour bar next to ``ax``.
+    unit : str
+        Unit of the coordinates, for the axis labels.
+
+    Returns
+    -------
+    matplotlib.collections.PathCollection
+
+    Raises
+    ------
+    ValueError
+        If the lengths disagree, a value is not finite, or ``size`` is not positive.
+
+    Examples
+    --------
+    >>> from matplotlib.figure import Figure
+    >>> sc = plot_redundancy_numbers(Figure().add_subplot(), ["a", "b"], [[0, 0], [1, 1]], [0.5, 1.0])
+    >>> sc.get_sizes().tolist()
+    [450.0, 900.0]
+    """
+    XY = np.asarray(XY, dtype=float)
+    r = np.asarray(r, dtype=float)
+    if XY.ndim != 2 or XY.shape[1] != 2 or not np.all(np.isfinite(XY)):
+        raise ValueError(f"XY must be finite positions of shape (n, 2); got shape {XY.shape}.")
+    if r.shape != (len(XY),) or len(names) != len(XY):
+        raise ValueError(f"give one name and one redundancy number per point: {len(XY)} points, "
+                         f"{len(names)} names, r of shape {r.shape}.")
+    if not np.all(np.isfinite(r)):
+        raise ValueError("r contains NaN or infinite values; redundancy numbers lie between 0 and 1.")
+    size = float(size)
+    if not np.isfinite(size) or size <= 0:
+        raise ValueError(f"size must be a positive circle area in points²; got {size!r}.")
+    sc = ax.scatter(*XY.T, s=size * r, c=r, cmap="viridis", vmin=0, vmax=1, edgecolor="k")
+    for name, (X, Y) in zip(names, XY, strict=True):
+        ax.annotate(name, (X, Y), xytext=(6, 6), textcoords="offset points", fontsize=8)
+    ax.set_aspect("equal")
+    ax.set_xlabel(f"X [{unit}]")
+    ax.set_ylabel(f"Y [{unit}]")
+    ax.set_title("redundancy numbers $r_i = q_{ii}$ (circle area)")
+    if colorbar:
+        ax.figure.colorbar(sc, ax=ax, shrink=0.8)
+    return sc
