@@ -373,3 +373,37 @@ def test_redundancy_numbers_picture():
         plot_redundancy_numbers(Figure().add_subplot(), data.names[:3], data.XY, res.redundancy_numbers)
     with pytest.raises(ValueError, match="size"):
         plot_redundancy_numbers(Figure().add_subplot(), data.names, data.XY, res.redundancy_numbers, size=0)
+
+
+# --- chapters 02, 09, 10: options instead of patches, small figures ------------------------------
+
+def test_parallax_field_without_scalebar_keeps_the_layout():
+    from numphot.parallax import POINTS6, point_xy
+    from numphot.plots.drawing import draw_parallax_field
+
+    n = np.array([1, -1, -2, 2, 1, -1]) / 12
+    xy = point_xy(POINTS6, 100.0, 100.0)
+    ax_old, ax_new = Figure().add_subplot(), Figure().add_subplot()
+    field = draw_parallax_field(ax_old, xy, n, values=True, fontsize=7)
+    for artist in field.scalebar:                      # the chapter's former patch
+        artist.remove()
+    new = draw_parallax_field(ax_new, xy, n, values=True, fontsize=7, scalebar=False)
+    assert new.scalebar == [] and len(ax_new.lines) == len(ax_old.lines)
+    assert [t.get_text() for t in ax_new.texts] == [t.get_text() for t in ax_old.texts]
+    assert np.allclose(ax_new.dataLim.get_points(), ax_old.dataLim.get_points())
+
+
+def test_discrepancies_without_legend_and_predicted_vs_observed():
+    from numphot.plots.strip import plot_condition_numbers, plot_discrepancies, plot_predicted_vs_observed
+
+    formation = orient_strip(simulate_strip(3, seed=8), 152.0).formation
+    ax = Figure().add_subplot()
+    plot_discrepancies(ax, formation, component="Y", legend=False)
+    assert ax.get_legend() is None and ax.get_ylabel() == "ΔY (µm)"
+    ax = Figure().add_subplot()
+    line = plot_predicted_vs_observed(ax, [0.001, -0.003], [0.0012, -0.0028], title="t")
+    assert np.allclose(line.get_ydata(), [1.2, -2.8]) and np.allclose(ax.lines[1].get_xdata(), [-3.08, 3.08])
+    with pytest.raises(ValueError, match="same non-zero length"):
+        plot_predicted_vs_observed(Figure().add_subplot(), [0.001], [0.001, 0.002])
+    with pytest.raises(ValueError, match="results is empty"):
+        plot_condition_numbers(Figure().add_subplot(), {})

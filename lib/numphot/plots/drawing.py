@@ -482,7 +482,7 @@ class ParallaxField:
 
 def draw_parallax_field(ax, xy, p, *, scale=None, style="arrows", ref=None,
                         vmax=None, values=False, cmap="coolwarm", width=None,
-                        scalebar_xy=None, fontsize=8):
+                        scalebar_xy=None, fontsize=8, scalebar=True):
     """Draw a y-parallax at each point as an arrow or bar along ``y``.
 
     An arrow (or bar) starts at the point and is ``scale * p`` plot-mm long:
@@ -514,6 +514,9 @@ def draw_parallax_field(ax, xy, p, *, scale=None, style="arrows", ref=None,
     scalebar_xy : (x, y), optional
         Lower end of the scale bar in mm (default right of the points).
     fontsize : float
+    scalebar : bool
+        Draw the scale bar (False for a pattern without a unit); its place is
+        kept free either way, so panels with and without it line up.
 
     Returns
     -------
@@ -534,6 +537,8 @@ def draw_parallax_field(ax, xy, p, *, scale=None, style="arrows", ref=None,
     >>> f = draw_parallax_field(ax, xy, [0.2, 0.0, -0.1, 0.05], scale=200)
     >>> f.scale, f.style, f.scalebar[1].get_text()
     (200.0, 'arrows', '0.2 mm')
+    >>> draw_parallax_field(ax, xy, [1, -1, -1, 1], scalebar=False).scalebar    # a pattern: no mm bar
+    []
     >>> bars = draw_parallax_field(ax, xy, [0.2, 0.0, -0.1, 0.05], style="bars")
     >>> round(bars.scale, 1)  # largest |p| drawn as a quarter of the extent
     250.0
@@ -581,11 +586,12 @@ def draw_parallax_field(ax, xy, p, *, scale=None, style="arrows", ref=None,
     if scalebar_xy is None:
         scalebar_xy = (xy[:, 0].max() + 0.15 * extent, xy[:, 1].min())
     sx, sy = scalebar_xy
-    bar = ax.plot([sx, sx], [sy, sy + scale * ref], color="k", lw=3,
-                  solid_capstyle="butt", zorder=4)[0]
-    lab = ax.annotate(f"{ref:g} {field_.unit}", (sx, sy + scale * ref / 2), xytext=(5, 0),
-                      textcoords="offset points", va="center", fontsize=fontsize)
-    field_.scalebar = [bar, lab]
+    if scalebar:
+        bar = ax.plot([sx, sx], [sy, sy + scale * ref], color="k", lw=3,
+                      solid_capstyle="butt", zorder=4)[0]
+        lab = ax.annotate(f"{ref:g} {field_.unit}", (sx, sy + scale * ref / 2), xytext=(5, 0),
+                          textcoords="offset points", va="center", fontsize=fontsize)
+        field_.scalebar = [bar, lab]
     reach = scale * max(pmax, ref)
     ax.update_datalim(np.vstack([xy + [0, reach], xy - [0, reach], [[sx + 0.05 * extent, sy]]]))
     ax.autoscale_view()
