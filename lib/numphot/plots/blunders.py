@@ -228,12 +228,17 @@ def plot_layout_weights(layouts=("B", "C", "D", "E", "F1"), *, axes=None, size=3
         _, Q = layout_qvv(lay)
         q = np.diag(Q)
         ax.scatter(xy[:, 0], xy[:, 1], s=size * q, c=np.sqrt(q), cmap="viridis", vmin=0.2, vmax=1.0)
-        seen = {}
-        for (x, y), s_ in zip(xy, np.sqrt(q), strict=True):
-            key_xy = (round(x, 6), round(y, 6))
-            seen[key_xy] = seen.get(key_xy, []) + [s_]
-        for (x, y), vals in seen.items():  # points at one place (layout "D") get one label
-            txt = f"{vals[0]:.2f}" + (f" ×{len(vals)}" if len(vals) > 1 else "")
+        groups = []                         # points within 3 mm of each other (layout "D") get one label
+        for p_, s_ in zip(xy, np.sqrt(q), strict=True):
+            for g in groups:
+                if np.hypot(*(p_ - g[0])) <= 3.0:
+                    g[1].append(s_)
+                    break
+            else:
+                groups.append((p_, [s_]))
+        for (x, y), vals in groups:
+            shown = list(dict.fromkeys(f"{v:.2f}" for v in vals))
+            txt = "/".join(shown) + (f" ×{len(vals)}" if len(vals) > 1 else "")
             ax.annotate(txt, (x, y), fontsize=7, xytext=(4, 4), textcoords="offset points")
         ax.set_xlim(-30, 125)
         ax.set_ylim(-110, 110)
@@ -243,11 +248,12 @@ def plot_layout_weights(layouts=("B", "C", "D", "E", "F1"), *, axes=None, size=3
         ax.set_title(f'"{lay}": n = {len(names)}, r = {len(names) - 5}', fontsize=9)
     fig = axes[0].figure
     fig.suptitle("√q_ii at the points; marker diameter and colour ∝ √q_ii (as in chapter 12)", fontsize=9)
-    fig.tight_layout()
+    # the size key gets a strip of its own inside the figure, so that no backend clips it
+    fig.tight_layout(rect=(0, 0.13, 1, 1) if len(key) else (0, 0, 1, 1))
     if len(key):
         handles = [Line2D([], [], marker="o", ls="", color="0.5", markersize=np.sqrt(size * s**2), label=f"√q = {s}")
                    for s in key]          # markersize is a diameter: sqrt of the scatter area
-        fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=8, bbox_to_anchor=(0.5, -0.08))
+        fig.legend(handles=handles, loc="lower center", ncol=len(handles), fontsize=8, bbox_to_anchor=(0.5, 0.0))
     return fig
 
 
