@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from ._validate import positive, principal_distance
+from ._validate import finite_number, positive, principal_distance
 
 
 #: Points closer than this (mm) in a photograph count as the same point.
@@ -169,22 +169,10 @@ def _c_arg(c):
     return c
 
 
-def _number_arg(value, name, what="number"):
-    if isinstance(value, (str, bytes)) or value is None:
-        raise TypeError(f"{name} must be a finite {what}; got {value!r}.")
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise TypeError(f"{name} must be a finite {what}; got {value!r}.") from None
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be a finite {what}; got {value!r}.")
-    return arr if arr.ndim else float(arr)
-
-
 def _tan(value, name, lead):
     """``tan_tau`` or ``tan_nu``: a number, or one per pair of a stack (shape ``lead``)."""
     what = "number (Bz / Bx, (1.3))" if name == "tan_tau" else "number (By / Bx, (1.4))"
-    t = _number_arg(value, name, what)
+    t = finite_number(value, name, what)
     if np.ndim(t) and np.shape(t) != tuple(lead):
         raise ValueError(f"{name} must be a {what}, or one per pair of a stack (shape {tuple(lead)}); "
                          f"got shape {np.shape(t)}.")

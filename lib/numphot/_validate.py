@@ -76,6 +76,32 @@ def finite(name, value, hint="give finite values"):
     return arr
 
 
+def finite_number(value, name, what="number"):
+    """``value`` as a float (a scalar) or a float array, after checking that it is numeric and finite.
+
+    A string, ``None`` or anything that is not a number raises ``TypeError``, NaN or
+    inf ``ValueError``; both name the argument and what it should be.
+
+    >>> finite_number(2, "B", "length in mm")
+    2.0
+    >>> finite_number([1, 2], "Y", "array of pass-point Y coordinates (mm)").tolist()
+    [1.0, 2.0]
+    >>> finite_number("1", "B", "length in mm")
+    Traceback (most recent call last):
+    ...
+    TypeError: B must be a finite length in mm; got '1'.
+    """
+    if isinstance(value, (str, bytes)) or value is None:
+        raise TypeError(f"{name} must be a finite {what}; got {value!r}.")
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be a finite {what}; got {value!r}.") from None
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be a finite {what}; got {value!r}.")
+    return arr if arr.ndim else float(arr)
+
+
 def named_vector(value, keys: Sequence[str], name, what, *, kind="key", batch=True, hint="give finite values"):
     """A vector of the quantities ``keys`` from a mapping (missing keys are 0) or an array.
 

@@ -81,6 +81,16 @@ def norm_ppf(p):
     return _result(special.ndtri(_probabilities(p, "p")))
 
 
+def _binom_tail(k, n, p, *, lower):
+    """P(K <= k) (``lower``) or P(K > k); the special functions only for 0 <= k < n."""
+    k = np.asarray(k, dtype=float)
+    p = _probabilities(p, "p")
+    inside = np.clip(k, 0, np.maximum(n - 1, 0))
+    tail = special.bdtr(inside, n, p) if lower else special.bdtrc(inside, n, p)
+    below, above = (0.0, 1.0) if lower else (1.0, 0.0)
+    return _result(np.where(k < 0, below, np.where(k >= n, above, tail)))
+
+
 def binom_cdf(k, n, p):
     """P(K <= k) for K ~ Bin(n, p); 0 for k < 0 and 1 for k >= n (``scipy.stats.binom.cdf``).
 
@@ -91,11 +101,7 @@ def binom_cdf(k, n, p):
     >>> binom_cdf(-1, 10, 0.3)
     0.0
     """
-    k = np.asarray(k, dtype=float)
-    p = _probabilities(p, "p")
-    inside = np.clip(k, 0, np.maximum(n - 1, 0))
-    out = np.where(k < 0, 0.0, np.where(k >= n, 1.0, special.bdtr(inside, n, p)))
-    return _result(out)
+    return _binom_tail(k, n, p, lower=True)
 
 
 def binom_sf(k, n, p):
@@ -108,8 +114,4 @@ def binom_sf(k, n, p):
     >>> binom_sf(-1, 10, 0.3)
     1.0
     """
-    k = np.asarray(k, dtype=float)
-    p = _probabilities(p, "p")
-    inside = np.clip(k, 0, np.maximum(n - 1, 0))
-    out = np.where(k < 0, 1.0, np.where(k >= n, 0.0, special.bdtrc(inside, n, p)))
-    return _result(out)
+    return _binom_tail(k, n, p, lower=False)

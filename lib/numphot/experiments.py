@@ -813,10 +813,8 @@ def detection_rate(Qvv, point, blunder, sigma, *, k=3.0, trials=4000, seed=1) ->
     sigma = positive(sigma, "sigma", "standard deviation")
     k = positive(k, "k", "critical value in units of sigma")
     trials = _integer(trials, "trials", minimum=1)
-    rng = np.random.default_rng(seed)
-    errors = rng.normal(0.0, sigma, (trials, n))
-    errors[:, point] += blunder
-    v = -(errors @ Q.T)                                             # (2.2): v = -Q_vv e
+    # (2.2), v = -Q_vv (e + blunder u_i): the noise part by layouts.simulate_residuals
+    v = layouts_module.simulate_residuals(Q, sigma, trials, seed) - blunder * Q[:, point]
     hits = np.abs(v[:, point]) / np.sqrt(q) > k * sigma             # (2.4) against k sigma
     found = int(hits.sum())
     rate = found / trials

@@ -40,9 +40,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from numphot._validate import positive
+from numphot._validate import finite_number, positive
 from numphot.adjust import adjust
-from numphot.strip import StripFormation
+from numphot.strip import StripFormation, rms_over
 
 __all__ = [
     "Homogenization",
@@ -109,27 +109,14 @@ def deformation_1_25(Y, Z, B, domega_prev, domega_next, dkappa_prev, dkappa_next
     return Y * Z * ((dw1 + dw2) / Z + (dk2 - dk1) / B)
 
 
-def _float_arg(value, name, what):
-    if isinstance(value, (str, bytes)) or value is None:
-        raise TypeError(f"{name} must be {what}; got {value!r}.")
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise TypeError(f"{name} must be {what}; got {value!r}.") from None
-    if not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} must be finite ({what}); got {value!r}.")
-    return arr
-
-
 def _deformation_args(Y, Z, B, dw1, dw2, dk1, dk2):
     """Checked arguments of (1.24), (1.25): finite Y, depths Z > 0, base B > 0, finite angles."""
-    Y = _float_arg(Y, "Y", "pass-point Y coordinates in mm")
-    Z = _float_arg(Z, "Z", "depths below the middle projection centre in mm (positive)")
+    Y = np.asarray(finite_number(Y, "Y", "array of pass-point Y coordinates (mm)"))
+    Z = np.asarray(finite_number(Z, "Z", "array of depths below the middle projection centre (mm, positive)"))
     if np.any(Z <= 0):
         raise ValueError(f"Z must be positive depths below the middle projection centre (mm); got {Z!r}.")
     B = positive(B, "B", "base length in strip units (mm)")
-    angles = [float(_float_arg(a, n, "an orientation error in radians (a number)"))
-              if np.ndim(a) == 0 else _float_arg(a, n, "orientation errors in radians")
+    angles = [finite_number(a, n, "orientation error (radians), or an array of them")
               for a, n in ((dw1, "domega_prev"), (dw2, "domega_next"), (dk1, "dkappa_prev"),
                            (dk2, "dkappa_next"))]
     return (Y, Z, B, *angles)
@@ -375,12 +362,12 @@ class Homogenization:
     @property
     def rms_before(self):
         """RMS of ΔY and ΔZ over all pass points before homogenization (mm)."""
-        return np.sqrt(np.mean(np.vstack(self.before) ** 2, axis=0))
+        return rms_over(self.before)
 
     @property
     def rms_after(self):
         """RMS of ΔY and ΔZ over all pass points after homogenization (mm)."""
-        return np.sqrt(np.mean(np.vstack(self.after) ** 2, axis=0))
+        return rms_over(self.after)
 
     @property
     def condition(self):

@@ -46,8 +46,6 @@ __all__ = [
 ]
 
 
-_chi2_ppf = chi2_ppf
-_norm_ppf = norm_ppf
 
 
 # --------------------------------------------------------------------------- Stefanovic (2.17)
@@ -180,8 +178,8 @@ def stefanovic(adjustment: Adjustment, sigma, *, k_max=2, alpha=0.05, names=None
             sol = np.linalg.solve(blocks[ok], vk[ok][..., None])[..., 0]
             Delta[ok] = np.einsum("gi,gi->g", vk[ok], sol)
         rest = omega - Delta
-        tD = sigma**2 * _chi2_ppf(1 - alpha, k)
-        tR = sigma**2 * _chi2_ppf(1 - alpha, r - k) if r > k else 0.0
+        tD = sigma**2 * chi2_ppf(1 - alpha, k)
+        tR = sigma**2 * chi2_ppf(1 - alpha, r - k) if r > k else 0.0
         groups = [tuple(int(i) for i in g) for g in combos]
         out["groups"][k] = groups
         out["Delta"][k] = Delta
@@ -231,8 +229,8 @@ def baarda_delta0(alpha=0.001, beta=0.80):
     """
     alpha = _probability(alpha, "alpha")
     beta = _probability(beta, "beta")
-    k = float(_norm_ppf(1 - alpha / 2))
-    delta0 = float(k + _norm_ppf(beta))
+    k = float(norm_ppf(1 - alpha / 2))
+    delta0 = float(k + norm_ppf(beta))
     if delta0 <= 0:
         raise ValueError(
             f"beta = {beta:g} is too small a power for alpha = {alpha:g}: delta0 = {delta0:.3g} <= 0. "
@@ -432,7 +430,7 @@ def f_test_sigma0(sigma0, sigma, r, *, alpha=0.05) -> FTest:
     if not np.all(np.isfinite(s0)) or np.any(s0 < 0):
         raise ValueError(f"sigma0 must be finite and non-negative (mm); got {sigma0!r}.")
     ratio = s0**2 / sigma**2
-    crit = float(_chi2_ppf(1 - alpha, r) / r)
+    crit = float(chi2_ppf(1 - alpha, r) / r)
     rej = ratio > crit
     if s0.ndim == 0:
         return FTest(float(ratio), crit, bool(rej), r, alpha)

@@ -47,9 +47,9 @@ import math
 
 import numpy as np
 
-from ._stereo_checks import (_c_arg, _check_formula_input, _check_tans, _finite_result, _number_arg, _split,
+from ._stereo_checks import (_c_arg, _check_formula_input, _check_tans, _finite_result, _split,
                              _tan, _validate)
-from ._validate import positive
+from ._validate import finite_number, positive
 from .rotation import project, rotation_matrix
 
 __all__ = [
@@ -295,7 +295,7 @@ def x0(left, right_t, c, tan_tau, tan_nu=None, *, method="1.14", y0_values=None)
     if tan_nu is None and not (method == "1.13" and y0_values is not None):
         raise ValueError(f"x''_0 by method {method!r} needs tan_nu.")
     if y0_values is not None:
-        y0_values = _number_arg(y0_values, "y0_values", "array of y''_0 (mm)")
+        y0_values = finite_number(y0_values, "y0_values", "array of y''_0 (mm)")
         if np.shape(y0_values) != x1.shape:
             raise ValueError(f"y0_values must have one y''_0 per point, shape {x1.shape}; got "
                              f"{np.shape(y0_values)}.")
@@ -395,14 +395,14 @@ def normal_image_of_ray(right_t, c, Bx, By, Bz, Z):
            [-40.,  20.]])
     """
     c = _c_arg(c)
-    rt = _number_arg(right_t, "right_t", "point (x''_t, y''_t) in mm")
+    rt = finite_number(right_t, "right_t", "point (x''_t, y''_t) in mm")
     if np.shape(rt) != (2,):
         raise ValueError(f"right_t must be one point (x''_t, y''_t) of shape (2,); got shape {np.shape(rt)}.")
     xt, yt = rt
     Bx = positive(Bx, "Bx", "length in mm")
-    By = float(_number_arg(By, "By", "length in mm"))
-    Bz = float(_number_arg(Bz, "Bz", "length in mm"))
-    Z = np.atleast_1d(_number_arg(Z, "Z", "array of model depths (mm, negative)"))
+    By = float(finite_number(By, "By", "length in mm"))
+    Bz = float(finite_number(Bz, "Bz", "length in mm"))
+    Z = np.atleast_1d(finite_number(Z, "Z", "array of model depths (mm, negative)"))
     if Z.ndim != 1 or np.any(Z >= 0):
         raise ValueError("Z must be a 1-D array of negative model depths (mm, below the centres); "
                          f"got {Z!r}.")
@@ -491,7 +491,7 @@ def observation_equations_second_system(left, right_t, c, tan_tau, py0):
     x1, y1 = _split(left)
     xt, yt = _split(right_t)
     px0 = px0_second_system(left, right_t, c, tan_tau)
-    py0 = _number_arg(py0, "py0", "array of remainder y-parallaxes (mm)")
+    py0 = finite_number(py0, "py0", "array of remainder y-parallaxes (mm)")
     if np.shape(py0) != x1.shape:
         raise ValueError(f"py0 must have one remainder y-parallax per point, shape {x1.shape}; got "
                          f"{np.shape(py0)}.")

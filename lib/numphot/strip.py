@@ -41,6 +41,7 @@ __all__ = [
     "as_model",
     "connect_model",
     "form_strip",
+    "rms_over",
 ]
 
 
@@ -114,6 +115,18 @@ def _rows(names, which):
 
 
 # ---------------------------------------------------------------- connection
+def rms_over(discrepancies):
+    """RMS per coordinate, ``sqrt(mean(Δ²))``, over the pass points of a list of zones (mm).
+
+    ``discrepancies``: one (m_k, j) array per zone. Used for the strip before and
+    after homogenization alike.
+
+    >>> rms_over([np.array([[3.0, 0.0]]), np.array([[-4.0, 0.0]])]).round(3).tolist()
+    [3.536, 0.0]
+    """
+    return np.sqrt(np.mean(np.vstack(discrepancies) ** 2, axis=0))
+
+
 @dataclass(frozen=True)
 class Connection:
     """One model connected to the strip by (1.23.a), (1.23.b).
@@ -283,7 +296,7 @@ class StripFormation:
         """
         if self.n_models < 2:
             raise ValueError("a strip of one model has no pass-point discrepancies; connect at least two models.")
-        return np.sqrt(np.mean(np.vstack(self.discrepancies) ** 2, axis=0))
+        return rms_over(self.discrepancies)
 
     @property
     def scales(self):
