@@ -11,7 +11,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 __all__ = ["positive", "positive_lengths", "principal_distance", "finite", "named_vector", "real_array",
-           "cofactor_matrix", "seed_arg", "count", "names_arg", "standard_error"]
+           "cofactor_matrix", "seed_arg", "count", "names_arg", "standard_error", "real_number", "finite_number"]
 
 
 def _not_a_number(value):
@@ -193,8 +193,13 @@ def standard_error(value, name="sigma"):
     return v
 
 
+#: Range of a length in mm (a base, a model width, a height, a principal distance) the
+#: formulas accept: from a picometre to 1,000 km, so that its powers stay numbers.
+LENGTH_RANGE = (1e-9, 1e9)
+
+
 def positive_lengths(**values):
-    """Return the values as floats after checking they are positive finite lengths (mm).
+    """Return the values as floats after checking they are positive lengths (mm) in :data:`LENGTH_RANGE`.
 
     >>> positive_lengths(b=90, d=80.0)
     [90.0, 80.0]
@@ -202,8 +207,19 @@ def positive_lengths(**values):
     Traceback (most recent call last):
     ...
     ValueError: h must be a positive finite length in mm; got -1.
+    >>> positive_lengths(h=1e300)
+    Traceback (most recent call last):
+    ...
+    ValueError: h must be a length from 1e-09 to 1e+09 mm; got 1e+300. Give it in mm.
     """
-    return [positive(value, name, "length in mm") for name, value in values.items()]
+    out = []
+    lo, hi = LENGTH_RANGE
+    for name, value in values.items():
+        v = positive(value, name, "length in mm")
+        if not lo <= v <= hi:
+            raise ValueError(f"{name} must be a length from {lo:g} to {hi:g} mm; got {value!r}. Give it in mm.")
+        out.append(v)
+    return out
 
 
 def principal_distance(c):
@@ -219,8 +235,14 @@ def principal_distance(c):
     return positive(c, "the principal distance c", "number of mm")
 
 
+#: Largest magnitude of a coordinate, an element or a parallax (mm, radians) the formulas
+#: accept: beyond it products of a few of them overflow.
+MAGNITUDE_MAX = 1e12
+
+
 def finite(name, value, hint="give finite values"):
-    """Return ``value`` as a float array after checking it holds no NaN or inf.
+    """Return ``value`` as a float array after checking it holds no NaN or inf (nor a magnitude
+    above :data:`MAGNITUDE_MAX`).
 
     >>> finite("x", [1, 2]).tolist()
     [1.0, 2.0]
@@ -228,11 +250,55 @@ def finite(name, value, hint="give finite values"):
     Traceback (most recent call last):
     ...
     ValueError: x must be finite but contains NaN or inf; drop the point.
+    >>> finite("x", [1e300])
+    Traceback (most recent call last):
+    ...
+    ValueError: x has a value of magnitude 1e+300, above 1e+12; give it in mm (radians for angles).
     """
     arr = real_array(value, name)
     if not np.all(np.isfinite(arr)):
         raise ValueError(f"{name} must be finite but contains NaN or inf; {hint}.")
+    _magnitude(arr, name)
     return arr
+
+
+def _magnitude(arr, name):
+    big = float(np.abs(arr).max()) if arr.size else 0.0
+    if big > MAGNITUDE_MAX:
+        raise ValueError(f"{name} has a value of magnitude {big:.3g}, above {MAGNITUDE_MAX:g}; give it in mm "
+                         "(radians for angles).")
+
+
+def real_number(value, name, what="number", *, lo=-MAGNITUDE_MAX, hi=MAGNITUDE_MAX, positive=False):
+    """A real, finite scalar ``lo <= value <= hi`` (``> 0`` with ``positive``) as a float.
+
+    TypeError for a boolean, a complex number, a string or anything that is not a number;
+    ValueError for NaN, inf or a value out of range. Both name the argument.
+
+    >>> real_number(2, "k")
+    2.0
+    >>> real_number(True, "k")
+    Traceback (most recent call last):
+    ...
+    TypeError: k must be a real number; got True.
+    >>> real_number(-1, "mu", "standard error in mm", lo=0)
+    Traceback (most recent call last):
+    ...
+    ValueError: mu must be a finite standard error in mm from 0 to 1e+12; got -1.
+    """
+    if (isinstance(value, (str, bytes, bool, np.bool_)) or value is None or _not_a_number(value)
+            or isinstance(value, (list, tuple, dict, np.ndarray)) and np.ndim(value) > 0):
+        raise TypeError(f"{name} must be a real {what}; got {_short(value)}.")
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be a real {what}; got {_short(value)}.") from None
+    if not (math.isfinite(v) and lo <= v <= hi) or positive and not v > 0:
+        rng = "> 0" if positive and lo <= 0 else f"from {lo:g} to {hi:g}"
+        if positive and hi < MAGNITUDE_MAX:
+            rng = f"> 0 and at most {hi:g}"
+        raise ValueError(f"{name} must be a finite {what} {rng}; got {value!r}.")
+    return v
 
 
 def finite_number(value, name, what="number"):
@@ -258,6 +324,7 @@ def finite_number(value, name, what="number"):
         raise TypeError(f"{name} must be a finite {what}; got {value!r}.") from None
     if not np.all(np.isfinite(arr)):
         raise ValueError(f"{name} must be a finite {what}; got {value!r}.")
+    _magnitude(arr, name)
     return arr if arr.ndim else float(arr)
 
 

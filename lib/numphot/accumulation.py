@@ -51,7 +51,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from numphot._validate import finite, named_vector, positive_lengths
+from numphot._validate import SIGMA_RANGE, count, finite, named_vector, positive_lengths, real_array, real_number, seed_arg
 
 from numphot.parallax import (
     ELEMENTS,
@@ -87,14 +87,12 @@ UNITS = {"dkappa": "rad", "dphi": "rad", "domega": "rad", "dby": "mm", "dbz": "m
 _BY, _BZ, _K, _P, _W = range(5)  # positions in ELEMENTS
 
 
-def _n_models(n, name="n_models"):
-    try:
-        k = int(n)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a whole number of models (>= 1); got {n!r}.") from None
-    if k != n or k < 1:
-        raise ValueError(f"{name} must be a whole number of models (>= 1); got {n!r}.")
-    return k
+#: Most models of one strip the formulas accept (their matrices grow with its square).
+N_MODELS_MAX = 10_000
+
+
+def _n_models(n, name="n_models", maximum=N_MODELS_MAX):
+    return count(n, name, 1, maximum)
 
 
 # ------------------------------------------------------------------ (15)–(20)
@@ -185,6 +183,8 @@ def accumulate(elements, b, h, dH=None):
         raise ValueError(f"elements must have shape (..., n_models, 5) with the order (dby, dbz, dkappa, "
                          f"dphi, domega); got {e.shape}.")
     N = e.shape[-2]
+    if not 1 <= N <= N_MODELS_MAX:
+        raise ValueError(f"elements must hold 1 to {N_MODELS_MAX} models (axis -2); got {N}.")
     K, KH = accumulation_matrix(N, b, h)
     out = np.einsum("nqij,...ij->...nq", K, e)
     if dH is not None:
@@ -244,6 +244,8 @@ def accumulate_parallaxes(p, b, d, h, dH=None):
     if p.ndim < 2 or p.shape[-1] != 6:
         raise ValueError(f"p must have shape (..., n_models, 6) with the points {', '.join(POINTS6)}; "
                          f"got {p.shape}.")
+    if not 1 <= p.shape[-2] <= N_MODELS_MAX:
+        raise ValueError(f"p must hold 1 to {N_MODELS_MAX} models (axis -2); got {p.shape[-2]}.")
     e = p @ six_point_coefficients(b, d, h).T
     return accumulate(e, b, h, dH)
 
@@ -263,14 +265,16 @@ def m_H(b, h, mu=1.0):
     0.021213
     """
     b, h = positive_lengths(b=b, h=h)
-    return h * float(mu) / (b * math.sqrt(2))
+    mu = real_number(mu, "mu", "non-negative standard error in mm", lo=0.0, hi=SIGMA_RANGE[1])
+    return h * mu / (b * math.sqrt(2))
 
 
 def _ns(n):
-    arr = np.asarray(n)
-    if arr.size == 0 or not np.all(np.isfinite(arr.astype(float))) or np.any(arr.astype(float) != np.round(arr.astype(float))) \
-            or np.any(arr.astype(float) < 1):
-        raise ValueError(f"n must be a whole number of models >= 1 (or an array of them); got {n!r}.")
+    arr = real_array(n, "n", "whole number of models (or an array of them)")
+    if (arr.size == 0 or not np.all(np.isfinite(arr)) or np.any(arr != np.round(arr)) or np.any(arr < 1)
+            or np.any(arr > N_MODELS_MAX)):
+        raise ValueError(f"n must be a whole number of models from 1 to {N_MODELS_MAX} (or an array of them); "
+                         f"got {n!r}.")
     return arr.astype(int)
 
 
@@ -437,13 +441,11 @@ def simulate_strip_corrections(n_models, b, d, h, mu, trials=20000, seed=0, *, i
     True
     """
     N = _n_models(n_models)
-    mu = float(mu)
-    if not math.isfinite(mu) or mu <= 0:
-        raise ValueError(f"mu must be a positive standard error in mm; got {mu!r}.")
-    trials = _n_models(trials, "trials")
+    mu = real_number(mu, "mu", "positive standard error in mm", hi=SIGMA_RANGE[1], positive=True)
+    trials = _n_models(trials, "trials", maximum=10 ** 7)
     if trials < 100:
         raise ValueError(f"trials must be at least 100 for a meaningful standard error; got {trials}.")
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(seed_arg(seed))
     p = rng.normal(0.0, mu, (trials, N, 6))
     dH = rng.normal(0.0, m_H(b, h, mu), (trials, N)) if include_dH else None
     acc = accumulate_parallaxes(p, b, d, h, dH)
@@ -596,6 +598,9 @@ def growth_exponents(n1, n2, b, d, h):
     >>> round(g["dkappa"], 3), round(g["dbz"], 2)
     (0.5, 1.5)
     """
+    n1, n2 = _n_models(n1, "n1"), _n_models(n2, "n2")
+    if n1 == n2:
+        raise ValueError(f"n1 and n2 must differ (a growth between two strip lengths); got n1 = n2 = {n1}.")
     Q = weight_numbers([n1, n2], b, d, h)
-    r = math.log(float(n2) / float(n1))
+    r = math.log(n2 / n1)
     return {q: float(0.5 * math.log(Q[q][1] / Q[q][0]) / r) for q in ACCUMULATED}

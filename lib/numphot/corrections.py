@@ -61,7 +61,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from numphot._validate import finite, named_vector, positive_lengths
+from numphot._validate import SIGMA_RANGE, finite, seed_arg, named_vector, positive_lengths, real_number
 from numphot.adjust import adjust
 
 from numphot.conventions import CONVENTION, check_convention, hallert_xy, row_sign
@@ -129,7 +129,7 @@ def _parallaxes6(p):
         if missing:
             raise ValueError(f"the six-point correction needs the y-parallaxes of {', '.join(POINTS6)}; "
                              f"missing {', '.join(missing)}. Measure them.")
-        p = np.stack([np.asarray(p[n], dtype=float) for n in POINTS6], axis=-1)
+        p = np.stack([finite(f"p[{n!r}]", p[n]) for n in POINTS6], axis=-1)
     arr = finite("p", p)
     if arr.shape[-1:] != (6,):
         raise ValueError(f"p must hold the y-parallaxes of {', '.join(POINTS6)} (last axis 6); "
@@ -196,7 +196,7 @@ def exact_model(x, y, b, h, elements, z=0.0, *, convention=CONVENTION):
     """
     if check_convention(convention) == "hallert":
         # the mirror image y -> -y of the mirrored frame: p and y change sign, the elements too
-        m = exact_model(x, -np.asarray(y, dtype=float), b, h, -_elements(elements), z, convention="mirrored")
+        m = exact_model(x, -finite("y", y), b, h, -_elements(elements), z, convention="mirrored")
         return ExactModel(x=m.x, y=-m.y, z=m.z, p=-m.p)
     from numphot.rotation import rotation_matrix
 
@@ -319,6 +319,8 @@ def dy(x, y, b, h, dby, dkappa, dphi, domega, dbz, *, convention=CONVENTION):
     b, h = positive_lengths(b=b, h=h)
     x, y = _xy(x, y)
     dby = finite("dby", dby)
+    dkappa, dphi, domega, dbz = (finite(n, v) for n, v in
+                                 (("dkappa", dkappa), ("dphi", dphi), ("domega", domega), ("dbz", dbz)))
     s = 1.0 if check_convention(convention) == "hallert" else -1.0
     return ((x - b) / 2 * dkappa + s * (x - b) * y / (2 * h) * dphi
             - (1 + y**2 / h**2) * h / 2 * domega - s * y / (2 * h) * dbz + dby / 2
@@ -512,12 +514,9 @@ def elevation_error_matrices(x, y, b, d, h, *, convention=CONVENTION):
 
 
 def _mu(mu, mu_x):
-    mu = float(mu)
-    if not math.isfinite(mu) or mu < 0:
-        raise ValueError(f"mu must be a non-negative standard error in mm; got {mu!r}.")
-    mu_x = mu if mu_x is None else float(mu_x)
-    if not math.isfinite(mu_x) or mu_x < 0:
-        raise ValueError(f"mu_x must be a non-negative standard error in mm; got {mu_x!r}.")
+    mu = real_number(mu, "mu", "non-negative standard error in mm", lo=0.0, hi=SIGMA_RANGE[1])
+    mu_x = mu if mu_x is None else real_number(mu_x, "mu_x", "non-negative standard error in mm", lo=0.0,
+                                               hi=SIGMA_RANGE[1])
     return mu, mu_x
 
 
@@ -920,7 +919,7 @@ def simulate_model(b, d, h, elements, *, mu=0.0, seed=0, n=9, convention=CONVENT
     model = np.column_stack([m.x, m.y, m.z])
     xy6 = hallert_xy(list(POINTS6), b, d, convention)
     p6 = exact_model(xy6[:, 0], xy6[:, 1], b, h, t, convention=convention).p
-    p6 = p6 + np.random.default_rng(seed).normal(0.0, mu, 6) if mu > 0 else p6
+    p6 = p6 + np.random.default_rng(seed_arg(seed)).normal(0.0, mu, 6) if mu > 0 else p6
     parallaxes = dict(zip(POINTS6, p6.tolist(), strict=True))
     est = six_point_solution(parallaxes, b, d, h).x
     correct_with = convention if correct_with is None else check_convention(correct_with)

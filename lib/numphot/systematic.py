@@ -45,6 +45,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from numphot._validate import MAGNITUDE_MAX, count, finite, positive_lengths, real_array, real_number, seed_arg
 from numphot.adjust import NothingCheckedWarning, adjust
 
 __all__ = [
@@ -71,10 +72,7 @@ __all__ = [
 # ---------------------------------------------------------------- helpers
 def _points(value, name, min_rows=1):
     """Return ``value`` as a finite float array of shape (n, 2)."""
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be numbers (mm) of shape (n, 2); got {value!r}.") from None
+    arr = real_array(value, name, "array of image coordinates (mm) of shape (n, 2)")
     if arr.ndim == 1 and arr.shape == (2,):
         arr = arr[None, :]
     if arr.ndim != 2 or arr.shape[1] != 2:
@@ -88,12 +86,14 @@ def _points(value, name, min_rows=1):
             f"{name} has a non-finite value (NaN or inf) in row {i} ({'xy'[j]}). "
             "Measure that point again or leave it out."
         )
+    if arr.size and np.abs(arr).max() > MAGNITUDE_MAX:
+        raise ValueError(f"{name} has a coordinate above {MAGNITUDE_MAX:g} mm; give image coordinates in mm.")
     return arr
 
 
 def _pair(measured, calibrated, min_rows, what):
-    m = _points(measured, "measured fiducials", min_rows)
-    k = _points(calibrated, "calibrated fiducials", min_rows)
+    m = _points(measured, "measured fiducials (measured)", min_rows)
+    k = _points(calibrated, "calibrated fiducials (calibrated)", min_rows)
     if m.shape != k.shape:
         raise ValueError(
             f"measured and calibrated fiducials must match row by row; got {m.shape[0]} measured and "
@@ -101,6 +101,10 @@ def _pair(measured, calibrated, min_rows, what):
         )
     if m.shape[0] < min_rows:
         raise ValueError(f"the {what} needs at least {min_rows} fiducials; got {m.shape[0]}.")
+    for arr, name in ((m, "measured"), (k, "calibrated")):
+        if np.ptp(arr, axis=0).max() < 1e-6:
+            raise ValueError(f"the {name} fiducials coincide (they span less than 1e-6 mm); give their "
+                             "coordinates in mm.")
     return m, k
 
 
@@ -472,12 +476,9 @@ def film_deformation_grid(transformation, half_size=110.0, n=9):
     """
     if not hasattr(transformation, "inverse"):
         raise TypeError(f"transformation must be a fiducial transformation with an inverse(); got {type(transformation).__name__}.")
-    half_size = float(half_size)
-    if not np.isfinite(half_size) or half_size <= 0:
-        raise ValueError(f"half_size must be a positive length in mm; got {half_size!r}.")
-    if isinstance(n, bool) or int(n) != n or n < 2:
-        raise ValueError(f"n must be a whole number of grid points per side, at least 2; got {n!r}.")
-    g = np.linspace(-half_size, half_size, int(n))
+    (half_size,) = positive_lengths(half_size=half_size)
+    n = count(n, "n (grid points per side)", minimum=2, maximum=10_000)
+    g = np.linspace(-half_size, half_size, n)
     X = np.stack(np.meshgrid(g, g), -1).reshape(-1, 2)
     return X, transformation.inverse(X) - X
 
@@ -508,14 +509,14 @@ def strip_deformation_statistics(values, photos=None):
     >>> strip_deformation_statistics([0.004, 0.006, -0.004, 0.014], photos=[61, 62, 63, 64])
     {'systematic': 0.005, 'standard': 0.0073937, 'maximal_random': -0.009, 'photo': 63}
     """
-    v = np.asarray(values, dtype=float)
+    v = finite("values", values, "a deformation figure is NaN or inf; repeat that fiducial transformation")
     if v.ndim != 1 or v.size < 2:
-        raise ValueError(f"need one value per photograph for at least 2 photographs; got shape {v.shape}.")
-    if not np.all(np.isfinite(v)):
-        raise ValueError("a deformation figure is NaN or inf; repeat that fiducial transformation.")
+        raise ValueError(f"values needs one value per photograph for at least 2 photographs; got shape {v.shape}.")
+    if photos is not None and (isinstance(photos, (str, bytes, bool, np.bool_)) or np.ndim(photos) != 1):
+        raise TypeError(f"photos must be a sequence of photograph names, one per value; got {photos!r}.")
     photos = list(range(v.size)) if photos is None else list(photos)
     if len(photos) != v.size:
-        raise ValueError(f"got {v.size} values but {len(photos)} photograph names.")
+        raise ValueError(f"got {v.size} values but {len(photos)} photograph names in photos.")
     mean = float(v.mean())
     dev = v - mean
     i = int(np.argmax(np.abs(dev)))
@@ -565,6 +566,9 @@ def strip_film_statistics(measured_fiducials, calibrated, S=230.0):
     >>> sorted(st), st["torsion_x"]["photo"] in (1, 2, 3)
     (['affine_deformation', 'torsion_x', 'torsion_y', 'transformations'], True)
     """
+    if not isinstance(measured_fiducials, dict):
+        raise TypeError("measured_fiducials must be a mapping photograph -> measured fiducials (n, 2) in mm; "
+                        f"got {type(measured_fiducials).__name__}.")
     photos = list(measured_fiducials)
     if len(photos) < 2:
         raise ValueError(f"strip statistics need at least 2 photographs; got {len(photos)}.")
@@ -585,10 +589,8 @@ def strip_film_statistics(measured_fiducials, calibrated, S=230.0):
 
 # ------------------------------------------------------------ radial distortion
 def _coeffs(c1, c3, c5, c7, a, b):
-    vals = np.array([c1, c3, c5, c7, a, b], dtype=float)
-    if not np.all(np.isfinite(vals)):
-        raise ValueError("the distortion coefficients c1, c3, c5, c7, a, b must be finite numbers.")
-    return vals
+    return np.array([real_number(v, k, "distortion coefficient") for k, v in
+                     zip(("c1", "c3", "c5", "c7", "a", "b"), (c1, c3, c5, c7, a, b), strict=True)])
 
 
 def radial_distortion_correction(xy, c1=0.0, c3=0.0, c5=0.0, c7=0.0, a=0.0, b=0.0):
@@ -668,7 +670,10 @@ def add_radial_distortion(XY, tol=1e-12, max_iter=100, **coefficients):
     xy = XY.copy()
     with np.errstate(over="ignore", invalid="ignore"):
         for _ in range(max_iter):
-            new = XY - radial_distortion_correction(xy, **coefficients)
+            try:
+                new = XY - radial_distortion_correction(xy, **coefficients)
+            except ValueError:               # the iterate left the range of image coordinates
+                break
             if not np.all(np.isfinite(new)):
                 break
             if np.max(np.abs(new - xy)) < tol:
@@ -676,7 +681,7 @@ def add_radial_distortion(XY, tol=1e-12, max_iter=100, **coefficients):
             xy = new
     raise ValueError(
         "adding the radial distortion did not converge: the correction changes too fast with r "
-        "(|d(correction)/dr| >= 1). Check the units of the coefficients (mm^-2, mm^-4, mm^-6)."
+        f"(|d(correction)/dr| >= 1). Check the units of the coefficients {coefficients} (mm^-2, mm^-4, mm^-6)."
     )
 
 
@@ -698,10 +703,8 @@ def refraction_constant(H, h=0.0):
     >>> round(refraction_constant(3.5, 0.6) * 1e6, 3)  # micro-radians, App. II flight
     -33.959
     """
-    H = float(H)
-    h = float(h)
-    if not (np.isfinite(H) and np.isfinite(h)):
-        raise ValueError("flying height H and terrain height h must be finite numbers in km.")
+    H = real_number(H, "flying height H", "height in km")
+    h = real_number(h, "terrain height h", "height in km")
     if H <= 0:
         raise ValueError(f"flying height H must be positive (km above sea level); got {H}. Metres? Divide by 1000.")
     if H > 50:
@@ -736,9 +739,7 @@ def refraction_correction(xy, c, H, h=0.0):
     array([[-0.00485,  0.     ]])
     """
     xy = _points(xy, "xy")
-    c = float(c)
-    if not np.isfinite(c) or c <= 0:
-        raise ValueError(f"principal distance c must be positive (mm); got {c}.")
+    (c,) = positive_lengths(**{"the principal distance c": c})
     K = refraction_constant(H, h)
     r2 = np.sum(xy**2, axis=1)
     return xy * (K * (1.0 + r2 / c**2))[:, None]
@@ -802,7 +803,7 @@ def random_film_deformation(seed, *, scale_sd=2e-4, shear_sd=1e-4, torsion_sd=1e
     from numphot.simulate import FIDUCIALS
 
     fid = FIDUCIALS if fiducials is None else _points(fiducials, "fiducials", 4)
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(seed_arg(seed))
     sx, sy = rng.normal(0, scale_sd, 2)
     g1, g2 = rng.normal(0, shear_sd, 2)
     t1, t2 = rng.normal(0, torsion_sd, 2) + np.asarray(torsion_mean, dtype=float)
@@ -886,9 +887,17 @@ def correct_image_coordinates(xy, film=None, distortion=None, refraction=None, t
     """
     out = _points(xy, "xy")
     if film is not None:
+        if not hasattr(film, "apply"):
+            raise TypeError(f"film must be a fiducial transformation (with apply()); got {type(film).__name__}.")
         out = film.apply(out, two_stage=two_stage) if isinstance(film, HyperbolicTransformation) else film.apply(out)
-    if distortion is not None:
-        out = correct_radial_distortion(out, **distortion)
-    if refraction is not None:
-        out = correct_refraction(out, **refraction)
+    for name, value, correct in (("distortion", distortion, correct_radial_distortion),
+                                 ("refraction", refraction, correct_refraction)):
+        if value is None:
+            continue
+        if not isinstance(value, dict):
+            raise TypeError(f"{name} must be a mapping of keyword arguments (e.g. {{'c3': -1e-9}}); got {value!r}.")
+        try:
+            out = correct(out, **value)
+        except (TypeError, ValueError) as exc:
+            raise type(exc)(f"{name}: {exc}") from None
     return out
