@@ -26,7 +26,7 @@ import numpy as np
 
 from numphot import layouts as layouts_module
 from numphot.orientation_batch import relative_orientation_batch
-from numphot._validate import cofactor_matrix, positive, seed_arg
+from numphot._validate import cofactor_matrix, count, positive, real_array, real_number, seed_arg, SIGMA_RANGE
 from numphot.blunders import (
     INDICATORS,
     _check_qvv,
@@ -74,6 +74,29 @@ def _check_layout(layout):
 
 # --------------------------------------------------------------------------- layouts and simulation
 @cache
+def _layout_names(layouts, name="layouts"):
+    """A sequence of layout names as a tuple of str (TypeError for a single value that is not a name)."""
+    if isinstance(layouts, str):
+        layouts = (layouts,)
+    if not isinstance(layouts, (list, tuple)) or not layouts:
+        raise TypeError(f"{name} must be a sequence of layout names such as ('B', 'C'); got {layouts!r}.")
+    unknown = [x for x in layouts if x not in LAYOUTS]
+    if unknown:
+        raise ValueError(f"unknown layout(s) {unknown} in {name}; choose from {', '.join(LAYOUTS)}.")
+    return tuple(layouts)
+
+
+def _table(table, name="table"):
+    """A table of :func:`table_2_6` (layout -> rates), checked to be one."""
+    if not isinstance(table, dict) or not all(isinstance(v, dict) for v in table.values()):
+        raise TypeError(f"{name} must be the dict layout -> rates that table_2_6 returns; got {type(table).__name__}.")
+    return table
+
+
+#: Largest blunder (in units of sigma) the experiments simulate.
+BLUNDER_MAX = 1e6
+
+
 def _layout(name, b=90.0, d=90.0):
     names, xy = layouts_module.molnar(_check_layout(name), b=b, d=d)
     return tuple(str(s) for s in names), np.asarray(xy, dtype=float)
@@ -210,7 +233,7 @@ def normal_case_pair(layout, *, sigma=0.01, seed=0, point=None, blunder=0.0, noi
         j = _point_index(names, point, layout)
         if not noise_on_blunder:
             right[j, 1] = xy[j, 1]
-        right[j, 1] += float(blunder)
+        right[j, 1] += real_number(blunder, "blunder", "blunder in mm")
     return names, xy.copy(), right
 
 
@@ -226,9 +249,11 @@ def normal_case_right(xy, *, sigma=0.01, seed=0, b=90.0):
     array([[-90.,  90.],
            [  0.,   0.]])
     """
-    xy = np.asarray(xy, dtype=float)
-    if float(sigma) < 0 or not np.isfinite(sigma):
-        raise ValueError(f"sigma must be a non-negative finite number; got {sigma!r}.")
+    xy = real_array(xy, "xy", "array of left-image coordinates (n, 2) in mm")
+    if xy.ndim != 2 or xy.shape[1] != 2 or not len(xy) or not np.all(np.isfinite(xy)) or np.abs(xy).max() > 1e9:
+        raise ValueError(f"xy must be finite left-image coordinates of shape (n, 2) in mm, n >= 1; got shape "
+                         f"{xy.shape}.")
+    sigma = real_number(sigma, "sigma", "non-negative standard error in mm", lo=0.0, hi=SIGMA_RANGE[1])
     rng = np.random.default_rng(seed_arg(seed))
     right = xy - np.array([b, 0.0])
     right[:, 1] += rng.normal(0.0, 1.0, len(xy)) * sigma
@@ -392,9 +417,11 @@ def location_experiment(
     sigma = positive(sigma, "sigma")
     alpha = _probability(alpha, "alpha")
     trials = _integer(trials, "trials")
-    if trials < 1:
-        raise ValueError(f"trials must be a positive integer; got {trials}.")
-    bl = np.atleast_1d(np.asarray(blunders, dtype=float))
+    if not 1 <= trials <= 10 ** 6:
+        raise ValueError(f"trials must be a positive integer (at most 1000000); got {trials}.")
+    bl = np.atleast_1d(real_array(blunders, "blunders", "sequence of blunder sizes (in units of sigma)"))
+    if bl.size and np.all(np.isfinite(bl)) and np.abs(bl).max() > BLUNDER_MAX:
+        raise ValueError(f"blunders are in units of sigma and at most {BLUNDER_MAX:g}; got {np.abs(bl).max():g}.")
     if bl.ndim != 1 or bl.size == 0 or not np.all(np.isfinite(bl)):
         raise ValueError("blunders must be a non-empty sequence of finite sizes (in units of sigma).")
     if layout not in LAYOUTS:
@@ -522,6 +549,12 @@ def probability_of_printed(experiment, printed, *, from_sigma=5.0):
     >>> 0.0 <= p["max_abs_scaled"] <= 1.0
     True
     """
+    if not isinstance(experiment, LocationExperiment):
+        raise TypeError(f"experiment must be a LocationExperiment; got {type(experiment).__name__}.")
+    if not isinstance(printed, dict) or "blunders" not in printed:
+        raise TypeError("printed must be one layout of the printed Table 2.6 (a dict with 'blunders', e.g. "
+                        f"printed_table_2_6()['C']); got {type(printed).__name__}.")
+    from_sigma = real_number(from_sigma, "from_sigma", "blunder size in units of sigma")
     sel_e = experiment.blunders >= from_sigma
     pb = np.asarray(printed["blunders"], dtype=float)
     out = {}
@@ -568,7 +601,7 @@ def table_2_6(layouts=("B", "C", "D", "E", "F1"), blunders=(3, 4, 5, 6, 7, 8, 9,
     (['max_abs_loo', 'max_abs_scaled', 'max_abs_v'], [0.0])
     """
     out = {}
-    for lay in layouts:
+    for lay in _layout_names(layouts):
         ex = location_experiment(lay, blunders, trials, sigma=sigma, seed=seed, **kwargs)
         out[lay] = ex.rates()
     return out
@@ -604,7 +637,7 @@ def printed_p_values(table, printed=None):
     """
     printed = printed_table_2_6() if printed is None else printed
     out = {}
-    for lay, rates in table.items():
+    for lay, rates in _table(table).items():
         pt = printed[lay]
         n = pt["n"]
         out[lay] = {}
@@ -643,7 +676,8 @@ def table_2_6_intervals(table, *, trials, confidence=0.95):
     (0.0, 0.025)
     """
     out = {}
-    for lay, rates in table.items():
+    trials = count(trials, "trials", 1, 10 ** 6)
+    for lay, rates in _table(table).items():
         n = int(trials) * len(_layout(lay)[0])
         out[lay] = {k: wilson_interval(np.asarray(r) * n, n, confidence) for k, r in rates.items()}
     return out
@@ -672,7 +706,7 @@ def minimal_detectable_blunders_by_layout(layouts=("B", "C", "D", "E", "F1"), *,
     (0.063, 0.087)
     """
     out = {}
-    for lay in layouts:
+    for lay in _layout_names(layouts):
         names, Q = layout_qvv(lay)
         out[lay] = {
             "names": names,
@@ -707,10 +741,11 @@ def wilson_interval(successes, n, confidence=0.95):
     >>> [round(float(x), 4) for x in wilson_interval(0, 1500)]
     [0.0, 0.0026]
     """
-    k = np.asarray(successes, dtype=float)
-    n = np.asarray(n, dtype=float)
-    if np.any(n <= 0) or np.any(k < 0) or np.any(k > n) or not np.all(np.isfinite(k)):
-        raise ValueError("wilson_interval needs 0 <= successes <= n and n > 0.")
+    k = real_array(successes, "successes", "count (or array of counts)")
+    n = real_array(n, "n", "number of trials (or array of them)")
+    if not (np.all(np.isfinite(n)) and np.all(np.isfinite(k))) or np.any(n <= 0) or np.any(k < 0) or np.any(k > n):
+        raise ValueError("wilson_interval needs finite 0 <= successes <= n and n > 0; got successes = "
+                         f"{successes!r}, n = {n!r}.")
     z = norm_ppf(0.5 + _probability(confidence, "confidence") / 2)
     p = k / n
     den = 1 + z**2 / n
@@ -801,12 +836,12 @@ def detection_rate(Qvv, point, blunder, sigma, *, k=3.0, trials=4000, seed=1) ->
             f"observation {point} has q_ii = {q:.3g}: its residual is always zero and no blunder in it can be found. "
             "Choose another point or add observations that check it."
         )
-    blunder = float(blunder)
+    blunder = real_number(blunder, "blunder", "blunder in mm")
     if not np.isfinite(blunder):
         raise ValueError(f"blunder must be a finite number; got {blunder!r}.")
     sigma = positive(sigma, "sigma", "standard deviation")
     k = positive(k, "k", "critical value in units of sigma")
-    trials = _integer(trials, "trials", minimum=1)
+    trials = count(trials, "trials", 1, 10 ** 7)
     # (2.2), v = -Q_vv (e + blunder u_i): the noise part by layouts.simulate_residuals
     v = layouts_module.simulate_residuals(Q, sigma, trials, seed) - blunder * Q[:, point]
     hits = np.abs(v[:, point]) / np.sqrt(q) > k * sigma             # (2.4) against k sigma
