@@ -42,7 +42,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from numphot._validate import principal_distance, seed_arg
+from numphot._validate import count, names_arg, positive_lengths, principal_distance, real_number, seed_arg
 
 from .rotation import angles_from_matrix, rotation_matrix
 
@@ -80,6 +80,10 @@ DISTRIBUTIONS = {
 
 
 # --------------------------------------------------------------------------- names
+#: Range of the whole numbers whose own range a function checks after their type (a message of its own).
+COUNT_ANY = 10 ** 9
+
+
 def molnar_point_names(n_rows=5, photo=1, *, columns=(0, 1, 2)):
     """Point numbers of one model in Molnár's numbering (module docstring).
 
@@ -110,7 +114,7 @@ def molnar_point_names(n_rows=5, photo=1, *, columns=(0, 1, 2)):
     >>> molnar_point_names(3, photo=2, columns=(2,))
     ['3010', '3020', '3030']
     """
-    n_rows, photo = int(n_rows), int(photo)
+    n_rows, photo = count(n_rows, "n_rows", -COUNT_ANY, COUNT_ANY), count(photo, "photo", -COUNT_ANY, COUNT_ANY)
     if not 1 <= n_rows <= 9:
         raise ValueError(f"n_rows must be between 1 and 9 (one digit of the point number); got {n_rows}.")
     if photo < 1:
@@ -136,7 +140,7 @@ def parse_point_name(name):
     """
     s = str(name).strip()
     if not s.isdigit() or len(s) < 4 or s[-1] not in "01" or s[-2] == "0":
-        raise ValueError(f"{name!r} is not a Molnár point number 1000*k + 10*row + m "
+        raise ValueError(f"name {name!r} is not a Molnár point number 1000*k + 10*row + m "
                          "(e.g. '1010', '1031', '2050'): row 1-9, m 0 or 1.")
     v = int(s)
     return v // 1000, (v // 10) % 100, v % 10
@@ -177,10 +181,13 @@ def nominal_positions(names, *, b=90.0, d=80.0, n_rows=5, left_photo=1):
            [ 45.,   0.],
            [ 90., -80.]])
     """
+    n_rows = count(n_rows, "n_rows", -COUNT_ANY, COUNT_ANY)
     if n_rows < 2:
         raise ValueError(f"n_rows must be at least 2 to span +-d; got {n_rows}.")
+    b, d = positive_lengths(b=b, d=d)
+    left_photo = count(left_photo, "left_photo", -COUNT_ANY, COUNT_ANY)
     out = []
-    for nm in names:
+    for nm in names_arg(names):
         k, row, m = parse_point_name(nm)
         if row > n_rows:
             raise ValueError(f"point {nm!r} is in row {row} but the grid has only {n_rows} rows.")
@@ -493,11 +500,11 @@ def pair(c=152.0, *, names=None, positions=None, b=90.0, d=80.0, n_rows=5,
             raise ValueError(f"positions must be finite, shape ({len(names)}, 2); got {xy_n.shape}.")
     ang = rng.uniform(-max_angle, max_angle, 3)
     bas = rng.uniform(-max_base * b, max_base * b, 2)
-    omega = float(ang[0] if omega is None else omega)
-    phi = float(ang[1] if phi is None else phi)
-    kappa = float(ang[2] if kappa is None else kappa)
-    By = float(bas[0] if By is None else By)
-    Bz = float(bas[1] if Bz is None else Bz)
+    omega = float(ang[0]) if omega is None else real_number(omega, "omega", "angle in radians")
+    phi = float(ang[1]) if phi is None else real_number(phi, "phi", "angle in radians")
+    kappa = float(ang[2]) if kappa is None else real_number(kappa, "kappa", "angle in radians")
+    By = float(bas[0]) if By is None else real_number(By, "By", "base component in mm", lo=-b, hi=b)
+    Bz = float(bas[1]) if Bz is None else real_number(Bz, "Bz", "base component in mm", lo=-b, hi=b)
     Bx = float(b)
     jit = rng.uniform(-jitter, jitter, xy_n.shape) if jitter else 0.0
     ter = _resolve_terrain(terrain, seed, c)
@@ -691,7 +698,7 @@ def strip(n_models=4, c=152.0, *, b=90.0, d=80.0, n_rows=5, max_angle=0.02,
     >>> m = s.model(2); m.names[0], m.left.shape
     ('2010', (15, 2))
     """
-    n_models = int(n_models)
+    n_models = count(n_models, "n_models", -COUNT_ANY, COUNT_ANY)
     if n_models < 1:
         raise ValueError(f"a strip needs at least one model; got n_models={n_models}.")
     if min(sigma_x, sigma_y, sigma_transfer) < 0:
