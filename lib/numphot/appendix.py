@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from numphot._validate import positive_lengths
+from numphot._validate import count, positive_lengths, real_array, real_number
 from numphot.data import hallert_auxiliary_positions
 
 from numphot.parallax import (
@@ -146,6 +146,14 @@ def smallest_parallax_change(parallaxes, b, d, h, printed, decimals, residuals=N
     """
     from scipy.optimize import linprog
 
+    for arg, value in (("printed", printed), ("decimals", decimals)):
+        if not isinstance(value, dict):
+            raise TypeError(f"{arg} must be a dict element -> value, e.g. {{'dkappa': -0.00795}}; got {value!r}.")
+    for key, value in printed.items():
+        real_number(value, f"printed[{key!r}]", "printed value")
+    for key, value in decimals.items():
+        count(value, f"decimals[{key!r}]", 0, 15)
+
     ro = relative_orientation(parallaxes, b, d, h, use=use)
     names = list(ro.residuals)
     used = list(ro.used)
@@ -248,7 +256,7 @@ def symmetry_components(residuals):
     >>> parts["odd-odd"]["21"], parts["even-even"]["21"]
     (-0.05, 0.0)
     """
-    q = _grid(residuals, POINTS15)
+    q = _grid(residuals, POINTS15, "residuals")
     q = {n: float(v) for n, v in q.items()}
     out = {}
     for cls in SYMMETRY_CLASSES:
@@ -318,6 +326,15 @@ class AppendixCheck:
 _RESULT_ORDER = ("dkappa", "dphi", "domega", "dby", "dbz", "mu6", "mu9", "mu15")
 
 
+def _dataset(dataset, needs=("b", "d", "h", "parallaxes", "residuals")):
+    """``dataset`` checked to be a Hallert data set (numphot.data.hallert_dataset)."""
+    lacking = [a for a in needs if not hasattr(dataset, a)]
+    if lacking:
+        raise TypeError("dataset must be a Hallert data set such as numphot.data.hallert_dataset('A', 'Dowdy'); "
+                        f"got {type(dataset).__name__} (no {', '.join(lacking)}).")
+    return dataset
+
+
 def recompute_appendix(dataset):
     """Recompute every printed result of one appendix data set (Hallert (1)–(10)).
 
@@ -341,7 +358,7 @@ def recompute_appendix(dataset):
     >>> all(chk.agrees.values()), round(chk.computed["dkappa"], 7)
     (True, -0.0079467)
     """
-    b, d, h = dataset.b, dataset.d, dataset.h
+    b, d, h = _dataset(dataset).b, dataset.d, dataset.h
     p = dataset.parallaxes()
     r6 = relative_orientation(p, b, d, h, use=POINTS6)
     computed = dict(zip(ELEMENTS, (float(v) for v in r6.x), strict=True))
@@ -408,8 +425,9 @@ def auxiliary_residuals(dataset, solution, positions=None):
     """
     if positions is None:
         positions = hallert_auxiliary_positions()
-    x6 = np.asarray(getattr(solution, "x", solution), dtype=float)
-    if x6.shape != (5,):
+    _dataset(dataset)
+    x6 = real_array(getattr(solution, "x", solution), "solution", "set of five elements (or a RelativeOrientation)")
+    if x6.shape != (5,) or not np.all(np.isfinite(x6)):
         raise ValueError(f"solution must hold the five elements {ELEMENTS}; got shape {x6.shape}.")
     names = list(positions)
     p_all = dataset.parallaxes(known_only=False)
@@ -438,6 +456,8 @@ def format_comparison(checks):
     """
     if isinstance(checks, AppendixCheck):
         checks = [checks]
+    if not isinstance(checks, (list, tuple)) or not all(isinstance(c, AppendixCheck) for c in checks):
+        raise TypeError(f"checks must be an AppendixCheck or a list of them (recompute_appendix); got {checks!r}.")
     lines = [f"{'data set':10s} {'result':7s} {'printed':>10s} {'computed':>12s} {'diff/ulp':>7s}", "-" * 52]
     for c in checks:
         for label, k, pr, co, df, ok in c.rows():
@@ -483,7 +503,7 @@ def distortion_parallaxes(names, b, d, k):
     (0.0, 0.0)
     """
     b, d = positive_lengths(b=b, d=d)
-    k = np.atleast_1d(np.asarray(k, dtype=float))
+    k = np.atleast_1d(real_array(k, "k", "sequence of distortion coefficients"))
     if k.ndim != 1 or not np.all(np.isfinite(k)):
         raise ValueError("k must be a sequence of finite distortion coefficients (r**3, r**5, ...).")
     names = _names(names)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from numphot._validate import names_arg, positive_lengths
 from numphot.systematic import add_radial_distortion, correct_radial_distortion, image_error_hook
 
 __all__ = ["distortion_y_parallaxes", "hallert_to_molnar_name", "distortion_orientation_errors"]
@@ -47,6 +48,8 @@ def distortion_y_parallaxes(b, d, c, names=("11", "13", "31", "33", "51", "53"),
     >>> {k: round(v * 1000, 2) for k, v in p.items()}   # micrometres
     {'11': 1.94, '13': -1.94, '31': 0.0, '33': 0.0, '51': -1.94, '53': 1.94}
     """
+    b, d = positive_lengths(b=b, d=d)
+    names = names_arg(names)
     rows = {"1": 1.0, "2": 0.5, "3": 0.0, "4": -0.5, "5": -1.0}
     cols = {"1": 0.0, "2": 0.5, "3": 1.0}
     for n in names:

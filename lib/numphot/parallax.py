@@ -50,7 +50,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from numphot._validate import positive_lengths
+from numphot._validate import MAGNITUDE_MAX, positive_lengths, real_array
 from numphot.adjust import Adjustment, NothingCheckedWarning, adjust
 
 __all__ = [
@@ -210,10 +210,10 @@ def design_matrix_xy(xy, b, h):
     True
     """
     b, h = positive_lengths(b=b, h=h)
-    xy = np.asarray(xy, dtype=float)
+    xy = real_array(xy, "xy", "array of positions (n, 2) in mm")
     if xy.ndim != 2 or xy.shape[1] != 2:
         raise ValueError(f"xy must have shape (n, 2) (x and y in mm); got {xy.shape}.")
-    if not np.all(np.isfinite(xy)):
+    if not np.all(np.isfinite(xy)) or xy.size and np.abs(xy).max() > MAGNITUDE_MAX:
         raise ValueError("xy contains NaN or infinite coordinates; give finite positions in mm.")
     x, y = xy[:, 0], xy[:, 1]
     return np.column_stack([-np.ones_like(x), -y / h, b - x, -(b - x) * y / h, h + y**2 / h])
@@ -275,10 +275,13 @@ def _parallax_dict(parallaxes):
     names = _names(list(parallaxes))
     values = {}
     for n, key in zip(names, parallaxes, strict=True):
+        val = parallaxes[key]
+        if isinstance(val, (str, bytes, bool, np.bool_, complex, np.complexfloating)):
+            raise ValueError(f"the y-parallax of point {n!r} must be a number in mm (in parallaxes); got {val!r}.")
         try:
-            values[n] = float(parallaxes[key])
+            values[n] = float(val)
         except (TypeError, ValueError):
-            raise ValueError(f"the y-parallax of point {n!r} must be a number in mm; got {parallaxes[key]!r}.") from None
+            raise ValueError(f"the y-parallax of point {n!r} must be a number in mm (in parallaxes); got {val!r}.") from None
     if len(values) != len(names):
         raise ValueError("a point is given twice in parallaxes; give each point once.")
     return values
@@ -485,11 +488,11 @@ class ClosedFormSolution:
         return np.array([self.dby, self.dbz, self.dkappa, self.dphi, self.domega])
 
 
-def _grid(p, names):
-    """Return the parallaxes of ``names`` as a dict of float arrays (checked)."""
+def _grid(p, names, name="p"):
+    """Return the parallaxes of ``names`` as a dict of float arrays (checked); ``name`` is the argument's."""
     if not isinstance(p, Mapping):
         raise ValueError(
-            f"p must map point names to y-parallaxes in mm, e.g. {{'11': 0.34, ...}}; got {type(p).__name__}."
+            f"{name} must map point names to y-parallaxes in mm, e.g. {{'11': 0.34, ...}}; got {type(p).__name__}."
         )
     keys = {str(k): k for k in p}
     unknown = [k for k in keys if k not in POINTS15]
@@ -507,11 +510,13 @@ def _grid(p, names):
     out = {}
     for n in names:
         try:
-            v = np.asarray(p[keys[n]], dtype=float)
-        except (TypeError, ValueError):
-            raise ValueError(f"the y-parallax of point {n!r} must be numeric (mm); got {p[keys[n]]!r}.") from None
-        if not np.all(np.isfinite(v)):
-            raise ValueError(f"the y-parallax of point {n!r} is NaN or infinite; measure it again.")
+            v = real_array(p[keys[n]], f"the y-parallax of point {n!r} in {name}", "number (mm)")
+        except TypeError:
+            raise ValueError(f"the y-parallax of point {n!r} must be numeric (mm) in {name}; got {p[keys[n]]!r}."
+                             ) from None
+        if not np.all(np.isfinite(v)) or v.size and np.abs(v).max() > MAGNITUDE_MAX:
+            raise ValueError(f"the y-parallax of point {n!r} is NaN or infinite (or above {MAGNITUDE_MAX:g}) in "
+                             f"{name}; measure it again (in mm).")
         out[n] = v
     return out
 
