@@ -41,7 +41,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from numphot._validate import principal_distance
+from numphot._validate import MAGNITUDE_MAX, finite_number, principal_distance, real_array
 
 from .rotation import angles_from_matrix, rotation_matrix
 
@@ -85,11 +85,12 @@ def normalized_coordinates(xy, c):
     array([[ 0.1, -0.2]])
     """
     c = principal_distance(c)
-    xy = np.asarray(xy, dtype=float)
+    xy = real_array(xy, "xy", "array of image coordinates (mm)")
     if xy.ndim < 1 or xy.shape[-1] != 2:
-        raise ValueError(f"image coordinates must have shape (..., 2) (x, y in mm); got {xy.shape}.")
-    if not np.all(np.isfinite(xy)):
-        raise ValueError("image coordinates contain NaN/inf; remove those points or measure them again.")
+        raise ValueError(f"image coordinates xy must have shape (..., 2) (x, y in mm); got {xy.shape}.")
+    if not np.all(np.isfinite(xy)) or xy.size and np.abs(xy).max() > MAGNITUDE_MAX:
+        raise ValueError("image coordinates xy contain NaN/inf (or values above 1e12); remove those points or "
+                         "measure them again (in mm).")
     return xy * np.array([1.0, -1.0]) / c
 
 
@@ -136,8 +137,8 @@ def elements_from_cv_pose(R, t):
     >>> elements_from_cv_pose(R, t).round(12).tolist()
     [0.01, -0.02, 0.03, 0.04, -0.05]
     """
-    R = np.asarray(R, dtype=float)
-    t = np.asarray(t, dtype=float)
+    R = real_array(R, "R", "rotation matrix")
+    t = real_array(t, "t", "translation vector")
     if R.shape[-2:] != (3, 3):
         raise ValueError(f"R must be a rotation matrix of shape (..., 3, 3); got {R.shape}.")
     if t.shape[-2:] == (3, 1):
@@ -146,6 +147,9 @@ def elements_from_cv_pose(R, t):
         raise ValueError(f"t must have shape {R.shape[:-2] + (3,)} (one translation per R); got {t.shape}.")
     if not (np.all(np.isfinite(R)) and np.all(np.isfinite(t))):
         raise ValueError("R or t contains NaN/inf; the pose estimation failed for this pair.")
+    off = np.abs(R @ np.swapaxes(R, -1, -2) - np.eye(3)).max() if R.size else 0.0
+    if not off <= 1e-6 or not np.all(np.linalg.det(R) > 0):
+        raise ValueError(f"R must be a rotation matrix (R R^T = I within 1e-6, det R = +1); |R R^T - I| = {off:.3g}.")
     Rt = np.swapaxes(R, -1, -2)
     A = F @ Rt @ F
     S = -np.einsum("ij,...jk,...k->...i", F, Rt, t)           # S'' = -F R^T t
@@ -189,7 +193,8 @@ def cv_pose_from_elements(omega, phi, kappa, tan_tau, tan_nu):
            [0., 0., 1.]]), array([-1.,  0.,  0.]))
     """
     omega, phi, kappa, tan_tau, tan_nu = np.broadcast_arrays(
-        *(np.asarray(v, dtype=float) for v in (omega, phi, kappa, tan_tau, tan_nu)))
+        *(np.asarray(finite_number(v, k, "number (radians or a tangent)")) for k, v in
+          (("omega", omega), ("phi", phi), ("kappa", kappa), ("tan_tau", tan_tau), ("tan_nu", tan_nu))))
     if not all(np.all(np.isfinite(v)) for v in (tan_tau, tan_nu)):
         raise ValueError("tan_tau and tan_nu must be finite numbers (Bz/Bx, By/Bx).")
     A = rotation_matrix(omega, phi, kappa)

@@ -20,11 +20,13 @@ from __future__ import annotations
 import numpy as np
 from scipy import special
 
+from numphot._validate import real_array
+
 __all__ = ["chi2_ppf", "norm_ppf", "binom_cdf", "binom_sf"]
 
 
 def _probabilities(p, name):
-    p = np.asarray(p, dtype=float)
+    p = real_array(p, name, "probability (or array of them)")
     if not np.all((p >= 0) & (p <= 1)):
         raise ValueError(f"{name} must lie in [0, 1] (a probability); got {p}.")
     return p
@@ -43,7 +45,8 @@ def chi2_ppf(p, f):
     Parameters
     ----------
     p : float or array_like
-        Probability in [0, 1] (e.g. 0.95 for a one-sided test at alpha = 5 %).
+        Probability in [0, 1] (e.g. 0.95 for a one-sided test at alpha = 5 %); at ``p = 1`` the
+        quantile is ``inf``.
     f : float or array_like
         Degrees of freedom, > 0 (the redundancy r for the test of sigma0).
 
@@ -60,16 +63,17 @@ def chi2_ppf(p, f):
     2.6049
     """
     p = _probabilities(p, "p")
-    f = np.asarray(f, dtype=float)
-    if not np.all(f > 0):
-        raise ValueError(f"f (degrees of freedom) must be > 0; got {f}.")
+    f = real_array(f, "f", "number of degrees of freedom")
+    if not np.all((f > 0) & np.isfinite(f)):
+        raise ValueError(f"f (degrees of freedom) must be finite and > 0; got {f}.")
     return _result(special.chdtri(f, 1.0 - p))
 
 
 def norm_ppf(p):
     """The p-quantile z of the standard normal distribution, P(Z <= z) = p.
 
-    ``scipy.stats.norm.ppf(p)``, evaluated as ``scipy.special.ndtri(p)``.
+    ``scipy.stats.norm.ppf(p)``, evaluated as ``scipy.special.ndtri(p)``; ``p`` in [0, 1], with
+    ``-inf`` and ``inf`` at ``p = 0`` and ``p = 1``.
 
     Examples
     --------
@@ -83,7 +87,12 @@ def norm_ppf(p):
 
 def _binom_tail(k, n, p, *, lower):
     """P(K <= k) (``lower``) or P(K > k); the special functions only for 0 <= k < n."""
-    k = np.asarray(k, dtype=float)
+    k = real_array(k, "k", "count (or array of counts)")
+    if not np.all(np.isfinite(k)):
+        raise ValueError(f"k must be a finite count; got {k}.")
+    n = real_array(n, "n", "number of trials (or array of them)")
+    if not np.all((n >= 0) & (n <= 1e15) & (n == np.round(n))):
+        raise ValueError(f"n must be a whole number of trials from 0 to 1e15; got {n}.")
     p = _probabilities(p, "p")
     inside = np.clip(k, 0, np.maximum(n - 1, 0))
     tail = special.bdtr(inside, n, p) if lower else special.bdtrc(inside, n, p)
