@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from ._validate import _not_a_number, finite_number, positive, principal_distance, real_array
+from ._validate import MAGNITUDE_MAX, _not_a_number, finite_number, positive, principal_distance, real_array
 
 
 #: Points closer than this (mm) in a photograph count as the same point.
@@ -163,6 +163,8 @@ def _points_arg(value, name):
         i = np.argwhere(~np.isfinite(arr))[0]
         raise ValueError(f"{name} contains NaN or inf (at index {tuple(int(k) for k in i)}); remove "
                          "that point or measure it again.")
+    if np.abs(arr).max() > MAGNITUDE_MAX:
+        raise ValueError(f"{name} has a coordinate above {MAGNITUDE_MAX:g}; give image coordinates in mm.")
     return arr
 
 

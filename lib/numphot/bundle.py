@@ -20,6 +20,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import least_squares
 
+from ._stereo_checks import _validate as _check_pair
+from ._validate import principal_distance, standard_error
 from .rotation import rotation_matrix
 
 __all__ = ["BundleRelativeOrientation", "bundle_relative_orientation", "compare_with_bundle"]
@@ -115,18 +117,15 @@ def bundle_relative_orientation(left, right, c, *, initial=None, Bx=None, tol=1e
     >>> [round(float(e), 9) for e in b.elements]
     [0.03, 0.02, -0.04, 0.033333333, 0.022222222]
     """
-    left = np.asarray(left, float)
-    right = np.asarray(right, float)
+    left, right, c, _ = _check_pair(left, right, c, None)
     if left.ndim != 2 or left.shape[1] != 2 or right.shape != left.shape:
         raise ValueError(f"left and right must both have shape (n, 2) (mm); got {left.shape} and {right.shape}.")
     if not (np.all(np.isfinite(left)) and np.all(np.isfinite(right))):
-        raise ValueError("bundle_relative_orientation: coordinates contain NaN/inf; remove those points.")
+        raise ValueError("bundle_relative_orientation: coordinates left, right contain NaN/inf; remove those points.")
     n = len(left)
     if n < 5:
         raise ValueError(f"relative orientation needs at least 5 points; got {n}.")
-    c = float(c)
-    if not np.isfinite(c) or c <= 0:
-        raise ValueError(f"the principal distance c must be a positive number of mm; got {c}.")
+    c = principal_distance(c)
     px = left[:, 0] - right[:, 0]
     if np.any(px <= 0):
         raise ValueError("every point needs a positive x-parallax x' - x''; are left and right swapped?")
@@ -197,6 +196,8 @@ def compare_with_bundle(left, right, c, *, sigma=None):
     """
     from .orientation import relative_orientation
 
+    if sigma is not None:
+        sigma = standard_error(sigma, "sigma")
     r = relative_orientation(left, right, c)
     b = bundle_relative_orientation(left, right, c)
     std = b.std(sigma)

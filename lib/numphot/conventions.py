@@ -39,6 +39,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from numphot._validate import finite, positive_lengths
 from numphot.parallax import point_xy
 
 __all__ = ["CONVENTION", "CONVENTIONS", "check_convention", "row_sign", "hallert_xy", "design_row"]
@@ -103,7 +104,13 @@ def design_row(x, y, b, h):
     >>> bool(np.allclose(design_row(xy[:, 0], xy[:, 1], 100, 150), design_matrix(["11", "13", "31", "33", "51", "53"], 100, 100, 150)))
     True
     """
-    x = np.atleast_1d(np.asarray(x, dtype=float))
-    y = np.atleast_1d(np.asarray(y, dtype=float))
-    x, y = np.broadcast_arrays(x, y)
+    b, h = positive_lengths(b=b, h=h)
+    x = np.atleast_1d(finite("x", x, "give model coordinates in mm"))
+    y = np.atleast_1d(finite("y", y, "give model coordinates in mm"))
+    if not x.size or not y.size:
+        raise ValueError(f"x and y must hold at least one point; got shapes {x.shape} and {y.shape}.")
+    try:
+        x, y = np.broadcast_arrays(x, y)
+    except ValueError:
+        raise ValueError(f"x and y must have the same shape (or broadcast); got {x.shape} and {y.shape}.") from None
     return np.stack([-np.ones_like(x), y / h, b - x, (b - x) * y / h, h * (1 + y**2 / h**2)], axis=-1)

@@ -14,6 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from numphot._validate import count, finite, real_number, seed_arg
+
 __all__ = ["SpotHeights", "spot_heights", "plane_design_matrix", "plane_heights"]
 
 
@@ -66,7 +68,7 @@ def plane_design_matrix(XY) -> np.ndarray:
     array([[ 1.,  0.,  0.],
            [ 1., 10.,  5.]])
     """
-    XY = np.asarray(XY, dtype=float)
+    XY = finite("XY", XY, "give the positions in m")
     if XY.ndim != 2 or XY.shape[1] != 2:
         raise ValueError(f"XY must be an array of shape (n, 2) with X and Y of each point; got shape {XY.shape}.")
     return np.column_stack([np.ones(len(XY)), XY[:, 0], XY[:, 1]])
@@ -78,7 +80,10 @@ def plane_heights(plane, XY) -> np.ndarray:
     >>> plane_heights([100.0, 0.01, -0.02], [[0, 0], [100, 50]]).round(3)
     array([100.,  100.])
     """
-    return plane_design_matrix(XY) @ np.asarray(plane, dtype=float)
+    plane = finite("plane", plane, "give the three coefficients a0, a1, a2")
+    if plane.shape != (3,):
+        raise ValueError(f"plane must hold the three coefficients (a0, a1, a2); got shape {plane.shape}.")
+    return plane_design_matrix(XY) @ plane
 
 
 def spot_heights(n: int = 12, *, sigma: float = 0.01, blunder: tuple | None = None, seed: int = 7,
@@ -112,12 +117,11 @@ def spot_heights(n: int = 12, *, sigma: float = 0.01, blunder: tuple | None = No
     >>> data.XY.shape, data.z.shape
     ((8, 2), (8,))
     """
-    if int(n) != n or n < 4:
+    n = count(n, "n", -10 ** 9, 10 ** 6)
+    if n < 4:
         raise ValueError(f"need at least 4 spot heights to fit and check a plane (3 unknowns); got n={n}.")
-    n = int(n)
-    if not (np.isfinite(sigma) and sigma > 0):
-        raise ValueError(f"sigma must be a positive number of metres; got {sigma!r}.")
-    rng = np.random.default_rng(seed)
+    sigma = real_number(sigma, "sigma", "number of metres", hi=1e6, positive=True)
+    rng = np.random.default_rng(seed_arg(seed))
     k = int(np.ceil(np.sqrt(n - 1)))
     gx, gy = np.meshgrid(np.linspace(0.1, 0.9, k), np.linspace(0.1, 0.9, k))
     grid = np.column_stack([gx.ravel(), gy.ravel()])[: n - 1]

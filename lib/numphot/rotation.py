@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from numphot._validate import finite, principal_distance
+from numphot._validate import finite, principal_distance, real_array
 
 __all__ = ["rotation_matrix", "angles_from_matrix", "project", "elementary_rotations"]
 
@@ -129,11 +129,11 @@ def angles_from_matrix(A, *, tol=1e-9):
     >>> [round(float(a), 12) for a in angles_from_matrix(A)]
     [0.05, -0.08, 0.02]
     """
-    A = np.asarray(A, dtype=float)
+    A = real_array(A, "A", "rotation matrix (3, 3)")
     if A.shape[-2:] != (3, 3):
-        raise ValueError(f"angles_from_matrix needs 3x3 matrices; got shape {A.shape}.")
+        raise ValueError(f"angles_from_matrix needs 3x3 matrices A; got shape {A.shape}.")
     if not np.all(np.isfinite(A)):
-        raise ValueError("angles_from_matrix: the matrix contains NaN or inf; "
+        raise ValueError("angles_from_matrix: the matrix A contains NaN or inf; "
                          "recompute it from finite angles.")
     eye = np.broadcast_to(np.eye(3), A.shape)
     if not np.allclose(A @ np.swapaxes(A, -1, -2), eye, atol=1e-8) or \
@@ -191,14 +191,14 @@ def project(A, xy, c):
     array([[ 0., 10.]])
     """
     c = principal_distance(c)
-    A = np.asarray(A, dtype=float)
-    xy = np.asarray(xy, dtype=float)
+    A = real_array(A, "A", "rotation matrix (3, 3)")
+    xy = real_array(xy, "xy", "array of image coordinates (mm)")
     if A.shape[-2:] != (3, 3):
         raise ValueError(f"project needs 3x3 rotation matrices A; got shape {A.shape}.")
-    if xy.ndim < 1 or xy.shape[-1] != 2:
-        raise ValueError(f"project needs image coordinates of shape (..., n, 2); got {xy.shape}.")
+    if xy.ndim < 2 or xy.shape[-1] != 2:
+        raise ValueError(f"project needs image coordinates xy of shape (..., n, 2); got {xy.shape}.")
     if not (np.all(np.isfinite(A)) and np.all(np.isfinite(xy))):
-        raise ValueError("project: A or the image coordinates contain NaN/inf; "
+        raise ValueError("project: A or the image coordinates xy contain NaN/inf; "
                          "remove or re-measure those points.")
     # X_t = A @ (x, y, -c) for each point: contract the last axis of A with the vector
     Xt = (A[..., None, :, 0] * xy[..., 0:1]

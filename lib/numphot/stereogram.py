@@ -582,7 +582,9 @@ def model_coordinates(result, left, right, c=None, *, Bx=None):
     >>> bool(np.allclose(X, p.ground, atol=1e-8))
     True
     """
-    c = result.c if c is None else float(c)
+    if not all(hasattr(result, a) for a in ("c", "A", "tan_tau", "tan_nu")):
+        raise TypeError(f"result must be a RelativeOrientation (relative_orientation); got {type(result).__name__}.")
+    c = result.c if c is None else positive(c, "c", "principal distance in mm")
     xy0, _ = normal_stereogram(result, left, right, c)
     left = np.asarray(left, float)
     px0 = left[:, 0] - xy0[:, 0]
@@ -592,9 +594,7 @@ def model_coordinates(result, left, right, c=None, *, Bx=None):
                          "it cannot be intersected (left and right coordinates swapped?).")
     if Bx is None:
         Bx = default_Bx(px0)
-    Bx = float(Bx)
-    if not np.isfinite(Bx) or Bx <= 0:
-        raise ValueError(f"Bx must be a positive number (mm); got {Bx}.")
+    Bx = positive(Bx, "Bx", "number (mm)")
     m = Bx / px0
     return np.column_stack([m * left[:, 0], m * (left[:, 1] + xy0[:, 1]) / 2.0, -m * c])
 
