@@ -90,8 +90,15 @@ def _as_float_array(value, name, ndim):
     return arr
 
 
+#: Largest magnitude of an entry of A, l or P: above it their products overflow.
+ENTRY_MAX = 1e100
+
+
 def _check_finite(arr, name):
     if np.isfinite(arr).all():
+        if arr.size and np.abs(arr).max() > ENTRY_MAX:
+            raise ValueError(f"{name} has an entry of magnitude {np.abs(arr).max():.3g}, above {ENTRY_MAX:g}: its "
+                             "products overflow. Rescale it (other units).")
         return
     bad = ~np.isfinite(arr)
     if bad.any():

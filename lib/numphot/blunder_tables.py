@@ -16,7 +16,7 @@ import numpy as np
 from numphot.orientation import relative_orientation
 from numphot.orientation_batch import relative_orientation_batch
 from numphot.stereogram import observation_equations
-from numphot._validate import positive
+from numphot._validate import positive, seed_arg
 from numphot.adjust import Adjustment, adjust
 from numphot.blunders import INDICATORS, TIE_RTOL, _check_adjustment, _check_ties, _integer, indicate
 from numphot.data import printed_tables
@@ -252,15 +252,15 @@ def indication_frequencies(table_id, *, trials=1000, seed=0, ties="share"):
     p = _printed(table_id)
     _check_ties(ties)
     trials = _integer(trials, "trials")
-    if trials < 1:
-        raise ValueError(f"trials must be a positive integer; got {trials}.")
+    if not 1 <= trials <= 10 ** 6:
+        raise ValueError(f"trials must be a positive integer (at most 1000000); got {trials}.")
     names, xy = _layout(p["layout"])
     keep = np.array([nm not in p.get("drop", ()) for nm in names])
     names = tuple(nm for nm, k in zip(names, keep, strict=True) if k)
     xy = xy[keep]
     n = len(names)
     j = names.index(p["point"])
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(seed_arg(seed))
     left = np.broadcast_to(xy, (trials, n, 2))
     right = (left - np.array([90.0, 0.0])).copy()
     right[..., 1] += rng.normal(0.0, 0.01, (trials, n))

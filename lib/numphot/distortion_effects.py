@@ -71,7 +71,7 @@ def hallert_to_molnar_name(name):
     """
     n = str(name)
     if len(n) != 2 or n[0] not in "12345" or n[1] not in "123":
-        raise ValueError(f"unknown Hallert point {name!r}; use names '11' ... '53'.")
+        raise ValueError(f"name {name!r} is no Hallert point; use names '11' ... '53'.")
     r, col = int(n[0]), n[1]
     return str({"1": 1010, "2": 1011, "3": 2010}[col] + 10 * (r - 1))
 

@@ -450,7 +450,7 @@ def hallert(n, b=90.0, d=90.0):
     except (TypeError, ValueError, OverflowError):
         key = None
     if key not in HALLERT_NAMES:
-        raise ValueError(f"Hallert's layouts have 6, 9 or 15 points; got {n!r}.")
+        raise ValueError(f"n must be a number of points of one of Hallert's layouts, 6, 9 or 15; got {n!r}.")
     from numphot.parallax import point_xy
 
     names = HALLERT_NAMES[key]

@@ -338,6 +338,9 @@ def format_history(result):
     >>> print(format_history(relative_orientation(p.left, p.right, p.c)).splitlines()[0])
      it      domega        dphi      dkappa     tan_tau      tan_nu    rms v [mm]
     """
+    if not hasattr(result, "history"):
+        raise TypeError("result must be a RelativeOrientation or a ConvergenceError (with .history); got "
+                        f"{type(result).__name__}.")
     hist = result.history
     lines = [f"{'it':>3} {'domega':>11} {'dphi':>11} {'dkappa':>11} {'tan_tau':>11} {'tan_nu':>11}"
              f" {'rms v [mm]':>13}"]
@@ -363,6 +366,8 @@ def format_attempts(result):
     """
     lines = [f"{'start':<13} {'stationary':>10} {'sum v^2 [mm^2]':>16} {'it':>5} {'omega':>9} {'phi':>9} "
              f"{'kappa':>9} {'tan_tau':>9} {'tan_nu':>9}"]
+    if not hasattr(result, "attempts"):
+        raise TypeError(f"result must be a RelativeOrientation (with .attempts); got {type(result).__name__}.")
     for a in result.attempts:
         el = " ".join(f"{e:>9.5f}" for e in a.elements)
         lines.append(f"{a.start:<13} {str(a.stationary):>10} {a.S:>16.4e} {a.iterations:>5} {el}")

@@ -40,7 +40,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from numphot._validate import positive
+from numphot._validate import count, positive, real_number, seed_arg
 from numphot.blunders import error_and_trial_relative_orientation
 from numphot.rotation import project, rotation_matrix
 from numphot.simulate import FIDUCIALS
@@ -162,12 +162,17 @@ def measurements_from_strip(sim, *, repeats=2, sigma_reading=0.002, reading_blun
     >>> len(ms), ms[0].readings.shape, ms[0].names[:2]
     (3, (15, 2, 2), ('1010', '1020'))
     """
-    repeats = int(repeats)
+    lacking = [a for a in ("photos", "images", "names", "fiducials") if not hasattr(sim, a)]
+    if lacking:
+        raise TypeError(f"sim must be a simulated strip (numphot.simulate.strip); got {type(sim).__name__}.")
+    for arg, value in (("reading_blunders", reading_blunders), ("fiducial_blunders", fiducial_blunders)):
+        if value is not None and not isinstance(value, Mapping):
+            raise TypeError(f"{arg} must be a mapping (e.g. {{(2, 3): (0.05, 0.0)}}) or None; got {value!r}.")
+    repeats = count(repeats, "repeats", -10 ** 9, 1000)
     if repeats < 1:
         raise ValueError(f"repeats must be at least 1 reading per point; got {repeats}.")
-    if not (np.isfinite(sigma_reading) and sigma_reading >= 0):
-        raise ValueError(f"sigma_reading must be a finite number >= 0 mm; got {sigma_reading}.")
-    rng = np.random.default_rng(seed)
+    sigma_reading = real_number(sigma_reading, "sigma_reading", "number >= 0 mm", lo=0.0, hi=1e6)
+    rng = np.random.default_rng(seed_arg(seed))
     out = []
     for i, ph in enumerate(sim.photos):
         ok = np.isfinite(sim.images[i]).all(axis=1)
@@ -328,6 +333,13 @@ def _check_readings(name, r, t):
         keep[worst] = False
 
 
+def _camera(camera):
+    """``camera`` checked to be a :class:`Camera`."""
+    if not isinstance(camera, Camera):
+        raise TypeError(f"camera must be a Camera (e.g. Camera()); got {type(camera).__name__}.")
+    return camera
+
+
 def photo(measurements, camera, *, t=0.010):
     """Program PHOTO for one photograph: formal checks, repeated readings, fiducials, corrections.
 
@@ -374,7 +386,8 @@ def photo(measurements, camera, *, t=0.010):
     """
     t = positive(t, "the tolerance t (mm)")
     if not isinstance(measurements, Measurements):
-        raise ValueError(f"photo() needs a Measurements object; got {type(measurements).__name__}.")
+        raise ValueError(f"photo() needs a Measurements object as measurements; got {type(measurements).__name__}.")
+    _camera(camera)
     ph = measurements.photo
     names = tuple(str(n) for n in measurements.names)
     R = np.asarray(measurements.readings, dtype=float)
@@ -612,6 +625,8 @@ def model(photos, camera, *, t=0.010, Bx=None, method="omega-kappa", sigma_prior
     (['1021'], [0, 0])
     """
     t = positive(t, "the tolerance t (mm)")
+    if not isinstance(photos, (list, tuple)):
+        raise TypeError(f"photos must be a list of the PhotoResult objects returned by photo(); got {photos!r}.")
     photos = list(photos)
     if len(photos) < 2:
         raise ValueError(f"MODEL needs at least 2 photographs; got {len(photos)}.")
@@ -623,7 +638,7 @@ def model(photos, camera, *, t=0.010, Bx=None, method="omega-kappa", sigma_prior
     if method not in ("omega-kappa", "planes", "hyperboloids", None):
         raise ValueError(f"unknown homogenization method {method!r}; use 'omega-kappa', 'planes', "
                          "'hyperboloids' or None.")
-    c = positive(camera.c, "the principal distance c (mm)")
+    c = positive(_camera(camera).c, "the principal distance c (mm)")
     delta = tolerance_relative_orientation(t)
     messages = []
     # ---- 1. relative orientations with error and trial

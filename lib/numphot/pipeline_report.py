@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from numphot.pipeline import INTERMEDIATE, StripResult
+from numphot.pipeline import INTERMEDIATE, PhotoResult, StripResult
 from numphot.systematic import strip_deformation_statistics
 
 __all__ = ["flagged", "compare_with_truth", "SECTIONS", "report"]
@@ -30,6 +30,10 @@ def flagged(photos, strip=None):
     >>> flagged([])["fiducials"]
     set()
     """
+    if not isinstance(photos, (list, tuple)) or not all(isinstance(p, PhotoResult) for p in photos):
+        raise TypeError(f"photos must be a list of the PhotoResult objects returned by photo(); got {photos!r}.")
+    if strip is not None and not isinstance(strip, StripResult):
+        raise TypeError(f"strip must be the StripResult returned by model(); got {type(strip).__name__}.")
     out = {"readings": {(p.photo, r.name) for p in photos for r in p.readings},
            "fiducials": {p.photo for p in photos if p.fiducials.error},
            "relative orientation": set(), "connection": set(), "final": set()}
@@ -77,7 +81,9 @@ def compare_with_truth(result, ground):
     (True, 1.0)
     """
     if not isinstance(result, StripResult):
-        raise ValueError("compare_with_truth() needs the StripResult returned by model().")
+        raise ValueError("compare_with_truth() needs the StripResult returned by model() as result.")
+    if not isinstance(ground, dict):
+        raise TypeError(f"ground must be a mapping name -> (X, Y, Z); got {type(ground).__name__}.")
     names = [n for n in result.coordinates if n in ground]
     if len(names) < 3:
         raise ValueError(f"only {len(names)} points of the strip result are in the truth; a similarity "

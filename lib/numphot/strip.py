@@ -35,6 +35,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from numphot._validate import finite, real_array
+
 __all__ = [
     "Connection",
     "StripFormation",
@@ -124,7 +126,10 @@ def rms_over(discrepancies):
     >>> rms_over([np.array([[3.0, 0.0]]), np.array([[-4.0, 0.0]])]).round(3).tolist()
     [3.536, 0.0]
     """
-    return np.sqrt(np.mean(np.vstack(discrepancies) ** 2, axis=0))
+    if not isinstance(discrepancies, (list, tuple)) or not discrepancies:
+        raise TypeError(f"discrepancies must be a list of (m_k, j) arrays, one per zone; got {discrepancies!r}.")
+    D = finite("discrepancies", np.vstack([real_array(d, "discrepancies") for d in discrepancies]))
+    return np.sqrt(np.mean(D ** 2, axis=0))
 
 
 @dataclass(frozen=True)
@@ -209,8 +214,8 @@ def connect_model(prev_strip_coords, model_coords, pass_names=None) -> Connectio
     >>> round(con.m, 9), con.shift.round(9) + 0.0, float(np.abs(con.discrepancies).max()) < 1e-12
     (1.1, array([90.,  0.,  0.]), True)
     """
-    snames, sxyz = as_model(prev_strip_coords, "strip coordinates")
-    mnames, mxyz = as_model(model_coords, "model coordinates")
+    snames, sxyz = as_model(prev_strip_coords, "strip coordinates (prev_strip_coords)")
+    mnames, mxyz = as_model(model_coords, "model coordinates (model_coords)")
     if pass_names is None:
         mset = set(mnames)
         pass_names = [n for n in snames if n in mset]
@@ -372,6 +377,8 @@ def form_strip(models, pass_names=None) -> StripFormation:
     >>> s.scales.round(6).tolist(), s.model_coords(2)["2"].round(6).tolist()
     ([1.0, 2.0], [180.0, 0.0, -150.0])
     """
+    if not isinstance(models, (list, tuple)):
+        raise TypeError(f"models must be a list of models (mappings name -> (X, Y, Z)); got {models!r}.")
     models = list(models)
     if len(models) < 1:
         raise ValueError("a strip needs at least one model.")

@@ -54,7 +54,8 @@ def photo_coordinates(strip_sim):
         images = np.asarray(strip_sim.images, dtype=float)
         names = list(strip_sim.names)
     except AttributeError:
-        raise ValueError("photo_coordinates needs a simulated strip with .names and .images.") from None
+        raise ValueError("photo_coordinates needs a simulated strip with .names and .images (photos of "
+                         "orient_strip: a list of mappings or such a strip).") from None
     out = []
     for img in images:
         ok = np.isfinite(img).all(axis=1)

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from numphot._validate import positive
+from numphot._validate import positive, real_array
 
 __all__ = ["tolerance_relative_orientation", "mu_xy", "mu_z"]
 
@@ -59,7 +59,7 @@ def mu_xy(t, M):
     (0.06, 0.03)
     """
     t = positive(t, "t")
-    M = np.asarray(M, dtype=float)
+    M = real_array(M, "M", "photo-scale denominator")
     if not np.all(np.isfinite(M)) or np.any(M <= 0):
         raise ValueError(f"the photo-scale denominator M must be positive and finite; got {M!r}.")
     out = 3.0 * t * (1.0 + (np.maximum(M, 3000.0) - 3000.0) / 15000.0)
