@@ -33,7 +33,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from numphot._validate import finite, positive_lengths, standard_error
 from numphot.orientation import relative_orientation
+from numphot.realpair.load import _rows_cols
 from numphot.orientation_results import ImplausibleOrientationWarning
 from numphot.rotation import project, rotation_matrix
 
@@ -77,6 +79,8 @@ def turn_right(right, c, omega, phi, kappa):
     >>> bool(np.allclose(project(rotation_matrix(0.02, -0.03, 0.01), turned, 1000.0), xy))
     True
     """
+    c = positive_lengths(**{"the principal distance c": c})[0]
+    right = _rows_cols(right, "right", "image coordinates (x, y)")
     A = rotation_matrix(omega, phi, kappa)
     return project(A.T, right, c)
 
@@ -205,8 +209,9 @@ def detect(left, right, c, name, *, sigma=SIGMA, seed=0) -> Detection:
     """
     if name not in DETECTORS:
         raise ValueError(f"name must be one of {DETECTORS}; got {name!r}.")
-    left = np.asarray(left, dtype=float)
-    right = np.asarray(right, dtype=float)
+    left = _rows_cols(left, "left", "image coordinates (x, y)")
+    right = _rows_cols(right, "right", "image coordinates (x, y)")
+    sigma = standard_error(sigma, "sigma")
     # a detector orients sets that still hold mismatches, on purpose: the orientation's
     # warning about implausible residuals would only repeat what the detector is for
     with warnings.catch_warnings():
@@ -261,7 +266,13 @@ def orientation_error(res, truth):
     >>> orientation_error(r, [0.01, 0, 0, 0, 0]).round(6).tolist()
     [0.001, 0.0, 0.0, 0.0, 0.0]
     """
-    return np.asarray(res.elements, dtype=float) - np.asarray(truth, dtype=float)
+    if not hasattr(res, "elements"):
+        raise TypeError(f"res must be a RelativeOrientation (relative_orientation); got {type(res).__name__}.")
+    truth = finite("truth", truth, "give the five true elements")
+    if truth.shape != (5,):
+        raise ValueError(f"truth must hold the five elements (omega, phi, kappa, tan_tau, tan_nu); got shape "
+                         f"{truth.shape}.")
+    return np.asarray(res.elements, dtype=float) - truth
 
 
 def detection_table(left, right, c, truth, true_elements, *, names=DETECTORS, sigma=SIGMA, seed=0):
@@ -369,6 +380,8 @@ def format_table(rows) -> str:
     head = (f"{'detector':<20} {'rejected':>9} {'TP':>5} {'prec.':>6} {'recall':>6} {'recall_y':>8} "
             f"{'recall_x':>8} {'err mrad':>8} {'err tan':>9} {'rms v':>6} {'s':>6}")
     lines = [head, "-" * len(head)]
+    if not isinstance(rows, (list, tuple)) or not all(isinstance(r, dict) for r in rows):
+        raise TypeError(f"rows must be the list of dicts that detection_table returns; got {rows!r}.")
     for r in rows:
         lines.append(f"{r['detector']:<20} {r['rejected']:>9d} {r['true_rejections']:>5d} "
                      f"{r['precision']:>6.2f} {r['recall']:>6.2f} {r['recall_y']:>8.2f} "

@@ -20,6 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from numphot._validate import MAGNITUDE_MAX, finite, real_array
+
 __all__ = ["Calibration", "CALIBRATION", "StereoPair", "load_pair", "image_coordinates",
            "pixel_coordinates", "depth_from_disparity"]
 
@@ -96,12 +98,13 @@ def load_pair() -> StereoPair:
     return StereoPair(color.rgb2gray(left), color.rgb2gray(right), disp)
 
 
-def _rows_cols(rc, name):
-    rc = np.asarray(rc, dtype=float)
+def _rows_cols(rc, name, what="(row, column)"):
+    """``rc`` as a finite (n, 2) float array of pixel positions, checked (ValueError/TypeError naming it)."""
+    rc = real_array(rc, name, f"(n, 2) array of {what} in px")
     if rc.ndim != 2 or rc.shape[1] != 2:
-        raise ValueError(f"{name} must be an (n, 2) array of (row, column) in px; got shape {rc.shape}.")
-    if not np.all(np.isfinite(rc)):
-        raise ValueError(f"{name} contains NaN or inf; give finite pixel positions.")
+        raise ValueError(f"{name} must be an (n, 2) array of {what} in px; got shape {rc.shape}.")
+    if not np.all(np.isfinite(rc)) or rc.size and np.abs(rc).max() > MAGNITUDE_MAX:
+        raise ValueError(f"{name} contains NaN, inf or values above {MAGNITUDE_MAX:g}; give finite pixel positions.")
     return rc
 
 
@@ -158,7 +161,7 @@ def pixel_coordinates(xy, camera="left", calibration=CALIBRATION):
     >>> pixel_coordinates(image_coordinates([[10.5, 20.25]], "right"), "right")
     array([[10.5 , 20.25]])
     """
-    xy = _rows_cols(xy, "xy")
+    xy = _rows_cols(xy, "xy", "(x, y)")
     shift = calibration.col0 + (calibration.dx if _camera(camera) == "right" else 0.0)
     return np.column_stack([calibration.row0 - xy[:, 1], xy[:, 0] + shift])
 
@@ -177,5 +180,5 @@ def depth_from_disparity(d, calibration=CALIBRATION):
     >>> round(float(depth_from_disparity(40.0)), 1)
     2701.4
     """
-    d = np.asarray(d, dtype=float)
+    d = finite("d", d, "give disparities in px")
     return calibration.c * calibration.B / (d + calibration.dx)

@@ -19,6 +19,9 @@ from importlib import resources
 
 import numpy as np
 
+from numphot._validate import count, real_array
+from numphot.realpair.load import _rows_cols
+
 __all__ = ["match_sift", "refine_by_correlation", "read_matches", "write_matches", "MATCHES_FILE"]
 
 #: The stored matches, inside the package.
@@ -39,6 +42,17 @@ def _unique_places(left_rc, right_rc, distance):
         seen_r.add(kr)
         keep[i] = True
     return np.flatnonzero(keep)
+
+
+def _image(img, name):
+    """A grey image: a real 2-D array of at least 3 x 3 finite pixels (TypeError/ValueError naming it)."""
+    arr = real_array(img, name, "grey image (2-D array)")
+    if arr.ndim != 2 or min(arr.shape) < 3:
+        raise ValueError(f"{name} must be a 2-D grey image of at least 3 x 3 pixels; got shape {arr.shape}. "
+                         "Convert colour images with skimage.color.rgb2gray.")
+    if not np.all(np.isfinite(arr)) or np.abs(arr).max() > 1e12:
+        raise ValueError(f"{name} has NaN, inf or values above 1e12; give a finite grey image (e.g. 0 ... 1).")
+    return arr
 
 
 def match_sift(left, right, *, max_ratio=0.8):
@@ -83,15 +97,19 @@ def match_sift(left, right, *, max_ratio=0.8):
     from skimage.feature import SIFT, match_descriptors
 
     for name, img in (("left", left), ("right", right)):
+        _image(img, name)
         if np.ndim(img) != 2:
             raise ValueError(f"{name} must be a 2-D grey image; got shape {np.shape(img)}. "
                              "Convert colour images with skimage.color.rgb2gray.")
     if not 0 < max_ratio <= 1:
         raise ValueError(f"max_ratio must be in (0, 1]; got {max_ratio}.")
     found = []
-    for img in (left, right):
+    for name, img in (("left", left), ("right", right)):
         sift = SIFT()
-        sift.detect_and_extract(np.asarray(img, dtype=float))
+        try:
+            sift.detect_and_extract(np.asarray(img, dtype=float))
+        except RuntimeError as exc:           # no keypoint at all: a flat or empty image
+            raise ValueError(f"{name}: {exc}") from None
         found.append((sift.positions, sift.descriptors))
     (pl, dl), (pr, dr) = found
     m = match_descriptors(dl, dr, cross_check=True, max_ratio=max_ratio)
@@ -152,11 +170,10 @@ def refine_by_correlation(left, right, left_rc, right_rc, *, half=5, search=2):
     >>> round(float(R[0, 1]), 1), bool(r[0] > 0.9)
     (17.6, True)
     """
-    half, search = int(half), int(search)
-    if half < 1 or search < 1:
-        raise ValueError(f"half and search must be positive integers; got {half}, {search}.")
-    L = np.array(left_rc, dtype=float)
-    R = np.array(right_rc, dtype=float)
+    half, search = count(half, "half", 1, 1000), count(search, "search", 1, 1000)
+    left, right = _image(left, "left"), _image(right, "right")
+    L = _rows_cols(left_rc, "left_rc").copy()
+    R = _rows_cols(right_rc, "right_rc").copy()
     if L.shape != R.shape or L.ndim != 2 or L.shape[1] != 2:
         raise ValueError(f"left_rc and right_rc must both be (n, 2); got {L.shape} and {R.shape}.")
     ncc = np.full(len(L), np.nan)
@@ -201,10 +218,16 @@ def write_matches(path, left_rc, right_rc):
     >>> buf.getvalue().splitlines()[1]
     '1.000,2.000,1.000,0.500'
     """
+    L, R = _rows_cols(left_rc, "left_rc"), _rows_cols(right_rc, "right_rc")
+    if L.shape != R.shape:
+        raise ValueError(f"left_rc and right_rc must both be (n, 2); got {L.shape} and {R.shape}.")
+    if not hasattr(path, "write") and not isinstance(path, (str, bytes)) and not hasattr(path, "__fspath__"):
+        raise TypeError(f"path must be a file name or an open text file; got {path!r}.")
+
     def _write(fh):
         w = csv.writer(fh, lineterminator="\n")
         w.writerow(["row_left", "col_left", "row_right", "col_right"])
-        for (a, b), (c, d) in zip(np.asarray(left_rc), np.asarray(right_rc), strict=True):
+        for (a, b), (c, d) in zip(L, R, strict=True):
             w.writerow([f"{a:.3f}", f"{b:.3f}", f"{c:.3f}", f"{d:.3f}"])
 
     if hasattr(path, "write"):

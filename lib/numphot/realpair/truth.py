@@ -23,6 +23,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from numphot._validate import real_array, real_number
+from numphot.realpair.load import _rows_cols
+
 __all__ = ["THRESHOLD", "MatchTruth", "true_disparity", "classify"]
 
 #: Default threshold (px) between a correct match and a mismatch.
@@ -56,8 +59,8 @@ def true_disparity(disparity, left_rc):
     >>> true_disparity(disp, [[2.0, 2.25], [0.5, 0.5]])
     array([2.25,  nan])
     """
-    disp = np.asarray(disparity, dtype=float)
-    rc = np.asarray(left_rc, dtype=float)
+    disp = real_array(disparity, "disparity", "disparity map (2-D, px; NaN where unknown)")
+    rc = _rows_cols(left_rc, "left_rc")
     if disp.ndim != 2:
         raise ValueError(f"disparity must be a 2-D map; got shape {disp.shape}.")
     if rc.ndim != 2 or rc.shape[1] != 2:
@@ -143,11 +146,9 @@ def classify(disparity, left_rc, right_rc, *, threshold=THRESHOLD) -> MatchTruth
     >>> t.correct.tolist(), t.mismatch.tolist(), t.y_visible.tolist()
     ([True, False, False], [False, True, True], [False, False, True])
     """
-    threshold = float(threshold)
-    if not np.isfinite(threshold) or threshold <= 0:
-        raise ValueError(f"threshold must be a positive number of pixels; got {threshold}.")
-    L = np.asarray(left_rc, dtype=float)
-    R = np.asarray(right_rc, dtype=float)
+    threshold = real_number(threshold, "threshold", "number of pixels", positive=True)
+    L = _rows_cols(left_rc, "left_rc")
+    R = _rows_cols(right_rc, "right_rc")
     if L.shape != R.shape:
         raise ValueError(f"left_rc and right_rc must have the same shape; got {L.shape} and {R.shape}.")
     d = true_disparity(disparity, L)
