@@ -82,7 +82,19 @@ def table_rows(table, distorted):
     ``table`` has ``names``, ``v``, ``sqrt_q``, ``v_bar``, ``v_minus`` and ``indicated``
     (indicator -> point name); ``distorted`` are the names of the blundered points;
     ``marks`` lists the indicators that point at a row.
+
+    Examples
+    --------
+    >>> t = blunder_table("E", "2010", 8, unit="sigma", seed=0, model="linear")
+    >>> rows = table_rows(t, ("2010",))
+    >>> len(rows), rows[0]["N"], sorted(rows[0])
+    (8, '1010', ['N', 'distorted', 'marks', 'sqrt_q', 'v', 'v_bar', 'v_minus'])
     """
+    if not all(hasattr(table, a) for a in ("names", "v", "sqrt_q", "v_bar", "v_minus", "indicated")):
+        raise TypeError(f"table must be a BlunderTable (blunder_table, printed_table); got {type(table).__name__}.")
+    if isinstance(distorted, (bool, np.bool_, int, float, complex)) or distorted is None:
+        raise TypeError(f"distorted must be a sequence of point names; got {distorted!r}.")
+    distorted = {str(d) for d in ((distorted,) if isinstance(distorted, str) else distorted)}
     return [dict(N=nm, v=float(table.v[i]), sqrt_q=float(table.sqrt_q[i]), v_bar=float(table.v_bar[i]),
                  v_minus=float(table.v_minus[i]), distorted=nm in distorted,
                  marks=[k for k in INDICATORS if table.indicated[k] == nm])

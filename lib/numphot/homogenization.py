@@ -232,6 +232,17 @@ def homogenization_design(strip: StripFormation, method="omega-kappa", *, keep=(
     Returns
     -------
     HomogenizationDesign
+
+    Examples
+    --------
+    Four models: 30 equations, the omega-kappa errors of the two models between the
+    kept first and last, and the nuisance unknowns of the three zones:
+
+    >>> from numphot.simulate import strip as simulate_strip
+    >>> from numphot.strip_orientation import orient_strip
+    >>> des = homogenization_design(orient_strip(simulate_strip(4, seed=1), 152.0).formation)
+    >>> des.A.shape, des.n_main
+    ((30, 13), 4)
     """
     if method not in METHODS:
         raise ValueError(f"unknown method {method!r}; use one of {METHODS}.")

@@ -127,9 +127,21 @@ def report(result, sections=None):
     Returns
     -------
     str
+
+    Examples
+    --------
+    >>> from numphot.pipeline import Camera, measurements_from_strip, model, photo
+    >>> from numphot.simulate import strip
+    >>> sim = strip(3, seed=2)
+    >>> cam = Camera(c=sim.c)
+    >>> res = model([photo(m, cam) for m in measurements_from_strip(sim, sigma_reading=0.0)], cam)
+    >>> report(res, sections=("header",)).splitlines()[1]
+    'numphot REPORT -- PHOTO and MODEL (after Molnár 1.1, App. II and III)'
     """
     if not isinstance(result, StripResult):
-        raise ValueError("report() needs the StripResult returned by model().")
+        raise ValueError("report() needs the StripResult returned by model() as result.")
+    if sections is not None and (isinstance(sections, str) or not isinstance(sections, (list, tuple))):
+        raise TypeError(f"sections must be a sequence of section names from {SECTIONS}; got {sections!r}.")
     sections = SECTIONS if sections is None else tuple(sections)
     unknown = [x for x in sections if x not in SECTIONS]
     if unknown:

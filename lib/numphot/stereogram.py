@@ -533,8 +533,21 @@ def normal_stereogram(result, left, right, c=None):
 
     Returns ``(x''_0, y''_0)`` (n, 2) of the new right photograph (1.14), (1.7) and the
     transformed right photograph ``(x''_t, y''_t)`` (1.2). mm.
+
+    Examples
+    --------
+    After the orientation of an error-free pair no y-parallax is left, ``y''_0 = y'``:
+
+    >>> from numphot.orientation import relative_orientation
+    >>> from numphot.simulate import pair
+    >>> p = pair(seed=1)
+    >>> xy0, rt = normal_stereogram(relative_orientation(p.left, p.right, p.c), p.left, p.right)
+    >>> xy0.shape, bool(np.abs(xy0[:, 1] - p.left[:, 1]).max() < 1e-9)
+    ((15, 2), True)
     """
-    c = result.c if c is None else float(c)
+    if not all(hasattr(result, a) for a in ("c", "omega", "phi", "kappa", "tan_tau", "tan_nu")):
+        raise TypeError(f"result must be a RelativeOrientation (relative_orientation); got {type(result).__name__}.")
+    c = result.c if c is None else positive(c, "c", "principal distance in mm")
     left, right, c, _ = _validate(left, right, c, min_points=1)
     rt = project(rotation_matrix(result.omega, result.phi, result.kappa), right, c)
     yy = y0(left, rt, c, result.tan_tau, result.tan_nu)

@@ -49,13 +49,20 @@ def photo_coordinates(strip_sim):
     -------
     list of dict
         ``photos[i][name] = (x, y)`` in mm for photograph ``i + 1``.
+
+    Examples
+    --------
+    >>> from numphot.simulate import strip
+    >>> photos = photo_coordinates(strip(3, seed=1))
+    >>> len(photos), sorted(photos[0])[:3]
+    (4, ['1010', '1011', '1020'])
     """
     try:
         images = np.asarray(strip_sim.images, dtype=float)
         names = list(strip_sim.names)
     except AttributeError:
-        raise ValueError("photo_coordinates needs a simulated strip with .names and .images (photos of "
-                         "orient_strip: a list of mappings or such a strip).") from None
+        raise ValueError("photo_coordinates needs a simulated strip (strip_sim, or photos of orient_strip: a "
+                         "list of mappings or such a strip) with .names and .images.") from None
     out = []
     for img in images:
         ok = np.isfinite(img).all(axis=1)
@@ -206,7 +213,25 @@ def reorient_strip(photos, c, homogenization: Homogenization, *, errors=None, **
     any simulated ``errors``), the model coordinates are recomputed and the strip is
     connected again; the new discrepancies show what the homogenization achieved.
     Other keyword arguments go to :func:`orient_strip`.
+
+    Examples
+    --------
+    A kappa error of 2 mrad in model 2, found by the homogenization and taken out: the
+    rms of the pass-point discrepancies (X, Y, Z, mm) drops.
+
+    >>> from numphot.homogenization import homogenize_strip
+    >>> from numphot.simulate import strip
+    >>> s = strip(4, seed=1)
+    >>> before = orient_strip(s, 152.0, errors={2: (2e-3, 0.0)})
+    >>> after = reorient_strip(s, 152.0, homogenize_strip(before.formation), errors={2: (2e-3, 0.0)})
+    >>> bool(np.all(after.formation.rms_all < before.formation.rms_all))
+    True
     """
+    if not isinstance(homogenization, Homogenization):
+        raise TypeError("homogenization must be the Homogenization of homogenize_strip; got "
+                        f"{type(homogenization).__name__}.")
+    if errors is not None and not isinstance(errors, dict):
+        raise TypeError(f"errors must be a mapping model -> (domega, dkappa) in radians; got {errors!r}.")
     if homogenization.method != "omega-kappa":
         raise ValueError("reorient_strip needs an 'omega-kappa' homogenization; for planes and hyperboloids "
                          "use Homogenization.corrected_heights().")

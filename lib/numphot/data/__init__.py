@@ -280,7 +280,13 @@ def hallert_auxiliary_positions() -> dict:
 
 
 def hallert_decisions() -> str:
-    """The README of the Hallert data (the list of every decision about doubtful cells), as text."""
+    """The README of the Hallert data (the list of every decision about doubtful cells), as text.
+
+    Examples
+    --------
+    >>> hallert_decisions().splitlines()[0]
+    "# Hallert's appendix as data"
+    """
     return _text("README.md")
 
 

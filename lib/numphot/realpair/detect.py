@@ -36,6 +36,7 @@ import numpy as np
 from numphot._validate import finite, positive_lengths, standard_error
 from numphot.orientation import relative_orientation
 from numphot.realpair.load import _rows_cols
+from numphot.realpair.truth import MatchTruth
 from numphot.orientation_results import ImplausibleOrientationWarning
 from numphot.rotation import project, rotation_matrix
 
@@ -86,7 +87,13 @@ def turn_right(right, c, omega, phi, kappa):
 
 
 def opencv_available() -> bool:
-    """Whether ``cv2`` (OpenCV, the ``bench`` extra) can be imported."""
+    """Whether ``cv2`` (OpenCV, the ``bench`` extra) can be imported.
+
+    Examples
+    --------
+    >>> opencv_available() in (True, False)
+    True
+    """
     try:
         import cv2  # noqa: F401
     except ImportError:
@@ -308,7 +315,31 @@ def detection_table(left, right, c, truth, true_elements, *, names=DETECTORS, si
     ------
     ValueError
         If a match has no ground truth.
+
+    Examples
+    --------
+    A simulated pair with one mismatch across the base (0.1 mm at point 2030), scored
+    against the truth it was made with:
+
+    >>> from numphot.simulate import pair
+    >>> from numphot.realpair.truth import MatchTruth
+    >>> p = pair(omega=0.01, phi=0.02, kappa=-0.01, By=0.0, Bz=0.0, sigma_y=0.002, seed=3,
+    ...          blunders={"2030": (0.0, 0.1)})
+    >>> bad = np.array([nm == "2030" for nm in p.names]); z = np.zeros(len(bad))
+    >>> truth = MatchTruth(z, z, np.where(bad, 0.1, 0.0), ~z.astype(bool), ~bad, bad, bad, 0.05)
+    >>> rows = detection_table(p.left, p.right, p.c, truth, (p.omega, p.phi, p.kappa, 0.0, 0.0),
+    ...                        names=("data snooping",), sigma=0.002)
+    >>> rows[0]["rejected"], rows[0]["true_rejections"], rows[0]["precision"]
+    (1, 1, 1.0)
     """
+    if not isinstance(truth, MatchTruth):
+        raise TypeError(f"truth must be the MatchTruth of the same matches (classify); got {type(truth).__name__}.")
+    true_elements = finite("true_elements", true_elements, "give the five true elements")
+    if true_elements.shape != (5,):
+        raise ValueError(f"true_elements must hold five numbers (omega, phi, kappa, tan_tau, tan_nu); got shape "
+                         f"{true_elements.shape}.")
+    if isinstance(names, str) or not isinstance(names, (list, tuple)):
+        raise TypeError(f"names must be a sequence of detector names from {DETECTORS}; got {names!r}.")
     if not np.all(truth.has_truth):
         raise ValueError("detection_table needs the ground truth of every match; keep only the "
                          "matches with truth.has_truth (the others cannot be scored).")
@@ -359,11 +390,29 @@ def depth_errors(res, left, right, c, truth_depth, B):
         ``X, Y, Z`` of (1.22), mm.
     dZ : ndarray (n,)
         Model depth minus true depth, mm.
+
+    Examples
+    --------
+    On an error-free simulated pair the model of (1.22) at the true base is the ground:
+
+    >>> from numphot.simulate import pair
+    >>> p = pair(seed=1)
+    >>> res = relative_orientation(p.left, p.right, p.c)
+    >>> model, dZ = depth_errors(res, p.left, p.right, p.c, -p.ground[:, 2], p.Bx)
+    >>> model.shape, bool(np.abs(dZ).max() < 1e-9)
+    ((15, 3), True)
     """
     from numphot.stereogram import model_coordinates
 
+    B = positive_lengths(B=B)[0]
+    if not hasattr(res, "tan_tau"):
+        raise TypeError(f"res must be a RelativeOrientation (relative_orientation); got {type(res).__name__}.")
     model = model_coordinates(res, left, right, c, Bx=B)
-    return model, -model[:, 2] - np.asarray(truth_depth, dtype=float)
+    truth_depth = finite("truth_depth", truth_depth, "give the true depths in mm")
+    if truth_depth.shape != (len(model),):
+        raise ValueError(f"truth_depth must hold one depth per point, shape ({len(model)},); got shape "
+                         f"{truth_depth.shape}.")
+    return model, -model[:, 2] - truth_depth
 
 
 def format_table(rows) -> str:
