@@ -22,6 +22,7 @@ import functools
 import importlib
 import inspect
 import math
+import os
 import pkgutil
 import re
 import warnings
@@ -55,6 +56,15 @@ ALLOW_NAN = {
     "numphot.realpair.truth.true_disparity": "NaN where the ground-truth map has no disparity",
     "numphot.realpair.match.refine_by_correlation": "the correlation is NaN where a match is left as it was",
 }
+
+
+@pytest.fixture(autouse=True, scope="module")
+def _in_a_scratch_folder(tmp_path_factory):
+    # a bad value may be a valid file name ("x" as the path of write_matches): files go here
+    old = os.getcwd()
+    os.chdir(tmp_path_factory.mktemp("fuzz"))
+    yield
+    os.chdir(old)
 
 
 def _modules():
