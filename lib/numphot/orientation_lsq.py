@@ -94,19 +94,23 @@ def _lm_run(x1, y1, x2, y2, c, w, A, start, *, tol, max_iter, system, gtol, vflo
         n_ = len(x1)
         x1c, y1c = x1 * ic, y1 * ic
         XY1C = np.array([x1c, y1c])
+        YX1C = XY1C[::-1].copy()                # rows y'/c, x'/c
+        KOFF = np.array([[1.0], [0.0]])         # the offsets 1 and tan_nu of k1, k2
+        mc = -c
 
         def evaluate(A, tt, tn):                # noqa: F811 - replaces the general one
             P = A @ U
             Z = P[2]
             if not Z.max() < 0:
                 return None
-            T = P[:2] * (-c / Z)                       # rows x''_t, y''_t
+            T = P[:2] * (mc / Z)                        # rows x''_t, y''_t
             xt = T[0]
             yt = T[1]
             # rows: the five Jacobian columns, then v; one product gives N, g and v.v
             E = np.empty((6, n_))
             b3, b4, a = E[3], E[4], E[5]
-            np.subtract(x1c * yt, y1c * xt, out=b3)         # (x' y''_t - x''_t y') / c
+            YX = YX1C * T                               # rows y' x''_t / c, x' y''_t / c
+            np.subtract(YX[1], YX[0], out=b3)           # (x' y''_t - x''_t y') / c
             np.subtract(x1, xt, out=b4)
             np.subtract(yt, y1, out=a)
             Bt = E[3:]
@@ -117,8 +121,8 @@ def _lm_run(x1, y1, x2, y2, c, w, A, start, *, tol, max_iter, system, gtol, vflo
             if det > 1e-12 * n11 * n22:
                 tt, tn = (n22 * r1 - n12 * r2) / det, (n11 * r2 - n12 * r1) / det
             k = XY1C * tt                               # rows k1 = 1 + x' tan_tau / c, k2 = y' tan_tau / c + tan_nu
-            k[0] += 1.0
-            k[1] += tn
+            KOFF[1, 0] = tn
+            k += KOFF
             TC = T * ic                                 # rows x''_t / c, y''_t / c
             xy = xt * TC[1]
             SQ = T * TC
@@ -212,8 +216,8 @@ def _lm_run(x1, y1, x2, y2, c, w, A, start, *, tol, max_iter, system, gtol, vflo
 
 def _angles(A):
     """``angles_from_matrix`` for a rotation known to be valid (inner loops, no checks)."""
-    return (math.atan2(-A[1, 2], A[2, 2]), math.asin(max(-1.0, min(1.0, A[0, 2]))),
-            math.atan2(-A[0, 1], A[0, 0]))
+    (a00, a01, a02), (_, _, a12), (_, _, a22) = A.tolist()      # plain floats: no numpy scalars
+    return (math.atan2(-a12, a22), math.asin(max(-1.0, min(1.0, a02))), math.atan2(-a01, a00))
 
 
 def _best_tans(x1, y1, xt, yt, c, w, tt, tn):
@@ -298,13 +302,13 @@ def _clearly_global(run, n, sigma):
             and abs(run.tan_nu) <= TAN_WARN)
 
 
-def _run_from(x1, y1, x2, y2, c, w, A_s, name, *, tol, max_iter, system, gtol, vfloor):
+def _run_from(x1, y1, x2, y2, c, w, A_s, name, *, tol, max_iter, system, gtol, vfloor, vround=None):
     """One start; when it runs out of iterations while still descending, up to 9 x more."""
     r = _lm_run(x1, y1, x2, y2, c, w, A_s, name, tol=tol, max_iter=max_iter, system=system, gtol=gtol,
-                vfloor=vfloor)
+                vfloor=vfloor, vround=vround)
     if r.cause == "iterations" and r.history and np.isfinite(r.S):
         r2 = _lm_run(x1, y1, x2, y2, c, w, r.A, name, tol=tol, max_iter=9 * max_iter, system=system,
-                     gtol=gtol, vfloor=vfloor)
+                     gtol=gtol, vfloor=vfloor, vround=vround)
         r2.iterations += r.iterations
         r2.history = r.history + r2.history
         r2.first_step_damped, r2.gn_first = r.first_step_damped, r.gn_first
@@ -327,11 +331,15 @@ def _solve_lsq(left, right, c, *, initial, tol, max_iter, P, names, system, star
     x1, y1 = left[:, 0].copy(), left[:, 1].copy()
     x2, y2 = right[:, 0].copy(), right[:, 1].copy()
     vfloor = _vfloor(P)
+    # round-off level of the residuals (an exact fit below it), the same for every start
+    vround = 1e-14 * max(c, float(np.abs(x1).max()), float(np.abs(x2).max()))
+    if w is not None:
+        vround *= vfloor / V_EXACT
     ang0 = _initial_angles(initial)
     first = "initial" if initial is not None else "zero"
     plan = _plan_starts(starts, first)
     A0 = np.eye(3) if initial is None else _rot(*ang0)
-    kw = dict(tol=tol, max_iter=max_iter, system=system, gtol=gtol, vfloor=vfloor)
+    kw = dict(tol=tol, max_iter=max_iter, system=system, gtol=gtol, vfloor=vfloor, vround=vround)
     runs = []
     at_best = None
     for name, ang in plan:
