@@ -289,8 +289,10 @@ def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor, out=None):
     return out
 
 
-#: Pairs per block of the batch solver: blocks of this size stay in the processor's cache.
-BATCH_CHUNK = 1024
+#: Pairs per block of the batch solver: enough to spread numpy's cost per call over many pairs,
+#: few enough for the working arrays of a block (about 1.5 MB for 15 points) to stay in the
+#: processor's cache. The results do not depend on it (benchmarks/README.md: the choice).
+BATCH_CHUNK = 2048
 
 
 def _lm_chunks(x1, y1, x2, y2, c, A, *, vfloor, **kw):
