@@ -132,10 +132,8 @@ def report(result, sections=None):
     --------
     >>> from numphot.pipeline import Camera, measurements_from_strip, model, photo
     >>> from numphot.simulate import strip
-    >>> sim = strip(3, seed=2)
-    >>> cam = Camera(c=sim.c)
-    >>> res = model([photo(m, cam) for m in measurements_from_strip(sim, sigma_reading=0.0)], cam)
-    >>> report(res, sections=("header",)).splitlines()[1]
+    >>> photos = [photo(m, Camera()) for m in measurements_from_strip(strip(2, seed=4))]
+    >>> report(model(photos, Camera()), sections=("header",)).splitlines()[1]
     'numphot REPORT -- PHOTO and MODEL (after Molnár 1.1, App. II and III)'
     """
     if not isinstance(result, StripResult):
