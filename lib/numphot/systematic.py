@@ -477,7 +477,7 @@ def film_deformation_grid(transformation, half_size=110.0, n=9):
     if not hasattr(transformation, "inverse"):
         raise TypeError(f"transformation must be a fiducial transformation with an inverse(); got {type(transformation).__name__}.")
     (half_size,) = positive_lengths(half_size=half_size)
-    n = count(n, "n (grid points per side)", minimum=2, maximum=10_000)
+    n = count(n, "n", minimum=2, maximum=10_000)
     g = np.linspace(-half_size, half_size, n)
     X = np.stack(np.meshgrid(g, g), -1).reshape(-1, 2)
     return X, transformation.inverse(X) - X

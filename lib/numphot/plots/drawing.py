@@ -561,10 +561,10 @@ def draw_parallax_field(ax, xy, p, *, scale=None, style="arrows", ref=None,
     scale = float(scale)
     if ref is None:
         ref = nice_length(0.2 * extent / scale)
-    positive_lengths(ref=ref)
+    positive(ref, "ref", "length in mm")
     if vmax is None:
         vmax = pmax if pmax > 0 else ref
-    positive_lengths(vmax=vmax)
+    positive(vmax, "vmax", "length in mm")
     norm = mcolors.Normalize(-vmax, vmax)
     if style == "arrows":
         art = ax.quiver(xy[:, 0], xy[:, 1], np.zeros_like(p), p, p, cmap=cmap, norm=norm,
