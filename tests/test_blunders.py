@@ -398,6 +398,25 @@ def test_table_2_6_batch_matches_single_solver():
         assert B.indicate(one.adjustment) == {key: int(val[k]) for key, val in ind.items()}
 
 
+def test_experiments_two_starts_give_the_default_answers():
+    """The Monte Carlo experiments orient with the batch's two starts only (the truth is the start):
+    on blundered pairs of every layout that gives what the default starts give, the closed-form
+    ones included -- the same minimum, not merely similar counts."""
+    rng = np.random.default_rng(3)
+    for layout in ("B", "C", "D", "E", "F1", "F2"):
+        names, xy = molnar(layout)
+        n, m = len(names), 24
+        left = np.broadcast_to(xy, (m, n, 2)).copy()
+        right = left - [90.0, 0.0]
+        right[..., 1] += rng.normal(0, 0.01, (m, n)) + 0.1 * np.eye(n)[np.arange(m) % n]
+        two = relative_orientation_batch(left, right, 152.0, starts=("initial", "linear"))
+        auto = relative_orientation_batch(left, right, 152.0)
+        np.testing.assert_allclose(two.v, auto.v, atol=1e-12, err_msg=layout)
+        np.testing.assert_allclose(two.Qvv, auto.Qvv, atol=1e-10, err_msg=layout)
+    with pytest.raises(ValueError, match=r"starts must be 'auto' or \('initial', 'linear'\)"):
+        relative_orientation_batch(left, right, 152.0, starts=("linear",))
+
+
 def test_linear_and_nonlinear_experiments_agree():
     """The same random errors through v = -Qvv l and through the iterated orientation give equal rates."""
     a = experiments.location_experiment("C", blunders=(4, 8), trials=20, model="nonlinear")

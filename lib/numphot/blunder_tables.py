@@ -265,7 +265,7 @@ def indication_frequencies(table_id, *, trials=1000, seed=0, ties="share"):
     right = (left - np.array([90.0, 0.0])).copy()
     right[..., 1] += rng.normal(0.0, 0.01, (trials, n))
     right[:, j, 1] += p["blunder"]
-    res = relative_orientation_batch(left, right, C_MM)
+    res = relative_orientation_batch(left, right, C_MM, starts=("initial", "linear"))   # the truth is the start
     q = np.diagonal(res.Qvv, axis1=1, axis2=2)
     values = {"max_abs_scaled": res.v / np.sqrt(q), "max_abs_loo": res.v / q, "max_abs_v": res.v}
     out = {}

@@ -247,7 +247,9 @@ def _solve_batch(left, right, c, model, Q_lin):
     if model == "linear":
         v = -np.einsum("ij,mj->mi", Q_lin, left[..., 1] - right[..., 1])
         return v, Q_lin[None]
-    res = relative_orientation_batch(left, right, c)
+    # simulated around the normal case with blunders on purpose: the truth is the start, so the
+    # closed-form starts (for unknown geometry) are not needed; the counts are the same, 20 x faster
+    res = relative_orientation_batch(left, right, c, starts=("initial", "linear"))
     get = (lambda k: res[k]) if isinstance(res, dict) else (lambda k: getattr(res, k))
     return np.asarray(get("v")), np.asarray(get("Qvv"))
 

@@ -369,7 +369,14 @@ def relative_orientation_batch(left, right, c, *, initial=None, tol=1e-12, max_i
         Principal distance (mm).
     initial : array_like (3,) or (m, 3), optional
         Starting ``(omega, phi, kappa)`` (radians); default zeros.
-    tol, max_iter, starts, cond_limit, gtol : see :func:`relative_orientation`.
+    tol, max_iter, cond_limit, gtol : see :func:`relative_orientation`.
+    starts : "auto" or ("initial", "linear")
+        "auto" (default): the starts of :func:`relative_orientation` -- ``initial`` (or zero
+        angles), the linearized solution, and for every pair not clearly at its global
+        minimum the closed-form starts, so each pair gets the answer it gets alone.
+        ``("initial", "linear")``: the first two only. That is for simulations around a known
+        geometry (the Monte Carlo experiments of chapters 13 and 14), whose start is the truth
+        and whose pairs carry blunders on purpose, so that none of them looks clearly global.
     compute_Qvv : bool
         Return ``Qvv`` (m, n, n) at the solution (memory ``8 m n^2`` bytes).
     on_failure : {"raise", "nan"}
@@ -406,9 +413,7 @@ def relative_orientation_batch(left, right, c, *, initial=None, tol=1e-12, max_i
     m, n, _ = left.shape
     if m_ == "molnar":
         return _batch_by_single(left, right, c, q0, tol, max_iter, compute_Qvv, on_failure)
-    if starts != "auto":
-        raise ValueError("relative_orientation_batch supports starts='auto' only; orient single pairs "
-                         "with relative_orientation(..., starts=...).")
+    closed_form = _batch_starts(starts)
     gtol = positive(gtol, "gtol")
     x1, y1 = left[..., 0], left[..., 1]
     x2, y2 = right[..., 0], right[..., 1]
@@ -442,7 +447,7 @@ def relative_orientation_batch(left, right, c, *, initial=None, tol=1e-12, max_i
     ok = r["ok"].copy()
     Qxx, cond, Qvv = _finalize(r["J"], ok, cond_limit, compute_Qvv)      # ok: weak geometry removed
     # the pairs the single solver would give its closed-form starts: the same answer, from it
-    redo = ~(_clear(r, n) & (cond <= COND_CLEAR))
+    redo = ~(_clear(r, n) & (cond <= COND_CLEAR)) & closed_form
     if redo.any():
         _closed_form_pairs(left, right, c, q0, initial, r, ~redo, start, tol=tol, max_iter=max_iter,
                            cond_limit=cond_limit, gtol=gtol)
@@ -493,6 +498,17 @@ def _clear(r, n):
         return r["ok"] & (r["S"] <= 1e-20 * n)
     return (r["ok"] & (r["S"] <= (n - 5) * (2.0 * SIGMA_PRIOR) ** 2) & (np.abs(r["tt"]) <= TAN_WARN)
             & (np.abs(r["tn"]) <= TAN_WARN))
+
+
+def _batch_starts(starts):
+    """True if the batch adds the closed-form starts (``starts="auto"``), False for the batch's two."""
+    if isinstance(starts, str):
+        if starts == "auto":
+            return True
+    elif isinstance(starts, (tuple, list)) and tuple(starts) == ("initial", "linear"):
+        return False
+    raise ValueError(f"starts must be 'auto' or ('initial', 'linear') for a batch; got {starts!r}. Orient "
+                     "single pairs with relative_orientation(..., starts=...) for other starts.")
 
 
 def _closed_form_pairs(left, right, c, q0, initial, r, clear, start, **kw):
