@@ -12,6 +12,8 @@ APP_PORT ?= 8866
 # A browser test that ran out of time may be a slow machine: it runs once more. Any
 # other failure (a wrong number, an element that is not on the page) fails at once.
 E2E_ARGS ?= --reruns 1 --only-rerun '^E2ETimeout: '
+# What make e2e runs (a file or a -k expression narrows it: make e2e E2E_TESTS=tests_e2e/test_book.py).
+E2E_TESTS ?= tests_e2e
 # Runs of the widget benchmark (the median is kept).
 BENCH_WIDGETS_RUNS ?= 3
 
@@ -49,6 +51,7 @@ help:
 	@echo "  APP_PORT=$(APP_PORT)           port of make app (on 127.0.0.1)"
 	@echo "  PYTEST_ARGS=$(PYTEST_ARGS)  options of make test's pytest"
 	@echo "  E2E_ARGS=$(E2E_ARGS)  options of make e2e's pytest"
+	@echo "  E2E_TESTS=$(E2E_TESTS)   what make e2e runs"
 	@echo "  BENCH_WIDGETS_RUNS=$(BENCH_WIDGETS_RUNS)   runs of make bench-widgets (the median is kept)"
 	@echo "  BOOK_BUILD=$(BOOK_BUILD)     where make book writes the site and its execution cache"
 
@@ -110,7 +113,7 @@ app: $(APP_STAMP)
 # Screenshots, server logs and the widget figures measured on the way go to E2E_ARTIFACTS
 # (default: a fresh temporary folder; the path is printed); no tracked file is written.
 e2e: $(E2E_STAMP)
-	$(BIN)/python -m pytest tests_e2e -v $(E2E_ARGS)
+	$(BIN)/python -m pytest $(E2E_TESTS) -v $(E2E_ARGS)
 
 # The widget benchmark: the drag tests of tests_e2e, BENCH_WIDGETS_RUNS times; the median goes into
 # the widget.* keys of benchmarks/results.json and, beside the targets, into benchmarks/widgets.md.

@@ -1,5 +1,10 @@
 """The prose of every chapter agrees with its run.
 
+0. **The run.** Every chapter runs top to bottom in a fresh kernel, each ``assert`` holding
+   (``tests/_executed.py``, nbclient). This is the chapters' one execution in ``make test``: the
+   same executed notebook feeds the checks below and the leak test of the exercises, so
+   ``testpaths`` leaves ``notebooks/`` to it (``pytest --nbval-lax notebooks/NN-….ipynb`` still runs
+   one chapter cell by cell); the solutions and exercises run under nbval.
 1. **Predictions first.** Every chapter asks at least one prediction: a markdown cell tagged
    ``predict`` whose text starts with ``**Predict.**`` and whose metadata
    ``"numphot": {"answer": [...]}`` lists short strings that reveal the answer. No answer string
@@ -348,6 +353,28 @@ def test_fold_scanner():
 # ----------------------------------------------------------------------------------------------
 # the chapters
 # ----------------------------------------------------------------------------------------------
+
+def test_a_failing_cell_fails_the_run(tmp_path):
+    from nbclient.exceptions import CellExecutionError
+
+    nb = nbformat.v4.new_notebook(cells=[_code("x = 1"), _code("assert x == 2, 'x is not 2'")])
+    path = tmp_path / "99-broken.ipynb"
+    nbformat.write(nb, path)
+    with pytest.raises(CellExecutionError, match="x is not 2"):
+        executed(path)
+
+
+@pytest.mark.parametrize("path", _chapters())
+def test_chapter_runs_without_error(path):
+    # nbclient raises CellExecutionError (the cell, the traceback) unless a cell is tagged raises-exception
+    cells = executed(path).cells
+    ran = [c for c in cells if c.cell_type == "code" and c.source.strip()]
+    assert ran and all(c.get("execution_count") for c in ran), f"{path.name}: a code cell did not run"
+    unexpected = [i for i, c in enumerate(cells) if c.cell_type == "code"
+                  and "raises-exception" not in c.get("metadata", {}).get("tags", [])
+                  and any(o.get("output_type") == "error" for o in c.get("outputs", []))]
+    assert not unexpected, f"{path.name}: cells {unexpected} raised"
+
 
 @pytest.mark.parametrize("path", _chapters())
 def test_numbers_in_prose_come_from_the_run(path):
