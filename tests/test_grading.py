@@ -1,6 +1,6 @@
 """The marks: nbgrader source notebooks with one hidden test per answer, and the judge that reads them.
 
-The round trip through nbgrader itself is in ``test_nbgrader.py``; here the pieces, fast.
+The round trip through nbgrader itself is in ``test_nbgrader_*.py``; here the pieces, fast.
 """
 import importlib.util
 import json

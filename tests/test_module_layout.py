@@ -12,6 +12,7 @@
 from __future__ import annotations
 
 import ast
+import functools
 import json
 import os
 import subprocess
@@ -124,18 +125,66 @@ def test_numerics_do_not_import_presentation(module):
     assert not ext, f"{module} imports {sorted(ext)}; move the drawing into numphot.plots"
 
 
-_PROBE = (
-    "import importlib, json, sys; importlib.import_module(sys.argv[1]); "
-    "print(json.dumps([m for m in ('matplotlib', 'IPython', 'scipy.stats') if m in sys.modules]))"
-)
+#: One interpreter imports numpy and the parts of scipy that load none of the watched packages, then
+#: forks a child per module: the child imports that module and reports which watched packages it
+#: brought in (milliseconds a module, instead of a fresh interpreter each). Where fork is missing,
+#: a fresh interpreter per module.
+_PROBE = r"""
+import importlib, json, os, sys
+WATCH = ("matplotlib", "IPython", "scipy.stats")
+import numpy, scipy.linalg, scipy.optimize, scipy.special, scipy.sparse
+assert not [m for m in WATCH if m in sys.modules], "the probe's own imports load a watched package"
+out = {}
+for name in sys.argv[1:]:
+    if not hasattr(os, "fork"):
+        import subprocess
+        code = f"import importlib, json, sys; importlib.import_module({name!r}); print(json.dumps([m for m in {WATCH!r} if m in sys.modules]))"
+        out[name] = json.loads(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout)
+        continue
+    r, w = os.pipe()
+    pid = os.fork()
+    if pid == 0:
+        os.close(r)
+        try:
+            importlib.import_module(name)
+            msg = json.dumps([m for m in WATCH if m in sys.modules])
+        except BaseException as exc:
+            msg = json.dumps({"error": repr(exc)})
+        os.write(w, msg.encode())
+        os._exit(0)
+    os.close(w)
+    with os.fdopen(r) as fh:
+        out[name] = json.loads(fh.read())
+    os.waitpid(pid, 0)
+print(json.dumps(out))
+"""
+
+
+@functools.cache
+def _loaded_by_import() -> dict:
+    env = dict(os.environ, OPENBLAS_NUM_THREADS="1")
+    proc = subprocess.run([sys.executable, "-c", _PROBE, *NUMERICAL], capture_output=True, text=True, env=env,
+                          timeout=600, check=True)
+    return json.loads(proc.stdout)
+
+
+def test_the_import_probe_sees_a_heavy_import():
+    # the probe itself: a module known to bring in matplotlib is reported so
+    assert "matplotlib" in _probe_one("numphot.plots.drawing")
+    assert _probe_one("scipy.stats") == ["scipy.stats"]
+
+
+def _probe_one(module):
+    proc = subprocess.run([sys.executable, "-c", _PROBE, module], capture_output=True, text=True, timeout=120,
+                          check=True, env=dict(os.environ, OPENBLAS_NUM_THREADS="1"))
+    return json.loads(proc.stdout)[module]
 
 
 @pytest.mark.parametrize("module", NUMERICAL)
 def test_importing_numerics_leaves_out_matplotlib_and_ipython(module):
-    env = dict(os.environ, OPENBLAS_NUM_THREADS="1")
-    out = subprocess.run([sys.executable, "-c", _PROBE, module], capture_output=True, text=True, env=env,
-                         timeout=120, check=True)
-    loaded = set(json.loads(out.stdout))
+    loaded = _loaded_by_import()[module]
+    assert not isinstance(loaded, dict), f"importing {module} failed: {loaded['error']}"
+    loaded = set(loaded)
     assert not loaded & {"matplotlib", "IPython"}, f"importing {module} loads {sorted(loaded)}"
     if module in NO_SCIPY_STATS:
         assert "scipy.stats" not in loaded, f"importing {module} loads scipy.stats; import it inside the function"
