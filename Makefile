@@ -24,7 +24,7 @@ export OPENBLAS_NUM_THREADS ?= 1
 export OMP_NUM_THREADS ?= 1
 export MKL_NUM_THREADS ?= 1
 
-.PHONY: lab my lint test exercises check-exercises clean-notebooks clean help app e2e bench bench-widgets versions book book-offline
+.PHONY: install-all lab my lint test exercises check-exercises clean-notebooks clean help app e2e bench bench-widgets versions book book-offline
 
 help:
 	@echo "Targets (each installs what it needs into .venv on first use):"
@@ -42,6 +42,7 @@ help:
 	@echo "  make bench            compare numphot with OpenCV, pycolmap, statsmodels, and bench-widgets; writes benchmarks/RESULTS.md"
 	@echo "  make bench-widgets    how fast the widgets follow the mouse in Chromium; writes widget.* of benchmarks/results.json"
 	@echo "  make versions         print the versions of the key packages and of Chromium"
+	@echo "  make install-all      install what test, e2e and book need in one step (what CI does)"
 	@echo "  make clean            remove .venv and the test caches"
 	@echo ""
 	@echo "Variables (make VAR=value target):"
@@ -144,6 +145,14 @@ SPHINX_BOOK  = $(BIN)/python -m sphinx -b html -W --keep-going -q -c docs . $(BO
 $(BOOK_STAMP): pyproject.toml | $(STAMP)
 	$(BIN)/python -m pip install --quiet -e ".[test,book]"
 	@touch $@
+
+# Everything make test, make e2e and make book need, in one pip run (what CI installs): one
+# resolution instead of three, and no byte-compiling of every installed file up front (Python
+# writes the bytecode of what is imported on first use); half the time of the three steps.
+install-all: | $(BIN)/python
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet --no-compile -e ".[test,e2e,book]"
+	@touch $(STAMP) $(E2E_STAMP) $(BOOK_STAMP)
 
 $(MATHJAX_JS):
 	@command -v npm >/dev/null 2>&1 || { echo "make book needs npm to install MathJax $(MATHJAX_VER) (apt-get install npm, or any Node.js)" >&2; exit 1; }
