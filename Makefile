@@ -12,6 +12,8 @@ APP_PORT ?= 8866
 # A browser test that ran out of time may be a slow machine: it runs once more. Any
 # other failure (a wrong number, an element that is not on the page) fails at once.
 E2E_ARGS ?= --reruns 1 --only-rerun '^E2ETimeout: '
+# What make e2e runs (a file or a -k expression narrows it: make e2e E2E_TESTS=tests_e2e/test_book.py).
+E2E_TESTS ?= tests_e2e
 # Runs of the widget benchmark (the median is kept).
 BENCH_WIDGETS_RUNS ?= 3
 
@@ -22,7 +24,7 @@ export OPENBLAS_NUM_THREADS ?= 1
 export OMP_NUM_THREADS ?= 1
 export MKL_NUM_THREADS ?= 1
 
-.PHONY: lab my lint test exercises check-exercises clean-notebooks clean help app e2e bench bench-widgets versions book book-offline
+.PHONY: install-all lab my lint test exercises check-exercises clean-notebooks clean help app e2e bench bench-widgets versions book book-offline
 
 help:
 	@echo "Targets (each installs what it needs into .venv on first use):"
@@ -40,6 +42,7 @@ help:
 	@echo "  make bench            compare numphot with OpenCV, pycolmap, statsmodels, and bench-widgets; writes benchmarks/RESULTS.md"
 	@echo "  make bench-widgets    how fast the widgets follow the mouse in Chromium; writes widget.* of benchmarks/results.json"
 	@echo "  make versions         print the versions of the key packages and of Chromium"
+	@echo "  make install-all      install what test, e2e and book need in one step (what CI does)"
 	@echo "  make clean            remove .venv and the test caches"
 	@echo ""
 	@echo "Variables (make VAR=value target):"
@@ -49,6 +52,7 @@ help:
 	@echo "  APP_PORT=$(APP_PORT)           port of make app (on 127.0.0.1)"
 	@echo "  PYTEST_ARGS=$(PYTEST_ARGS)  options of make test's pytest"
 	@echo "  E2E_ARGS=$(E2E_ARGS)  options of make e2e's pytest"
+	@echo "  E2E_TESTS=$(E2E_TESTS)   what make e2e runs"
 	@echo "  BENCH_WIDGETS_RUNS=$(BENCH_WIDGETS_RUNS)   runs of make bench-widgets (the median is kept)"
 	@echo "  BOOK_BUILD=$(BOOK_BUILD)     where make book writes the site and its execution cache"
 
@@ -110,7 +114,7 @@ app: $(APP_STAMP)
 # Screenshots, server logs and the widget figures measured on the way go to E2E_ARTIFACTS
 # (default: a fresh temporary folder; the path is printed); no tracked file is written.
 e2e: $(E2E_STAMP)
-	$(BIN)/python -m pytest tests_e2e -v $(E2E_ARGS)
+	$(BIN)/python -m pytest $(E2E_TESTS) -v $(E2E_ARGS)
 
 # The widget benchmark: the drag tests of tests_e2e, BENCH_WIDGETS_RUNS times; the median goes into
 # the widget.* keys of benchmarks/results.json and, beside the targets, into benchmarks/widgets.md.
@@ -141,6 +145,14 @@ SPHINX_BOOK  = $(BIN)/python -m sphinx -b html -W --keep-going -q -c docs . $(BO
 $(BOOK_STAMP): pyproject.toml | $(STAMP)
 	$(BIN)/python -m pip install --quiet -e ".[test,book]"
 	@touch $@
+
+# Everything make test, make e2e and make book need, in one pip run (what CI installs): one
+# resolution instead of three, and no byte-compiling of every installed file up front (Python
+# writes the bytecode of what is imported on first use); half the time of the three steps.
+install-all: | $(BIN)/python
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet --no-compile -e ".[test,e2e,book]"
+	@touch $(STAMP) $(E2E_STAMP) $(BOOK_STAMP)
 
 $(MATHJAX_JS):
 	@command -v npm >/dev/null 2>&1 || { echo "make book needs npm to install MathJax $(MATHJAX_VER) (apt-get install npm, or any Node.js)" >&2; exit 1; }
