@@ -5,7 +5,7 @@ import numpy as np
 
 from numphot.checks._core import Expect, Mistake, register
 from numphot.data import hallert_dataset
-from numphot.parallax import ELEMENTS, POINTS6, POINTS15, relative_orientation
+from numphot.parallax import ELEMENTS, POINTS6, POINTS15, design_matrix, relative_orientation
 from numphot.appendix import distortion_parallaxes, smallest_parallax_change, symmetry_rms
 
 
@@ -14,31 +14,51 @@ def data():
     return hallert_dataset("C", "Dowdy"), hallert_dataset("B", "Mahoney")
 
 
-#: Task 1: point 13 of camera C read again, 0.003 mm more than printed
+#: Task 1: point 13 of camera C read again, 0.003 mm more than printed; the mean of both readings
+#: is kept, with the weight 2 of a mean of two readings
 REREAD = ("13", 0.003)
+
+
+def _reread():
+    """Camera C's parallaxes with the mean reading of point 13, and the weights of POINTS15."""
+    cc, _ = data()
+    p = cc.parallaxes()
+    p[REREAD[0]] += REREAD[1] / 2
+    P = np.array([2.0 if k == REREAD[0] else 1.0 for k in POINTS15])
+    return cc, p, P
+
+
+def _mu(A, l, P, r):
+    """sqrt([pvv]/r) of the weighted adjustment A x = l + v, from the normal equations."""
+    x = np.linalg.solve(A.T @ (P[:, None] * A), A.T @ (P * l))
+    v = A @ x - l
+    return float(np.sqrt(v @ (P * v) / r))
 
 
 @register("04.1")
 def _t1():
-    cc, _ = data()
-    p, b, d, h = cc.parallaxes(), cc.b, cc.d, cc.h
-    printed = relative_orientation(p, b, d, h, use=POINTS6).dphi
-    p[REREAD[0]] += REREAD[1]
+    cc, p, P = _reread()
+    b, d, h = cc.b, cc.d, cc.h
+    printed = relative_orientation(cc.parallaxes(), b, d, h, use=POINTS6)
     ro6 = relative_orientation(p, b, d, h, use=POINTS6)
-    ro15 = relative_orientation(p, b, d, h, use=POINTS15)
-    wrong_pair = h / (2 * d * b) * (p["31"] - p["33"] - p["11"] + p["13"])
+    ddphi = ro6.dphi - printed.dphi              # (4) is linear: h / (2 b d) times the change of p13
+    A = design_matrix(POINTS15, b, d, h)
+    l = np.array([p[k] for k in POINTS15])
+    mu15 = _mu(A, l, P, 15 - 5)
+    equal = relative_orientation(p, b, d, h, use=POINTS15)
     return {
-        "dphi": Expect(ro6.dphi, rtol=1e-9, mistakes=(
-            Mistake(wrong_pair, "wrong pair of points: (4) combines the corners 11, 13, 51, 53."),
-            Mistake(ro6.dphi * b, "(4) divides by 2 d b: the factor 1/b is missing."),
-            Mistake(printed, "that is the value of the printed parallaxes; use the second reading of point 13 (p after the setup cell)."),
+        "ddphi": Expect(ddphi, rtol=1e-6, unit="rad", mistakes=(
+            Mistake(ro6.dphi, "that is dphi itself; the task asks by how much it moves against the solution of the printed parallaxes."),
+            Mistake(2 * ddphi, "that is the change for the second reading alone; point 13 keeps the mean of both readings."),
+            Mistake(ddphi * b, "(4) divides by 2 d b: the factor 1/b is missing."),
         )),
-        "mu15": Expect(ro15.mu, rtol=1e-9, mistakes=(
-            Mistake(np.sqrt(ro15.vv / 15), "you divided [vv] by n = 15; divide by the redundancy r = 15 - 5."),
-            Mistake(np.sqrt(ro15.vv / 14), "you divided [vv] by n - 1; the model has five unknowns, r = 15 - 5."),
-            Mistake(ro15.vv / 10, "take the square root: [vv]/r is the variance."),
+        "mu15": Expect(mu15, rtol=1e-6, unit="mm", mistakes=(
+            Mistake(equal.mu, "that is the adjustment with equal weights; the mean of point 13 has the weight 2 (P15)."),
+            Mistake(np.sqrt(mu15**2 * 10 / 15), "you divided [pvv] by n = 15; divide by the redundancy r = 15 - 5."),
+            Mistake(np.sqrt(mu15**2 * 10 / 14), "you divided [pvv] by n - 1; the model has five unknowns, r = 15 - 5."),
+            Mistake(mu15**2, "take the square root: [pvv]/r is the variance."),
             Mistake(relative_orientation(cc.parallaxes(), b, d, h, use=POINTS15).mu,
-                    "that is mu15 of the printed parallaxes; use the second reading of point 13."),
+                    "that is mu15 of the printed parallaxes; use the mean reading of point 13."),
         )),
     }
 
