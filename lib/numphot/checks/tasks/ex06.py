@@ -46,13 +46,20 @@ def _t2():
     ))}
 
 
+#: Task 3: the standard error that Delta X of picture 10 may have (mm, photo scale)
+LIMIT_X10 = 0.5
+
+
 @register("06.3")
 def _t3():
     Q_X = S.weight_numbers(10, b, d, h)["dX"]
-    return {"m_X10": Expect(mu * math.sqrt(Q_X), rtol=1e-9, mistakes=(
-        Mistake(mu * Q_X, "take the square root of the weight number: m = mu sqrt(Q)."),
-        Mistake(mu * math.sqrt(S.weight_numbers(9, b, d, h)["dX"]), "that is picture 9: n = 10 (off by one)."),
-        Mistake(mu * math.sqrt(S.weight_numbers(11, b, d, h)["dX"]), "that is picture 11: n = 10 (off by one)."),
+    mu_max = LIMIT_X10 / math.sqrt(Q_X)
+    return {"mu_max": Expect(mu_max, rtol=1e-6, unit="mm", mistakes=(
+        Mistake(mu * math.sqrt(Q_X), "that is the standard error of Delta X_10 for mu = 0.015 mm; the task asks for the mu "
+                                     "at which it reaches 0.5 mm."),
+        Mistake(LIMIT_X10 / Q_X, "m = mu sqrt(Q): divide by the square root of the weight number."),
+        Mistake(LIMIT_X10 / math.sqrt(S.weight_numbers(9, b, d, h)["dX"]), "that is picture 9: n = 10 (off by one)."),
+        Mistake(LIMIT_X10 / math.sqrt(S.weight_numbers(11, b, d, h)["dX"]), "that is picture 11: n = 10 (off by one)."),
     ))}
 
 
