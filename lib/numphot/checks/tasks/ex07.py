@@ -21,17 +21,13 @@ def _t1():
     names, left, right, c, ro = data()
     xy0, rt = st.normal_stereogram(ro, left, right)
     py0 = left[:, 1] - xy0[:, 1]
-    n = len(names)
+    slope = 1 + left[:, 0] / c * ro.tan_tau           # d y''_0 / d y''_t of (1.7)
     return {
-        "y0_17": Expect(xy0[:, 1], "array", rtol=1e-9, mistakes=(
-            Mistake(rt[:, 1], "that is y''_t; (1.7) adds the tan(tau) and tan(nu) terms."),
-        )),
-        "py0": Expect(py0, "array", rtol=1e-7, atol=1e-12, mistakes=(
-            Mistake(-py0, "that is v = y''_0 - y' of (1.9); the remainder y-parallax (1.8) is y' - y''_0."),
-        )),
-        "sigma0": Expect(float(np.sqrt(py0 @ py0 / (n - 5))), rtol=1e-6, mistakes=(
-            Mistake(float(np.sqrt(py0 @ py0 / n)), "divided by n = 6; [vv] is divided by the redundancy r = n - 5."),
-            Mistake(float(np.sqrt(py0 @ py0 / (n - 1))), "divided by n - 1; five unknowns were estimated, so r = n - 5."),
+        "dyt": Expect(py0 / slope, "array", rtol=1e-6, atol=1e-12, unit="mm", mistakes=(
+            Mistake(py0, "that is p_y0 itself; divide it by how much y''_0 moves per mm of y''_t, 1 + x' tan(tau) / c."),
+            Mistake(py0 * slope, "you multiplied p_y0 by d y''_0 / d y''_t; divide by it."),
+            Mistake(py0 / (1 + rt[:, 0] / c * ro.tan_tau), "the derivative of (1.7) by y''_t has x' (left photograph), not x''_t."),
+            Mistake(-py0 / slope, "the sign: y''_0 must grow by p_y0 = y' - y''_0 for the remainder to vanish."),
         )),
     }
 
