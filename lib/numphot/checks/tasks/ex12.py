@@ -31,20 +31,25 @@ def _t1():
     }
 
 
+#: Task 2: the blunder (mm) that every point of F2 is to reveal
+NABLA_F2 = 0.05
+
+
 @register("12.2")
 def _t2():
     names, xy = molnar("F2", b, d)
     res = adjust(normal_case_design_matrix(xy, b, c), np.zeros(len(names)))
     q = res.redundancy_numbers
-    mdb = res.minimal_detectable_blunder(sigma, k=3)
+    right = NABLA_F2 * np.sqrt(q.min()) / 3
     return {
-        "nabla_min": Expect(mdb, "array", rtol=1e-6, mistakes=(
-            Mistake(3 * sigma / q, "(2.14) divides by the square root of q_ii."),
-            Mistake(3 * sigma * np.sqrt(q), "(2.14) divides by sqrt(q_ii); you multiplied."),
-            Mistake(3 * sigma / np.sqrt(1 - q), "you used 1 - q_ii (the hat-matrix diagonal) instead of q_ii."),
-        )),
-        "worst": Expect(names[int(np.argmax(mdb))], "name", mistakes=(
-            Mistake(names[int(np.argmin(mdb))], "that point has the smallest minimal detectable blunder: it is the best checked."),
+        "sigma_max": Expect(right, rtol=1e-6, unit="mm", mistakes=(
+            Mistake(NABLA_F2 * np.sqrt(q.max()) / 3, "that sigma reveals the blunder only in the best-checked point; "
+                                                     "every point must reveal it, so the smallest q_ii decides."),
+            Mistake(NABLA_F2 * q.min() / 3, "(2.14) has the square root of q_ii."),
+            Mistake(NABLA_F2 * np.sqrt(1 - q.max()) / 3, "you used 1 - q_ii (the hat-matrix diagonal) instead of q_ii."),
+            Mistake(float(res.minimal_detectable_blunder(sigma, k=3).max()),
+                    "that is the largest minimal detectable blunder for sigma = 0.01 mm; the task asks for the sigma "
+                    "at which it is 0.05 mm."),
         )),
     }
 
