@@ -99,17 +99,18 @@ def test_placeholder_says_no_value_yet():
         ("13.3", "F_crit", lambda e: e["F_crit"].mistakes[0].value, "divide by f"),           # F test, f forgotten
         ("13.3", "ratio", lambda e: e["ratio"].mistakes[0].value, "variances"),               # squared vs not
         ("06.2", "Q5", lambda e: e["Q5"].mistakes[2].value, "off by one"),
-        ("06.3", "m_X10", lambda e: e["m_X10"].mistakes[0].value, "square root"),
+        ("06.3", "mu_max", lambda e: e["mu_max"].mistakes[1].value, "square root"),
         ("14.2", "n_needed", lambda e: e["n_needed"].value + 1, "off by one"),
         ("14.2", "n_needed", lambda e: e["n_needed"].mistakes[0].value, "half-width"),
         ("02.6", "r_corner", lambda e: e["r_corner"].mistakes[0].value, "hat matrix"),
         ("08.3", "X_model", lambda e: e["X_model"].value[:, ::-1].copy()[:, ::-1] * 1000, "1000"),  # units
         ("08.1", "A1", lambda e: e["A1"].value.T, "transposed"),
-        ("07.1", "py0", lambda e: -e["py0"].value, "remainder y-parallax (1.8) is y' - y''_0"),  # v for p_y0
-        ("07.1", "sigma0", lambda e: e["sigma0"].mistakes[0].value, "redundancy r = n - 5"),  # n vs r
+        ("07.1", "dyt", lambda e: e["dyt"].mistakes[0].value, "that is p_y0 itself"),          # no derivative
+        ("07.1", "dyt", lambda e: -e["dyt"].value, "y''_0 must grow by p_y0 = y' - y''_0"),       # v for p_y0
         ("07.2", "x0_113", lambda e: e["x0_113"].mistakes[0].value, "not y' / y''_0"),       # factor inverted
         ("15.1", "M", lambda e: e["M"].value / 1000, "1/1000"),
-        ("04.1", "mu15", lambda e: e["mu15"].mistakes[0].value, "divided [vv] by n"),
+        ("04.1", "mu15", lambda e: e["mu15"].mistakes[1].value, "divided [pvv] by n"),
+        ("04.1", "mu15", lambda e: e["mu15"].mistakes[0].value, "equal weights"),
     ],
 )
 def test_task_mistakes_are_diagnosed(task, name, wrong, words):
