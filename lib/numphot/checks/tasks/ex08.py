@@ -5,6 +5,7 @@ import numpy as np
 
 from numphot import stereogram as st
 from numphot.orientation import relative_orientation, relor_sample
+from numphot.rotation import project, rotation_matrix
 from numphot.checks._core import Expect, Mistake, register
 
 
@@ -16,18 +17,28 @@ def data():
     return list(names), np.asarray(left, float), np.asarray(right, float), float(c), ro
 
 
+#: Task 1: the angles (omega, phi, kappa; rad) the operator set before the first iteration
+START = (0.005, -0.005, 0.010)
+
+
 @register("08.1")
 def _t1():
     names, left, right, c, ro = data()
-    A, l = st.observation_equations(left, right, c)
-    h = ro.history[0]
-    x1 = np.array([h.domega, h.dphi, h.dkappa, h.tan_tau, h.tan_nu])
+    A, l = st.observation_equations(left, project(rotation_matrix(*START), right, c), c)
+    A0, l0 = st.observation_equations(left, right, c)
+    x1 = np.linalg.lstsq(A, l, rcond=None)[0]
     return {
-        "A1": Expect(A, "array", rtol=1e-9, atol=1e-12),
+        "A1": Expect(A, "array", rtol=1e-9, atol=1e-12, mistakes=(
+            Mistake(A0, "that is (1.21) for the untransformed right photograph; transform it by the start angles first."),
+        )),
         "l1": Expect(l, "array", rtol=1e-9, atol=1e-12, mistakes=(
             Mistake(-l, "the absolute term of (1.21) is y' - y''_t (left minus right)."),
+            Mistake(l0, "that is y' - y'' of the untransformed right photograph; transform it by the start angles first."),
         )),
-        "x1": Expect(x1, "array", rtol=1e-9, atol=1e-13),
+        "x1": Expect(x1, "array", rtol=1e-9, atol=1e-13, mistakes=(
+            Mistake(np.linalg.lstsq(A0, l0, rcond=None)[0],
+                    "that is the first step from zero angles; start from the operator's setting."),
+        )),
     }
 
 
@@ -47,6 +58,7 @@ def _t3():
     px0 = left[:, 0] - xy0[:, 0]
     X = st.model_coordinates(ro, left, right)
     m = st.default_Bx(px0) / px0
+    py0 = left[:, 1] - xy0[:, 1]
     return {
         "px0": Expect(px0, "array", rtol=1e-9, mistakes=(
             Mistake(left[:, 0] - rt[:, 0], "that is x' - x''_t; the horizontal parallax of the normal stereogram uses x''_0 (1.14)."),
@@ -55,6 +67,10 @@ def _t3():
             Mistake(np.column_stack([m * left[:, 0], m * left[:, 1], -m * c]), "Y of (1.22) is the mean of y' and y''_0."),
             Mistake(np.column_stack([m * left[:, 0], m * (left[:, 1] + xy0[:, 1]) / 2, m * c]), "Z is -c times the scale: the model lies below the projection centre."),
             Mistake(X * (np.mean(px0) / st.default_Bx(px0)), "the scale uses the base of program MODEL (st.default_Bx), not the plain mean parallax."),
+        )),
+        "gap": Expect(m * py0, "array", rtol=1e-6, atol=1e-12, unit="mm", mistakes=(
+            Mistake(py0, "that is y' - y''_0 in the photograph; in the model it is scaled by m = Bx / px0."),
+            Mistake(m * py0 / 2, "the rays pass each other at the whole distance m (y' - y''_0); (1.22) puts the point halfway."),
         )),
     }
 
