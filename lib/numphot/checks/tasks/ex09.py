@@ -19,36 +19,53 @@ def data():
     return con, np.asarray(P_strip, float), P_model
 
 
+def _scale(Ps, Pm, k):
+    """The scale of (1.23.b) from coordinate k about the gravity centres."""
+    dm, ds = Pm[:, k] - Pm[:, k].mean(), Ps[:, k] - Ps[:, k].mean()
+    return float((dm @ ds) / (dm @ dm))
+
+
 @register("09.1")
 def _t1():
     con, Ps, Pm = data()
     dy_m, dy_s = Pm[:, 1] - Pm[:, 1].mean(), Ps[:, 1] - Ps[:, 1].mean()
-    return {"m": Expect(con.m, rtol=1e-10, mistakes=(
-        Mistake(1 / con.m, "that is the scale upside down: m takes model 2 into the strip system."),
-        Mistake(float((Pm[:, 1] @ Ps[:, 1]) / (Pm[:, 1] @ Pm[:, 1])), "use the coordinates about the gravity centres, not the raw ones."),
-        Mistake(float((dy_m @ dy_s) / (dy_s @ dy_s)), "divide by the square sum of the model-2 coordinates, not of the strip ones."),
-    ))}
-
-
-@register("09.2")
-def _t2():
-    con, Ps, Pm = data()
-    return {
-        "X0": Expect(con.shift, "array", rtol=1e-9, atol=1e-9),
-        "D": Expect(con.discrepancies, "array", rtol=1e-8, atol=1e-9),
-    }
-
-
-@register("09.3")
-def _t3():
-    con, Ps, Pm = data()
     D = np.asarray(con.discrepancies)
     return {
+        "m": Expect(con.m, rtol=1e-10, mistakes=(
+            Mistake(1 / con.m, "that is the scale upside down: m takes model 2 into the strip system."),
+            Mistake(float((Pm[:, 1] @ Ps[:, 1]) / (Pm[:, 1] @ Pm[:, 1])), "use the coordinates about the gravity centres, not the raw ones."),
+            Mistake(float((dy_m @ dy_s) / (dy_s @ dy_s)), "divide by the square sum of the model-2 coordinates, not of the strip ones."),
+        )),
+        "X0": Expect(con.shift, "array", rtol=1e-9, atol=1e-9),
+        "D": Expect(con.discrepancies, "array", rtol=1e-8, atol=1e-9),
         "rms": Expect(con.rms, "array", rtol=1e-8, mistakes=(
             Mistake(np.sqrt(np.sum(D**2, axis=0)), "divide the square sum by the number of points before the root."),
             Mistake(np.sqrt(np.sum(D**2, axis=0) / (len(D) - 1)), "the RMS divides by n, the number of points, not by n - 1."),
         )),
         "ratio": Expect(con.rms[2] / con.rms[0], rtol=1e-6, mistakes=(
             Mistake(con.rms[0] / con.rms[2], "that is the ratio upside down: RMS dZ over RMS dX."),
+        )),
+    }
+
+
+def _rms_Y(Ps, Pm, m):
+    """RMS of the Y discrepancies when model 2 is connected with the scale m (and its shift)."""
+    D = (Ps.mean(axis=0) - m * Pm.mean(axis=0)) + m * Pm - Ps
+    return float(np.sqrt(np.mean(D[:, 1] ** 2)))
+
+
+@register("09.2")
+def _t2():
+    con, Ps, Pm = data()
+    m_Z = _scale(Ps, Pm, 2)
+    return {
+        "m_Z": Expect(m_Z, rtol=1e-8, mistakes=(
+            Mistake(1 / m_Z, "that is the scale upside down: it takes model 2 into the strip system."),
+            Mistake(con.m, "that is the scale from Y of (1.23.b); take the same formula on Z."),
+        )),
+        "rms_Y_mZ": Expect(_rms_Y(Ps, Pm, m_Z), rtol=1e-6, unit="mm", mistakes=(
+            Mistake(float(con.rms[1]), "that is RMS dY of the connection with the scale from Y; connect with m_Z."),
+            Mistake(float(np.sqrt(np.mean(((Ps.mean(axis=0) - m_Z * Pm.mean(axis=0)) + m_Z * Pm - Ps)[:, 2] ** 2))),
+                    "that is RMS dZ; the task asks for the Y discrepancies."),
         )),
     }
