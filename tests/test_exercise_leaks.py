@@ -1,8 +1,10 @@
 """No chapter answers its exercise: expected values are not in the chapter's output or text.
 
 Each exercise ``NN`` asks for the chapter's method on other data (another seed, layout or
-camera). This test takes every chapter ``notebooks/NN-*.ipynb`` as executed once (``tests/_executed.py``, shared with the prose tests; a module fixture,
-about 40 s for the fifteen) and looks for every expected value of the tasks ``NN.k`` in
+camera). This test takes every chapter ``notebooks/NN-*.ipynb`` (01 to 16) as executed once
+(``tests/_executed.py``, shared with the prose tests; a module fixture, about 40 s for chapters
+01-15 and as long again for chapter 16, the real pair) and looks for every expected value of the
+tasks ``NN.k`` in
 
 * the chapter's outputs (streams and ``text/plain``, ``text/markdown``, ``text/html``) and its
   markdown cells, and
@@ -37,7 +39,7 @@ import pytest
 nbformat = pytest.importorskip("nbformat")
 
 ROOT = Path(__file__).resolve().parent.parent
-NUMBERS = [f"{k:02d}" for k in range(1, 16)]
+NUMBERS = [f"{k:02d}" for k in range(1, 17)]
 
 #: the five elements of a relative orientation, with their spellings in prose and LaTeX
 ELEMENT_SPELLINGS = {
