@@ -5,7 +5,7 @@ import numpy as np
 
 from numphot.checks._core import Expect, Mistake, register
 from numphot.simulate import strip as simulate_strip
-from numphot.homogenization import deformation_1_24, deformation_1_25, homogenize_strip
+from numphot.homogenization import deformation_1_24, homogenize_strip
 from numphot.strip_orientation import orient_strip
 
 N = 6
@@ -25,15 +25,16 @@ def data():
 @register("10.1")
 def _t1():
     Y, Z, B = 80.0, 152.0, 90.0
-    dw1, dk1, dw2, dk2 = 2e-4, 0.0, -1e-4, 3e-4
+    dw1, dk1, dw2 = 2e-4, 0.0, -1e-4
+    dk2 = dk1 - B * (dw1 + dw2) / Z                   # (1.25) solved for dk''
     return {
-        "dZ": Expect(deformation_1_25(Y, Z, B, dw1, dw2, dk1, dk2), rtol=1e-10, mistakes=(
-            Mistake(Y * Z * ((dw1 + dw2) / Z + (dk1 - dk2) / B), "the kappa difference is next minus previous: dk'' - dk'."),
-            Mistake(Y * Z * ((dw1 - dw2) / Z + (dk2 - dk1) / B), "the two omega errors add up in (1.25); they do not cancel."),
+        "dk2_zero": Expect(dk2, rtol=1e-6, unit="rad", mistakes=(
+            Mistake(dk1 - B * (dw1 - dw2) / Z, "the two omega errors add up in (1.25); they do not cancel."),
+            Mistake(dk1 - B * (dw1 + dw2) / (2 * Z), "that kappa error closes the Y discrepancy of (1.24), not the Z one of (1.25)."),
         )),
-        "dY": Expect(deformation_1_24(Y, Z, B, dw1, dw2, dk1, dk2), rtol=1e-10, mistakes=(
+        "dY_then": Expect(deformation_1_24(Y, Z, B, dw1, dw2, dk1, dk2), rtol=1e-6, unit="mm", mistakes=(
             Mistake(-Y**2 * ((dw1 + dw2) / Z + (dk2 - dk1) / B), "the omega term of (1.24) has the factor 1/(2Z)."),
-            Mistake(-Y**2 * ((dw1 + dw2) / (2 * Z) + (dk1 - dk2) / B), "the kappa difference is next minus previous: dk'' - dk'."),
+            Mistake(deformation_1_24(Y, Z, B, dw1, dw2, dk1, 3e-4), "that is (1.24) with another kappa error; use your dk2_zero."),
         )),
     }
 
