@@ -1,0 +1,397 @@
+"""At most one task per exercise that one library call answers, and the reworked tasks refuse that call.
+
+A task is *one-call* when a student gets full marks with one ``numphot`` call per answer (plus
+indexing, an attribute or a division by a number the task gives), using the exercise's own setup:
+the call a student who wants the answer would try. Each exercise may keep one such task; the others
+ask to derive, build, predict or invert, so that the library is a tool, not the answer.
+
+``ONE_CALL`` names, for every task known to remain one-call, the call that answers it; the test runs
+that call and asks the judge, so the table cannot go stale: a task that stops being one-call fails
+here until its row goes. ``REWORKED`` holds, for each task that was one-call and was reworked, the
+call that used to answer it: the judge gives it no mark on any answer. Exercises that still have
+more than one one-call task are listed in ``NOT_YET`` with those tasks; their count test is an
+expected failure (strict: it fails as soon as the exercise is mended, so the entry must go then).
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from numphot.checks import _expected_values, task_ids, verdicts
+
+
+# ----------------------------------------------------------------------------- the exercises' setups
+def _hallert(camera, observer):
+    from numphot.data import hallert_dataset
+
+    return hallert_dataset(camera, observer)
+
+
+def _relor():
+    from numphot.orientation import relative_orientation, relor_sample
+
+    d = relor_sample()
+    left, right, c = np.asarray(d["left"], float), np.asarray(d["right"], float), float(d["c"])
+    return list(d["names"]), left, right, c, relative_orientation
+
+
+def _ex05():
+    from numphot.conventions import hallert_xy
+    from numphot.parallax import POINTS6, six_point_solution
+
+    ds = _hallert("A", "Dowdy")
+    p = {k: ds.parallaxes()[k] for k in POINTS6}
+    ro = six_point_solution(p, ds.b, ds.d, ds.h)
+    return ds, p, ro, hallert_xy
+
+
+def _plane():
+    from numphot.adjust import adjust
+    from numphot.examples import plane_design_matrix, spot_heights
+
+    data = spot_heights(10, sigma=0.01, seed=3, blunder=(2, 0.05))
+    A = plane_design_matrix(data.XY)
+    return adjust, A, data.z
+
+
+def _ex09():
+    from numphot.simulate import strip as simulate_strip
+    from numphot.strip import connect_model
+    from numphot.strip_orientation import orient_strip
+
+    sim = simulate_strip(4, seed=30, sigma_x=0.1, sigma_y=0.007, base_variation=0.0, jitter=0.0)
+    oriented = orient_strip(sim, sim.c)
+    names, P_strip, _ = oriented.formation.pass_point_table(1)
+    model2 = dict(zip(*oriented.models[1], strict=True))
+    names = list(names)
+    return connect_model((names, np.asarray(P_strip, float)), (names, np.array([model2[n] for n in names])))
+
+
+# ----------------------------------------------------------------------------- one call per answer
+def _c_01_1():
+    adjust, A, z = _plane()
+    res = adjust(A, z)
+    return {"sigma0": res.sigma0, "std_x": res.sigma0 * np.sqrt(np.diag(res.Qxx))}
+
+
+def _c_01_2():
+    adjust, A, z = _plane()
+    res = adjust(A, z)
+    return {"r_i": res.redundancy_numbers, "r_sum": res.r}
+
+
+def _c_01_3():
+    adjust, A, z = _plane()
+    return {"v_minus": adjust(A, z).leave_one_out_residuals()[2]}
+
+
+def _c_02_1():
+    from numphot.parallax import POINTS6, design_matrix, relative_orientation
+
+    ds = _hallert("C", "Dowdy")
+    adj = relative_orientation(ds.parallaxes(), ds.b, ds.d, ds.h, use=POINTS6).adjustment
+    return {"row51": design_matrix(["51"], ds.b, ds.d, ds.h)[0], "rank6": adj.u, "r6": adj.r}
+
+
+def _c_02_2():
+    from numphot.parallax import POINTS6, relative_orientation
+
+    ds = _hallert("C", "Dowdy")
+    return {"dkappa": relative_orientation(ds.parallaxes(), ds.b, ds.d, ds.h, use=POINTS6).dkappa}
+
+
+def _c_02_6():
+    from numphot.parallax import POINTS6, relative_orientation
+
+    ds = _hallert("C", "Dowdy")
+    q = relative_orientation(ds.parallaxes(), ds.b, ds.d, ds.h, use=POINTS6).adjustment.redundancy_numbers
+    return {"r_corner": q[0], "r_principal": q[2]}
+
+
+def _c_03_1():
+    from numphot.parallax import POINTS9, relative_orientation
+
+    ds = _hallert("C", "Mahoney")
+    ro = relative_orientation(ds.parallaxes(), ds.b, ds.d, ds.h, use=POINTS9)
+    return {"vv9": ro.vv, "mu9": ro.mu}
+
+
+def _c_03_2():
+    from numphot.parallax import POINTS6, weight_numbers
+
+    ds = _hallert("C", "Mahoney")
+    return {"Q6": weight_numbers(POINTS6, ds.b, ds.d, ds.h)}
+
+
+def _c_03_3():
+    from numphot.parallax import POINTS6, POINTS9, relative_orientation
+
+    ds = _hallert("C", "Mahoney")
+    p = ds.parallaxes()
+    return {"dbz9": relative_orientation(p, ds.b, ds.d, ds.h, use=POINTS9).dbz,
+            "dbz6": relative_orientation(p, ds.b, ds.d, ds.h, use=POINTS6).dbz}
+
+
+def _c_04_3():
+    from numphot.appendix import smallest_parallax_change
+    from numphot.parallax import ELEMENTS, POINTS6
+
+    cb = _hallert("B", "Mahoney")
+    ch = smallest_parallax_change(cb.parallaxes(), cb.b, cb.d, cb.h, {e: cb.printed[e] for e in ELEMENTS},
+                                  cb.decimals, use=POINTS6)
+    return {"max_change": ch.max_change, "within_rounding": ch.max_change < 0.0005}
+
+
+def _c_05_3():
+    from numphot import corrections as C
+
+    ds, p, ro, hallert_xy = _ex05()
+    (x13, y13), = hallert_xy(["13"], ds.b, ds.d)
+    mu = ds.printed["mu6"]
+    return {"M_centre": C.standard_error_h([ds.b / 2], [0.0], ds.b, ds.d, ds.h, mu)[0],
+            "M_corner": C.standard_error_h([x13], [y13], ds.b, ds.d, ds.h, mu)[0]}
+
+
+def _c_06_1():
+    from numphot import accumulation as S
+
+    elements = np.zeros((6, 5))
+    elements[:, 1] = [0.03, -0.02, 0.05, 0.01, -0.03, 0.02]
+    elements[:, 3] = np.array([0.6, -0.4, 0.3, 0.2, -0.5, 0.7]) * 1e-3
+    return {"Dbz": S.accumulate(elements, 92.0, 210.0)[:, 4]}
+
+
+def _c_07_2():
+    from numphot import stereogram as st
+
+    names, left, right, c, relative_orientation = _relor()
+    ro = relative_orientation(left, right, c, names=names)
+    args = (left, ro.right_t, c, ro.tan_tau, ro.tan_nu)
+    x114, x113 = st.x0(*args, method="1.14"), st.x0(*args, method="1.13")
+    return {"x0_114": x114, "x0_113": x113, "worst": names[int(np.argmax(np.abs(x113 - x114)))]}
+
+
+def _c_08_2():
+    names, left, right, c, relative_orientation = _relor()
+    ro = relative_orientation(left, right, c, names=names, method="molnar")
+    return {"elements": ro.elements, "n_iter": ro.iterations}
+
+
+def _c_09_1():
+    con = _ex09()
+    return {"m": con.m, "X0": con.shift, "D": con.discrepancies, "rms": con.rms, "ratio": con.rms[2] / con.rms[0]}
+
+
+def _c_10_2():
+    from numphot.homogenization import homogenize_strip
+    from numphot.checks.tasks.ex10 import data
+
+    strip, _ = data()          # the exercise's strip, built by its setup cell
+    ok = homogenize_strip(strip, "omega-kappa", sigma_Y=0.004, sigma_Z=0.008)
+    planes = homogenize_strip(strip, "planes", sigma_Z=0.008)
+    return {"factor_ok": ok.rms_before[1] / ok.rms_after[1], "factor_planes": planes.rms_before[1] / planes.rms_after[1]}
+
+
+def _ex11():
+    from numphot.simulate import FIDUCIALS
+    from numphot.systematic import hyperbolic_fiducial_transformation, random_film_deformation
+
+    film = random_film_deformation(12, torsion_sd=2e-7)
+    return hyperbolic_fiducial_transformation(film.inverse(FIDUCIALS, two_stage=False), FIDUCIALS)
+
+
+def _c_11_1():
+    return {"a": _ex11().a}
+
+
+def _c_11_2():
+    st = _ex11().statistics(S=230.0)
+    return {"torsion_x": st["torsion_x"], "torsion_y": st["torsion_y"], "affine": st["affine_deformation"]}
+
+
+def _c_11_3():
+    from numphot.systematic import radial_distortion_correction
+
+    corr = radial_distortion_correction([[70.0, -50.0]], c3=-4e-9)[0]
+    return {"corr": corr, "xy_c": np.array([70.0, -50.0]) + corr}
+
+
+def _c_11_4():
+    from numphot.distortion_effects import distortion_y_parallaxes
+    from numphot.parallax import POINTS6, relative_orientation
+
+    p = distortion_y_parallaxes(92.0, 92.0, 210.0, c3=-2e-9)
+    ro = relative_orientation(p, 92.0, 92.0, 210.0, use=POINTS6)
+    return {"dbz": ro.dbz, "dphi": ro.dphi}
+
+
+def _c_12_4():
+    from numphot.adjust import adjust
+    from numphot.layouts import molnar, simulate_parallaxes
+
+    _, xy = molnar("C", 90.0, 90.0)
+    A, l, _ = simulate_parallaxes(xy, 90.0, 152.0, sigma=0.01, seed=4, blunder=(6, 0.08))
+    return {"v_minus_pair": adjust(A, l).leave_out([5, 6])}
+
+
+#: task -> (the call that answers it, a function giving the answers that call gives)
+ONE_CALL = {
+    "01.1": ("adjust(A, z).sigma0 and its Qxx", _c_01_1),
+    "01.2": ("adjust(A, z).redundancy_numbers, .r", _c_01_2),
+    "01.3": ("adjust(A, z).leave_one_out_residuals()", _c_01_3),
+    "02.1": ("parallax.design_matrix(['51'], b, d, h) and the six-point adjustment's u, r", _c_02_1),
+    "02.2": ("relative_orientation(p, b, d, h, use=POINTS6).dkappa", _c_02_2),
+    "02.6": ("relative_orientation(p, ..., use=POINTS6).adjustment.redundancy_numbers", _c_02_6),
+    "03.1": ("relative_orientation(p, b, d, h, use=POINTS9).vv, .mu", _c_03_1),
+    "03.2": ("parallax.weight_numbers(POINTS6, b, d, h)", _c_03_2),
+    "03.3": ("relative_orientation(p, ..., use=POINTS9 / POINTS6).dbz", _c_03_3),
+    "04.3": ("appendix.smallest_parallax_change(...).max_change", _c_04_3),
+    "05.3": ("corrections.standard_error_h(x, y, b, d, h, mu)", _c_05_3),
+    "06.1": ("accumulation.accumulate(elements, b, h)[:, 4]", _c_06_1),
+    "07.2": ("stereogram.x0(..., method='1.14' / '1.13')", _c_07_2),
+    "08.2": ("relative_orientation(left, right, c, method='molnar').elements, .iterations", _c_08_2),
+    "09.1": ("strip.connect_model(P_strip, P_model): .m, .shift, .discrepancies, .rms", _c_09_1),
+    "10.2": ("homogenize_strip(strip, ...).rms_before / .rms_after", _c_10_2),
+    "11.1": ("systematic.hyperbolic_fiducial_transformation(measured, FIDUCIALS).a", _c_11_1),
+    "11.2": ("hyperbolic_fiducial_transformation(...).statistics(S=230)", _c_11_2),
+    "11.3": ("systematic.radial_distortion_correction([xy], c3=c3)", _c_11_3),
+    "11.4": ("relative_orientation(p, b, d, h, use=POINTS6).dbz, .dphi", _c_11_4),
+    "12.4": ("adjust(A_C, l_C).leave_out([5, 6])", _c_12_4),
+}
+
+#: exercises that still have more than one one-call task (see the module docstring)
+NOT_YET = {
+    "01": "01.1, 01.2 and 01.3 are answered by one adjust() each",
+    "02": "02.1, 02.2 and 02.6 are answered by design_matrix and the six-point relative_orientation",
+    "11": "11.1 to 11.4 are answered by the fiducial transformation, radial_distortion_correction and relative_orientation",
+    "03": "03.1, 03.2 and 03.3 are answered by relative_orientation / weight_numbers",
+}
+
+
+# ----------------------------------------------------------------------------- the reworked tasks
+def _r_04_1():
+    from numphot.parallax import POINTS6, POINTS15, relative_orientation
+
+    cc = _hallert("C", "Dowdy")
+    p = cc.parallaxes()
+    p["13"] += 0.003 / 2
+    return {"ddphi": relative_orientation(p, cc.b, cc.d, cc.h, use=POINTS6).dphi,
+            "mu15": relative_orientation(p, cc.b, cc.d, cc.h, use=POINTS15).mu}
+
+
+def _r_05_1():
+    from numphot import corrections as C
+
+    ds, p, ro, hallert_xy = _ex05()
+    (x13, y13), = hallert_xy(["13"], ds.b, ds.d)
+    return {"y_zero": C.dh(x13, y13, ds.b, ds.h, ro.dkappa, ro.dphi, ro.domega, ro.dbz)}
+
+
+def _r_05_2():
+    from numphot import corrections as C
+
+    ds, p, ro, hallert_xy = _ex05()
+    (x11, y11), = hallert_xy(["11"], ds.b, ds.d)
+    return {"dh11_abs": C.dh_absolute([x11], [y11], ds.b, ds.d, ds.h, p)[0]}
+
+
+def _r_05_4():
+    from numphot import corrections as C
+
+    w = C.worked_figures(92.0, 92.0, 210.0, mu=0.008, f=210.0, H=4200.0)
+    return {"b_needed": C.mean_square_h_printed(92.0, 92.0, 210.0, 1.0), "overlap": w["Mh_ground"]}
+
+
+def _r_06_3():
+    from numphot import accumulation as S
+
+    return {"mu_max": 0.015 * np.sqrt(S.weight_numbers(10, 92.0, 92.0, 210.0)["dX"])}
+
+
+def _r_07_1():
+    from numphot import stereogram as st
+
+    names, left, right, c, relative_orientation = _relor()
+    ro = relative_orientation(left, right, c, names=names)
+    xy0, _ = st.normal_stereogram(ro, left, right)
+    return {"dyt": left[:, 1] - xy0[:, 1]}
+
+
+def _r_08_1():
+    from numphot import stereogram as st
+    from numphot.adjust import adjust
+
+    names, left, right, c, _ = _relor()
+    A, l = st.observation_equations(left, right, c)
+    return {"A1": A, "l1": l, "x1": adjust(A, l).x}
+
+
+def _r_10_1():
+    from numphot.homogenization import deformation_1_24, deformation_1_25
+
+    args = (80.0, 152.0, 90.0, 2e-4, -1e-4, 0.0, 3e-4)
+    return {"dk2_zero": deformation_1_25(*args), "dY_then": deformation_1_24(*args)}
+
+
+def _r_12_2():
+    from numphot.adjust import adjust
+    from numphot.layouts import molnar, normal_case_design_matrix
+
+    names, xy = molnar("F2", 90.0, 90.0)
+    res = adjust(normal_case_design_matrix(xy, 90.0, 152.0), np.zeros(len(names)))
+    return {"sigma_max": float(res.minimal_detectable_blunder(0.01, k=3).max())}
+
+
+def _r_09_2():
+    con = _ex09()
+    return {"m_Z": con.m, "rms_Y_mZ": float(con.rms[1])}
+
+
+#: task -> (the call that answered it before the rework, a function giving what that call gives now)
+REWORKED = {
+    "04.1": ("relative_orientation(p, ..., use=POINTS6).dphi, use=POINTS15).mu", _r_04_1),
+    "05.1": ("corrections.dh(x13, y13, ...)", _r_05_1),
+    "05.2": ("corrections.dh_absolute(x, y, b, d, h, p)", _r_05_2),
+    "05.4": ("corrections.mean_square_h_printed / worked_figures", _r_05_4),
+    "06.3": ("accumulation.weight_numbers(10, b, d, h)['dX']", _r_06_3),
+    "07.1": ("stereogram.normal_stereogram(ro, left, right)", _r_07_1),
+    "08.1": ("stereogram.observation_equations(left, right, c) and adjust", _r_08_1),
+    "09.2": ("strip.connect_model(P_strip, P_model): .m, .rms (the scale and shift of old tasks 1-3)", _r_09_2),
+    "10.1": ("homogenization.deformation_1_25 / deformation_1_24 with the old kappa error", _r_10_1),
+    "12.2": ("adjust(...).minimal_detectable_blunder(sigma, k=3)", _r_12_2),
+}
+
+
+def _exercises():
+    return sorted({t.split(".")[0] for t in task_ids()})
+
+
+@pytest.mark.parametrize("task", sorted(ONE_CALL))
+def test_the_call_named_for_a_one_call_task_answers_it(task):
+    call, answers = ONE_CALL[task]
+    got = answers()
+    assert set(got) == set(_expected_values(task)), f"{task}: the table names other answers than the task's"
+    wrong = [(name, msg) for name, msg in verdicts(task, got) if msg]
+    assert not wrong, f"{task} is no longer answered by {call}: {wrong}; remove its row from ONE_CALL"
+
+
+@pytest.mark.parametrize("exercise", _exercises())
+def test_an_exercise_keeps_at_most_one_one_call_task(exercise, request):
+    if exercise in NOT_YET:
+        request.applymarker(pytest.mark.xfail(strict=True, reason=NOT_YET[exercise]))
+    tasks = sorted(t for t in ONE_CALL if t.startswith(exercise + "."))
+    assert len(tasks) <= 1, f"exercise {exercise} has {len(tasks)} one-call tasks: {', '.join(tasks)}"
+
+
+@pytest.mark.parametrize("task", sorted(REWORKED))
+def test_the_old_shortcut_of_a_reworked_task_gets_no_mark(task):
+    call, answers = REWORKED[task]
+    got = answers()
+    assert set(got) == set(_expected_values(task)), f"{task}: the table names other answers than the task's"
+    marked = [name for name, msg in verdicts(task, got) if not msg]
+    assert not marked, f"{task}: {call} still earns the mark of {', '.join(marked)}"
+
+
+def test_the_tables_do_not_overlap():
+    assert not set(ONE_CALL) & set(REWORKED)
+    assert set(NOT_YET) <= set(_exercises())
