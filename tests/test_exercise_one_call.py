@@ -343,8 +343,11 @@ def _r_12_2():
 
 
 def _r_09_2():
-    con = _ex09()
-    return {"m_Z": con.m, "rms_Y_mZ": float(con.rms[1])}
+    return {"m_Z": _ex09().m}
+
+
+def _r_09_3():
+    return {"rms_Y_mZ": float(_ex09().rms[1])}
 
 
 #: task -> (the call that answered it before the rework, a function giving what that call gives now)
@@ -356,7 +359,8 @@ REWORKED = {
     "06.3": ("accumulation.weight_numbers(10, b, d, h)['dX']", _r_06_3),
     "07.1": ("stereogram.normal_stereogram(ro, left, right)", _r_07_1),
     "08.1": ("stereogram.observation_equations(left, right, c) and adjust", _r_08_1),
-    "09.2": ("strip.connect_model(P_strip, P_model): .m, .rms (the scale and shift of old tasks 1-3)", _r_09_2),
+    "09.2": ("strip.connect_model(P_strip, P_model).m", _r_09_2),
+    "09.3": ("strip.connect_model(P_strip, P_model).rms", _r_09_3),
     "10.1": ("homogenization.deformation_1_25 / deformation_1_24 with the old kappa error", _r_10_1),
     "12.2": ("adjust(...).minimal_detectable_blunder(sigma, k=3)", _r_12_2),
 }

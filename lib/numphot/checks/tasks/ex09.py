@@ -48,24 +48,22 @@ def _t1():
     }
 
 
-def _rms_Y(Ps, Pm, m):
-    """RMS of the Y discrepancies when model 2 is connected with the scale m (and its shift)."""
-    D = (Ps.mean(axis=0) - m * Pm.mean(axis=0)) + m * Pm - Ps
-    return float(np.sqrt(np.mean(D[:, 1] ** 2)))
-
-
 @register("09.2")
 def _t2():
     con, Ps, Pm = data()
     m_Z = _scale(Ps, Pm, 2)
-    return {
-        "m_Z": Expect(m_Z, rtol=1e-8, mistakes=(
-            Mistake(1 / m_Z, "that is the scale upside down: it takes model 2 into the strip system."),
-            Mistake(con.m, "that is the scale from Y of (1.23.b); take the same formula on Z."),
-        )),
-        "rms_Y_mZ": Expect(_rms_Y(Ps, Pm, m_Z), rtol=1e-6, unit="mm", mistakes=(
-            Mistake(float(con.rms[1]), "that is RMS dY of the connection with the scale from Y; connect with m_Z."),
-            Mistake(float(np.sqrt(np.mean(((Ps.mean(axis=0) - m_Z * Pm.mean(axis=0)) + m_Z * Pm - Ps)[:, 2] ** 2))),
-                    "that is RMS dZ; the task asks for the Y discrepancies."),
-        )),
-    }
+    return {"m_Z": Expect(m_Z, rtol=1e-8, mistakes=(
+        Mistake(1 / m_Z, "that is the scale upside down: it takes model 2 into the strip system."),
+        Mistake(con.m, "that is the scale from Y of (1.23.b); take the same formula on Z."),
+    ))}
+
+
+@register("09.3")
+def _t3():
+    con, Ps, Pm = data()
+    m_Z = _scale(Ps, Pm, 2)
+    D = (Ps.mean(axis=0) - m_Z * Pm.mean(axis=0)) + m_Z * Pm - Ps
+    return {"rms_Y_mZ": Expect(float(np.sqrt(np.mean(D[:, 1] ** 2))), rtol=1e-6, unit="mm", mistakes=(
+        Mistake(float(con.rms[1]), "that is RMS dY of the connection with the scale from Y; connect with m_Z."),
+        Mistake(float(np.sqrt(np.mean(D[:, 2] ** 2))), "that is RMS dZ; the task asks for the Y discrepancies."),
+    ))}
