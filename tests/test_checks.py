@@ -102,7 +102,8 @@ def test_placeholder_says_no_value_yet():
         ("06.3", "mu_max", lambda e: e["mu_max"].mistakes[1].value, "square root"),
         ("14.2", "n_needed", lambda e: e["n_needed"].value + 1, "off by one"),
         ("14.2", "n_needed", lambda e: e["n_needed"].mistakes[0].value, "half-width"),
-        ("02.6", "r_corner", lambda e: e["r_corner"].mistakes[0].value, "hat matrix"),
+        ("02.6", "r_corner", lambda e: e["r_corner"].mistakes[1].value, "hat matrix"),
+        ("02.6", "r_31", lambda e: e["r_31"].mistakes[0].value, "equal weights"),
         ("08.3", "X_model", lambda e: e["X_model"].value[:, ::-1].copy()[:, ::-1] * 1000, "1000"),  # units
         ("08.1", "A1", lambda e: e["A1"].value.T, "transposed"),
         ("07.1", "dyt", lambda e: e["dyt"].mistakes[0].value, "that is p_y0 itself"),          # no derivative

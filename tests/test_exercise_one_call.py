@@ -8,7 +8,7 @@ ask to derive, build, predict or invert, so that the library is a tool, not the 
 ``ONE_CALL`` names, for every task known to remain one-call, the call that answers it; the test runs
 that call and asks the judge, so the table cannot go stale: a task that stops being one-call fails
 here until its row goes. ``REWORKED`` holds, for each task that was one-call and was reworked, the
-call that used to answer it: the judge gives it no mark on any answer. Exercises that still have
+call that used to answer it: the judge gives it no mark on any answer it gives. Exercises that still have
 more than one one-call task are listed in ``NOT_YET`` with those tasks; their count test is an
 expected failure (strict: it fails as soon as the exercise is mended, so the entry must go then).
 """
@@ -91,21 +91,6 @@ def _c_02_1():
     ds = _hallert("C", "Dowdy")
     adj = relative_orientation(ds.parallaxes(), ds.b, ds.d, ds.h, use=POINTS6).adjustment
     return {"row51": design_matrix(["51"], ds.b, ds.d, ds.h)[0], "rank6": adj.u, "r6": adj.r}
-
-
-def _c_02_2():
-    from numphot.parallax import POINTS6, relative_orientation
-
-    ds = _hallert("C", "Dowdy")
-    return {"dkappa": relative_orientation(ds.parallaxes(), ds.b, ds.d, ds.h, use=POINTS6).dkappa}
-
-
-def _c_02_6():
-    from numphot.parallax import POINTS6, relative_orientation
-
-    ds = _hallert("C", "Dowdy")
-    q = relative_orientation(ds.parallaxes(), ds.b, ds.d, ds.h, use=POINTS6).adjustment.redundancy_numbers
-    return {"r_corner": q[0], "r_principal": q[2]}
 
 
 def _c_03_1():
@@ -240,8 +225,6 @@ ONE_CALL = {
     "01.2": ("adjust(A, z).redundancy_numbers, .r", _c_01_2),
     "01.3": ("adjust(A, z).leave_one_out_residuals()", _c_01_3),
     "02.1": ("parallax.design_matrix(['51'], b, d, h) and the six-point adjustment's u, r", _c_02_1),
-    "02.2": ("relative_orientation(p, b, d, h, use=POINTS6).dkappa", _c_02_2),
-    "02.6": ("relative_orientation(p, ..., use=POINTS6).adjustment.redundancy_numbers", _c_02_6),
     "03.1": ("relative_orientation(p, b, d, h, use=POINTS9).vv, .mu", _c_03_1),
     "03.2": ("parallax.weight_numbers(POINTS6, b, d, h)", _c_03_2),
     "03.3": ("relative_orientation(p, ..., use=POINTS9 / POINTS6).dbz", _c_03_3),
@@ -262,13 +245,29 @@ ONE_CALL = {
 #: exercises that still have more than one one-call task (see the module docstring)
 NOT_YET = {
     "01": "01.1, 01.2 and 01.3 are answered by one adjust() each",
-    "02": "02.1, 02.2 and 02.6 are answered by design_matrix and the six-point relative_orientation",
     "11": "11.1 to 11.4 are answered by the fiducial transformation, radial_distortion_correction and relative_orientation",
     "03": "03.1, 03.2 and 03.3 are answered by relative_orientation / weight_numbers",
 }
 
 
 # ----------------------------------------------------------------------------- the reworked tasks
+def _r_02_2():
+    from numphot.parallax import POINTS6, relative_orientation
+
+    ds = _hallert("C", "Dowdy")
+    p = ds.parallaxes()
+    p["13"] -= 0.010
+    return {"ddkappa": relative_orientation(p, ds.b, ds.d, ds.h, use=POINTS6).dkappa}
+
+
+def _r_02_6():
+    from numphot.parallax import POINTS6, relative_orientation
+
+    ds = _hallert("C", "Dowdy")
+    q = relative_orientation(ds.parallaxes(), ds.b, ds.d, ds.h, use=POINTS6).adjustment.redundancy_numbers
+    return {"r_corner": q[0], "r_31": q[2], "r_33": q[3]}
+
+
 def _r_04_1():
     from numphot.parallax import POINTS6, POINTS15, relative_orientation
 
@@ -352,6 +351,8 @@ def _r_09_3():
 
 #: task -> (the call that answered it before the rework, a function giving what that call gives now)
 REWORKED = {
+    "02.2": ("relative_orientation(p, b, d, h, use=POINTS6).dkappa", _r_02_2),
+    "02.6": ("relative_orientation(p, ..., use=POINTS6).adjustment.redundancy_numbers", _r_02_6),
     "04.1": ("relative_orientation(p, ..., use=POINTS6).dphi, use=POINTS15).mu", _r_04_1),
     "05.1": ("corrections.dh(x13, y13, ...)", _r_05_1),
     "05.2": ("corrections.dh_absolute(x, y, b, d, h, p)", _r_05_2),
@@ -391,7 +392,8 @@ def test_an_exercise_keeps_at_most_one_one_call_task(exercise, request):
 def test_the_old_shortcut_of_a_reworked_task_gets_no_mark(task):
     call, answers = REWORKED[task]
     got = answers()
-    assert set(got) == set(_expected_values(task)), f"{task}: the table names other answers than the task's"
+    # an answer the old call has nothing for (a list of names, say) is left out of its row
+    assert got and set(got) <= set(_expected_values(task)), f"{task}: the table names other answers than the task's"
     marked = [name for name, msg in verdicts(task, got) if not msg]
     assert not marked, f"{task}: {call} still earns the mark of {', '.join(marked)}"
 

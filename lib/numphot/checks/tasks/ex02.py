@@ -5,7 +5,7 @@ import numpy as np
 
 from numphot.checks._core import Expect, Mistake, register
 from numphot.data import hallert_dataset
-from numphot.parallax import POINTS6, design_matrix, relative_orientation
+from numphot.parallax import POINTS6, design_matrix, relative_orientation, six_point_coefficients
 
 PATTERN = np.array([1, -1, -2, 2, 1, -1])
 ELEMENT_NAMES = ("dby", "dbz", "dkappa", "dphi", "domega")
@@ -42,14 +42,27 @@ def _t1():
     }
 
 
+#: Task 2: point 13 misread; its right parallax is this much smaller (mm)
+MISREAD = ("13", -0.010)
+
+
 @register("02.2")
 def _t2():
     ds, p, ro = data()
-    dk = ro.dkappa
-    return {"dkappa": Expect(dk, rtol=1e-9, mistakes=(
-        Mistake(3 * dk, "the sum must be divided by 3b, not by b."),
-        Mistake(dk * ds.b, "the sum must be divided by 3b, not only by 3."),
-    ))}
+    k, dp = MISREAD
+    G = six_point_coefficients(ds.b, ds.d, ds.h)[ELEMENT_NAMES.index("dkappa")]     # (2), points of POINTS6
+    coef = dict(zip(POINTS6, G, strict=True))
+    same = [q for q in POINTS6 if q != k and np.isclose(coef[q], coef[k], rtol=1e-12, atol=0.0)]
+    opposite = [q for q in POINTS6 if np.isclose(coef[q], -coef[k], rtol=1e-12, atol=0.0)]
+    return {
+        "ddkappa": Expect(coef[k] * dp, rtol=1e-6, unit="rad", mistakes=(
+            Mistake(coef[k] * dp * 3, "(2) divides the sum by 3b, not by b."),
+            Mistake(ro.dkappa, "that is dkappa itself; the task asks for its change."),
+        )),
+        "same_change": Expect(same, "names", mistakes=(
+            Mistake(opposite, "those points enter (2) with the opposite sign: the same misreading moves dkappa the other way."),
+        )),
+    }
 
 
 @register("02.3")
@@ -97,16 +110,36 @@ def _t5():
     ))}
 
 
+#: Task 6: point 31 read twice, its mean with the weight 2
+WEIGHTS6 = {"31": 2.0}
+
+
+def _redundancy_numbers(P):
+    ds, _, _ = data()
+    A = design_matrix(POINTS6, ds.b, ds.d, ds.h)
+    Qvv = np.diag(1 / P) - A @ np.linalg.solve(A.T @ (P[:, None] * A), A.T)
+    return Qvv, np.diag(Qvv * P)
+
+
 @register("02.6")
 def _t6():
-    nn = float(PATTERN @ PATTERN)
+    P = np.array([WEIGHTS6.get(k, 1.0) for k in POINTS6])
+    Qvv, r = _redundancy_numbers(P)
+    _, r_equal = _redundancy_numbers(np.ones(6))
+    i31, i33 = POINTS6.index("31"), POINTS6.index("33")
+    equal = "that is the redundancy number for equal weights; point 31 has the weight 2."
     return {
-        "r_corner": Expect(1 / nn, rtol=1e-9, mistakes=(
-            Mistake(1 - 1 / nn, "that is 1 - q: the diagonal of the hat matrix, not of Qvv."),
-            Mistake(1 / np.sqrt(nn), "Qvv = n n^T / [nn]: the pattern entry enters squared."),
+        "r_corner": Expect(r[0], rtol=1e-9, mistakes=(
+            Mistake(r_equal[0], equal),
+            Mistake(1 - r[0], "that is 1 - q: the diagonal of the hat matrix, not of Qvv P."),
         )),
-        "r_principal": Expect(4 / nn, rtol=1e-9, mistakes=(
-            Mistake(1 - 4 / nn, "that is 1 - q: the diagonal of the hat matrix, not of Qvv."),
-            Mistake(2 / nn, "Qvv = n n^T / [nn]: the pattern entry -2 enters squared."),
+        "r_31": Expect(r[i31], rtol=1e-9, mistakes=(
+            Mistake(r_equal[i31], equal),
+            Mistake(Qvv[i31, i31], "that is the diagonal of Qvv; the redundancy number is the diagonal of Qvv P."),
+            Mistake(r[i31] * 2, "the weight divides the share of 31: n_i^2 / p_i."),
+        )),
+        "r_33": Expect(r[i33], rtol=1e-9, mistakes=(
+            Mistake(r_equal[i33], equal),
+            Mistake(1 - r[i33], "that is 1 - q: the diagonal of the hat matrix, not of Qvv P."),
         )),
     }
