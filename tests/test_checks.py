@@ -92,9 +92,9 @@ def test_placeholder_says_no_value_yet():
         ("01.3", "v_minus", lambda e: e["v_minus"].mistakes[1].value, "scaled residual"),     # v/sqrt(q) for v-
         ("13.2", "v_minus", lambda e: e["v_bar"].value, "not the left-out residual"),
         ("01.3", "v_minus", lambda e: e["v_minus"].mistakes[2].value, "index 2"),             # off-by-one point
-        ("03.1", "vv9", lambda e: e["vv9"].mistakes[0].value, "literal reading of (8)"),
-        ("03.1", "mu9", lambda e: e["mu9"].mistakes[0].value, "factor 1/2"),                  # missing 1/2 in (9)
-        ("03.3", "dbz6", lambda e: e["dbz6"].mistakes[0].value, "wrong pair of points"),      # wrong point of a pair
+        ("03.1", "vv_rows", lambda e: e["vv_rows"].mistakes[0].value, "literal reading of (8)"),
+        ("03.1", "vv_rows", lambda e: e["vv_rows"].mistakes[1].value, "factor 1/6"),          # the 1/6 left out
+        ("03.3", "ddbz6", lambda e: e["ddbz6"].mistakes[0].value, "uses the points 13 and 53 only"),
         ("12.4", "v_minus_pair", lambda e: e["v_minus_pair"].mistakes[0].value, "single-point formula"),
         ("13.3", "F_crit", lambda e: e["F_crit"].mistakes[0].value, "divide by f"),           # F test, f forgotten
         ("13.3", "ratio", lambda e: e["ratio"].mistakes[0].value, "variances"),               # squared vs not

@@ -93,28 +93,11 @@ def _c_02_1():
     return {"row51": design_matrix(["51"], ds.b, ds.d, ds.h)[0], "rank6": adj.u, "r6": adj.r}
 
 
-def _c_03_1():
-    from numphot.parallax import POINTS9, relative_orientation
-
-    ds = _hallert("C", "Mahoney")
-    ro = relative_orientation(ds.parallaxes(), ds.b, ds.d, ds.h, use=POINTS9)
-    return {"vv9": ro.vv, "mu9": ro.mu}
-
-
 def _c_03_2():
     from numphot.parallax import POINTS6, weight_numbers
 
     ds = _hallert("C", "Mahoney")
     return {"Q6": weight_numbers(POINTS6, ds.b, ds.d, ds.h)}
-
-
-def _c_03_3():
-    from numphot.parallax import POINTS6, POINTS9, relative_orientation
-
-    ds = _hallert("C", "Mahoney")
-    p = ds.parallaxes()
-    return {"dbz9": relative_orientation(p, ds.b, ds.d, ds.h, use=POINTS9).dbz,
-            "dbz6": relative_orientation(p, ds.b, ds.d, ds.h, use=POINTS6).dbz}
 
 
 def _c_04_3():
@@ -225,9 +208,7 @@ ONE_CALL = {
     "01.2": ("adjust(A, z).redundancy_numbers, .r", _c_01_2),
     "01.3": ("adjust(A, z).leave_one_out_residuals()", _c_01_3),
     "02.1": ("parallax.design_matrix(['51'], b, d, h) and the six-point adjustment's u, r", _c_02_1),
-    "03.1": ("relative_orientation(p, b, d, h, use=POINTS9).vv, .mu", _c_03_1),
     "03.2": ("parallax.weight_numbers(POINTS6, b, d, h)", _c_03_2),
-    "03.3": ("relative_orientation(p, ..., use=POINTS9 / POINTS6).dbz", _c_03_3),
     "04.3": ("appendix.smallest_parallax_change(...).max_change", _c_04_3),
     "05.3": ("corrections.standard_error_h(x, y, b, d, h, mu)", _c_05_3),
     "06.1": ("accumulation.accumulate(elements, b, h)[:, 4]", _c_06_1),
@@ -246,7 +227,6 @@ ONE_CALL = {
 NOT_YET = {
     "01": "01.1, 01.2 and 01.3 are answered by one adjust() each",
     "11": "11.1 to 11.4 are answered by the fiducial transformation, radial_distortion_correction and relative_orientation",
-    "03": "03.1, 03.2 and 03.3 are answered by relative_orientation / weight_numbers",
 }
 
 
@@ -266,6 +246,23 @@ def _r_02_6():
     ds = _hallert("C", "Dowdy")
     q = relative_orientation(ds.parallaxes(), ds.b, ds.d, ds.h, use=POINTS6).adjustment.redundancy_numbers
     return {"r_corner": q[0], "r_31": q[2], "r_33": q[3]}
+
+
+def _r_03_1():
+    from numphot.parallax import POINTS9, relative_orientation
+
+    ds = _hallert("C", "Mahoney")
+    return {"vv_rows": relative_orientation(ds.parallaxes(), ds.b, ds.d, ds.h, use=POINTS9).vv}
+
+
+def _r_03_3():
+    from numphot.parallax import POINTS6, POINTS9, relative_orientation
+
+    ds = _hallert("C", "Mahoney")
+    p = ds.parallaxes()
+    p["52"] += 0.010
+    return {"ddbz9": relative_orientation(p, ds.b, ds.d, ds.h, use=POINTS9).dbz,
+            "ddbz6": relative_orientation(p, ds.b, ds.d, ds.h, use=POINTS6).dbz}
 
 
 def _r_04_1():
@@ -353,6 +350,8 @@ def _r_09_3():
 REWORKED = {
     "02.2": ("relative_orientation(p, b, d, h, use=POINTS6).dkappa", _r_02_2),
     "02.6": ("relative_orientation(p, ..., use=POINTS6).adjustment.redundancy_numbers", _r_02_6),
+    "03.1": ("relative_orientation(p, b, d, h, use=POINTS9).vv", _r_03_1),
+    "03.3": ("relative_orientation(p, ..., use=POINTS9 / POINTS6).dbz", _r_03_3),
     "04.1": ("relative_orientation(p, ..., use=POINTS6).dphi, use=POINTS15).mu", _r_04_1),
     "05.1": ("corrections.dh(x13, y13, ...)", _r_05_1),
     "05.2": ("corrections.dh_absolute(x, y, b, d, h, p)", _r_05_2),

@@ -18,18 +18,27 @@ def data():
     return ds, p, relative_orientation(p, ds.b, ds.d, ds.h, use=POINTS9)
 
 
+def _second(p):
+    """The second differences s_r = p_r1 + p_r3 - 2 p_r2 of the rows 1, 3, 5."""
+    return {r: p[r + "1"] + p[r + "3"] - 2 * p[r + "2"] for r in "135"}
+
+
 @register("03.1")
 def _t1():
     ds, p, ro9 = data()
-    literal = float(nine_point_vv_as_printed(p))
+    ro6 = relative_orientation(p, ds.b, ds.d, ds.h, use=POINTS6)
+    s = _second(p)
+    rows = ro9.vv - ro6.vv                     # least squares: what the middle points add
+    literal = float(nine_point_vv_as_printed(p)) - ro6.vv
+    ranked = sorted(s, key=lambda r: abs(s[r]))
     return {
-        "vv9": Expect(ro9.vv, rtol=1e-9, mistakes=(
+        "vv_rows": Expect(rows, rtol=1e-6, mistakes=(
             Mistake(literal, "that is the literal reading of (8); the factor 1/6 belongs to all three squared second differences."),
+            Mistake(rows * 6, "each squared second difference has the factor 1/6."),
+            Mistake(ro9.vv, "that is the whole [vv] of nine points; the task asks for the part the middle points add."),
         )),
-        "mu9": Expect(ro9.mu, rtol=1e-9, mistakes=(
-            Mistake(np.sqrt(ro9.vv), "the factor 1/2 of Hallert (9) is missing (1/2 = 1/sqrt(r) with r = 9 - 5 = 4)."),
-            Mistake(np.sqrt(ro9.vv / 9), "you divided [vv] by n = 9; (9) divides by the redundancy r = 4."),
-            Mistake(np.sqrt(literal) / 2, "(9) is right, but your [vv] is the literal reading of (8)."),
+        "worst_row": Expect(ranked[-1], "name", mistakes=(
+            Mistake(ranked[0], "that row contributes least."),
         )),
     }
 
@@ -43,16 +52,24 @@ def _t2():
     ))}
 
 
+#: Task 3: point 52 read again, this much larger (mm)
+REREAD_52 = 0.010
+
+
 @register("03.3")
 def _t3():
-    ds, p, ro9 = data()
-    ro6 = relative_orientation(p, ds.b, ds.d, ds.h, use=POINTS6)
-    wrong_pair = ds.h / (2 * ds.d) * (p["51"] - p["11"])
+    ds, p, _ = data()
+    q = dict(p)
+    q["52"] += REREAD_52
+    dbz9 = [relative_orientation(x, ds.b, ds.d, ds.h, use=POINTS9).dbz for x in (p, q)]
+    dbz6 = [relative_orientation(x, ds.b, ds.d, ds.h, use=POINTS6).dbz for x in (p, q)]
     return {
-        "dbz9": Expect(ro9.dbz, rtol=1e-9),
-        "dbz6": Expect(ro6.dbz, rtol=1e-9, mistakes=(
-            Mistake(wrong_pair, "wrong pair of points: (3) uses the right column, 13 and 53, not the left one."),
-            Mistake(-wrong_pair, "wrong pair of points: (3) uses the right column, 13 and 53, not the left one."),
+        "ddbz9": Expect(dbz9[1] - dbz9[0], rtol=1e-6, unit="mm", mistakes=(
+            Mistake(dbz9[1], "that is dbz of nine points itself; the task asks for its change."),
+            Mistake((dbz9[1] - dbz9[0]) / 2, "p52 enters (10) with the factor 2 h / (12 d)."),
+        )),
+        "ddbz6": Expect(dbz6[1] - dbz6[0], atol=1e-12, unit="mm", mistakes=(
+            Mistake(dbz9[1] - dbz9[0], "that is the change of (10); (3) uses the points 13 and 53 only."),
         )),
     }
 
