@@ -1,7 +1,8 @@
 """At most one task per exercise that one library call answers, and the reworked tasks refuse that call.
 
 A task is *one-call* when a student gets full marks with one ``numphot`` call per answer (plus
-indexing, an attribute or a division by a number the task gives), using the exercise's own setup:
+indexing, an attribute, an argmax or arithmetic with numbers the task gives), using the exercise's
+own setup:
 the call a student who wants the answer would try. Each exercise may keep one such task; the others
 ask to derive, build, predict or invert, so that the library is a tool, not the answer.
 
@@ -202,6 +203,41 @@ def _c_12_4():
     return {"v_minus_pair": adjust(A, l).leave_out([5, 6])}
 
 
+def _c_13_1():
+    from numphot.experiments import layout_qvv
+
+    names, Q = layout_qvv("C")
+    names = list(names)
+    j = names.index("2050")
+    return {"kept": Q[j, j], "absorbed": 1 - Q[j, j], "kept_2040": Q[names.index("2040"), j]}
+
+
+def _c_13_3():
+    from numphot.significance import f_test_sigma0
+
+    ref = f_test_sigma0(0.0131, 0.01, 10)
+    return {"ratio": ref.ratio, "F_crit": ref.critical, "rejected": ref.rejected}
+
+
+def _c_14_1():
+    from numphot.data import printed_table_2_6
+    from numphot.experiments import wilson_interval
+
+    printed = printed_table_2_6()
+    lo, hi = wilson_interval(int(printed["E"]["max_abs_scaled"][2]), int(printed["E"]["n"]), 0.95)
+    return {"lo": lo, "hi": hi}
+
+
+def _c_14_4():
+    from numphot.experiments import layout_qvv
+    from numphot.significance import baarda_delta0, minimal_detectable_blunder
+
+    names, Q = layout_qvv("F1")
+    mdb = minimal_detectable_blunder(Q, 0.01, alpha=0.001, beta=0.90)
+    return {"delta0": baarda_delta0(0.001, 0.90)[1], "mdb": mdb,
+            "weakest": [n for n, m in zip(names, mdb, strict=True) if m > mdb.max() - 0.001]}
+
+
 #: task -> (the call that answers it, a function giving the answers that call gives)
 ONE_CALL = {
     "01.1": ("adjust(A, z).sigma0 and its Qxx", _c_01_1),
@@ -221,11 +257,17 @@ ONE_CALL = {
     "11.3": ("systematic.radial_distortion_correction([xy], c3=c3)", _c_11_3),
     "11.4": ("relative_orientation(p, b, d, h, use=POINTS6).dbz, .dphi", _c_11_4),
     "12.4": ("adjust(A_C, l_C).leave_out([5, 6])", _c_12_4),
+    "13.1": ("experiments.layout_qvv('C'), read at 2050 (the setup hands it over)", _c_13_1),
+    "13.3": ("significance.f_test_sigma0(sigma0, sigma, r)", _c_13_3),
+    "14.1": ("experiments.wilson_interval(k, n, 0.95)", _c_14_1),
+    "14.4": ("significance.baarda_delta0 and minimal_detectable_blunder", _c_14_4),
 }
 
 #: exercises that still have more than one one-call task (see the module docstring)
 NOT_YET = {
     "01": "01.1, 01.2 and 01.3 are answered by one adjust() each",
+    "13": "13.1 (read off the given Qvv) and 13.3 (significance.f_test_sigma0)",
+    "14": "14.1 (experiments.wilson_interval) and 14.4 (baarda_delta0, minimal_detectable_blunder)",
     "11": "11.1 to 11.4 are answered by the fiducial transformation, radial_distortion_correction and relative_orientation",
 }
 
@@ -329,6 +371,16 @@ def _r_10_1():
     return {"dk2_zero": deformation_1_25(*args), "dY_then": deformation_1_24(*args)}
 
 
+def _r_12_1():
+    from numphot.adjust import adjust
+    from numphot.layouts import molnar, normal_case_design_matrix
+
+    names, xy = molnar("E", 90.0, 90.0)
+    P = np.array([2.0 if n == "1051" else 1.0 for n in names])
+    res = adjust(normal_case_design_matrix(xy, 90.0, 152.0), np.zeros(len(names)), P)
+    return {"p_half": res.redundancy_numbers[names.index("1051")]}
+
+
 def _r_12_2():
     from numphot.adjust import adjust
     from numphot.layouts import molnar, normal_case_design_matrix
@@ -362,6 +414,7 @@ REWORKED = {
     "09.2": ("strip.connect_model(P_strip, P_model).m", _r_09_2),
     "09.3": ("strip.connect_model(P_strip, P_model).rms", _r_09_3),
     "10.1": ("homogenization.deformation_1_25 / deformation_1_24 with the old kappa error", _r_10_1),
+    "12.1": ("adjust(A_E, l, P).redundancy_numbers (the weighted Qvv the task built by hand)", _r_12_1),
     "12.2": ("adjust(...).minimal_detectable_blunder(sigma, k=3)", _r_12_2),
 }
 

@@ -7,28 +7,32 @@ from numphot.layouts import molnar, normal_case_design_matrix, qvv_summary, simu
 
 b, d, c = 90.0, 90.0, 152.0
 sigma = 0.01
-HAT = "these are the diagonal elements of the hat matrix H = A (A^T A)^-1 A^T; Qvv = I - H."
+
+
+def _redundancy_1051(A, i, p):
+    """Redundancy number of row i when it has the weight p and every other row the weight 1."""
+    P = np.ones(len(A))
+    P[i] = p
+    Qvv = np.diag(1 / P) - A @ np.linalg.solve(A.T @ (P[:, None] * A), A.T)
+    return float(Qvv[i, i] * p)
 
 
 @register("12.1")
 def _t1():
     names, xy = molnar("E", b, d)
     A = normal_case_design_matrix(xy, b, c)
-    P = np.diag([2.0 if n == "1051" else 1.0 for n in names])
-    Qvv = np.linalg.inv(P) - A @ np.linalg.solve(A.T @ P @ A, A.T)
-    q = np.diag(Qvv @ P)
-    equal = qvv_summary(xy, b, c).qii
-    return {
-        "q_E": Expect(q, "array", rtol=1e-8, atol=1e-10, mistakes=(
-            Mistake(1 - q, HAT),
-            Mistake(equal, "those are the redundancy numbers for equal weights; 1051 has the weight 2 (use P)."),
-            Mistake(np.diag(Qvv), "that is the diagonal of Qvv; the redundancy numbers are the diagonal of Qvv P."),
-        )),
-        "r_E": Expect(float(np.trace(Qvv @ P)), rtol=1e-9, mistakes=(
-            Mistake(float(len(names)), "that is n; the trace of Qvv P is the redundancy r = n - u."),
-            Mistake(5.0, "that is u, the trace of the hat matrix; the trace of Qvv P is r = n - u."),
-        )),
-    }
+    i = names.index("1051")
+    target = _redundancy_1051(A, i, 1.0) / 2
+    # r(p) = 1 / (1 + p h) is monotone in p: bisection on the full formula, independent of the short one
+    lo, hi = 1.0, 100.0
+    for _ in range(200):
+        mid = (lo + hi) / 2
+        lo, hi = (mid, hi) if _redundancy_1051(A, i, mid) > target else (lo, mid)
+    p_half = (lo + hi) / 2
+    return {"p_half": Expect(p_half, rtol=1e-6, mistakes=(
+        Mistake(2.0, "with the weight 2 of this task the redundancy number of 1051 drops, but not to half."),
+        Mistake(p_half - 2, "that is 1/h; the weight that halves r = 1/(1 + p h) is 2 + 1/h."),
+    ))}
 
 
 #: Task 2: the blunder (mm) that every point of F2 is to reveal
