@@ -96,8 +96,8 @@ def test_placeholder_says_no_value_yet():
         ("03.1", "vv_rows", lambda e: e["vv_rows"].mistakes[1].value, "factor 1/6"),          # the 1/6 left out
         ("03.3", "ddbz6", lambda e: e["ddbz6"].mistakes[0].value, "uses the points 13 and 53 only"),
         ("12.4", "v_minus_pair", lambda e: e["v_minus_pair"].mistakes[0].value, "single-point formula"),
-        ("13.3", "F_crit", lambda e: e["F_crit"].mistakes[0].value, "divide by f"),           # F test, f forgotten
-        ("13.3", "ratio", lambda e: e["ratio"].mistakes[0].value, "variances"),               # squared vs not
+        ("13.3", "sigma0_max", lambda e: e["sigma0_max"].mistakes[1].value, "divide by f"),   # F test, f forgotten
+        ("13.3", "sigma0_max", lambda e: e["sigma0_max"].mistakes[0].value, "variances"),     # squared vs not
         ("06.2", "Q5", lambda e: e["Q5"].mistakes[2].value, "off by one"),
         ("06.3", "mu_max", lambda e: e["mu_max"].mistakes[1].value, "square root"),
         ("14.2", "n_needed", lambda e: e["n_needed"].value + 1, "off by one"),

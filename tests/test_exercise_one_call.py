@@ -212,13 +212,6 @@ def _c_13_1():
     return {"kept": Q[j, j], "absorbed": 1 - Q[j, j], "kept_2040": Q[names.index("2040"), j]}
 
 
-def _c_13_3():
-    from numphot.significance import f_test_sigma0
-
-    ref = f_test_sigma0(0.0131, 0.01, 10)
-    return {"ratio": ref.ratio, "F_crit": ref.critical, "rejected": ref.rejected}
-
-
 def _c_14_1():
     from numphot.data import printed_table_2_6
     from numphot.experiments import wilson_interval
@@ -258,7 +251,6 @@ ONE_CALL = {
     "11.4": ("relative_orientation(p, b, d, h, use=POINTS6).dbz, .dphi", _c_11_4),
     "12.4": ("adjust(A_C, l_C).leave_out([5, 6])", _c_12_4),
     "13.1": ("experiments.layout_qvv('C'), read at 2050 (the setup hands it over)", _c_13_1),
-    "13.3": ("significance.f_test_sigma0(sigma0, sigma, r)", _c_13_3),
     "14.1": ("experiments.wilson_interval(k, n, 0.95)", _c_14_1),
     "14.4": ("significance.baarda_delta0 and minimal_detectable_blunder", _c_14_4),
 }
@@ -266,7 +258,6 @@ ONE_CALL = {
 #: exercises that still have more than one one-call task (see the module docstring)
 NOT_YET = {
     "01": "01.1, 01.2 and 01.3 are answered by one adjust() each",
-    "13": "13.1 (read off the given Qvv) and 13.3 (significance.f_test_sigma0)",
     "14": "14.1 (experiments.wilson_interval) and 14.4 (baarda_delta0, minimal_detectable_blunder)",
     "11": "11.1 to 11.4 are answered by the fiducial transformation, radial_distortion_correction and relative_orientation",
 }
@@ -371,6 +362,13 @@ def _r_10_1():
     return {"dk2_zero": deformation_1_25(*args), "dY_then": deformation_1_24(*args)}
 
 
+def _r_13_3():
+    from numphot.significance import f_test_sigma0
+
+    ref = f_test_sigma0(0.0131, 0.01, 10)
+    return {"sigma0_max": ref.critical, "r_min": 10}
+
+
 def _r_12_1():
     from numphot.adjust import adjust
     from numphot.layouts import molnar, normal_case_design_matrix
@@ -416,6 +414,7 @@ REWORKED = {
     "10.1": ("homogenization.deformation_1_25 / deformation_1_24 with the old kappa error", _r_10_1),
     "12.1": ("adjust(A_E, l, P).redundancy_numbers (the weighted Qvv the task built by hand)", _r_12_1),
     "12.2": ("adjust(...).minimal_detectable_blunder(sigma, k=3)", _r_12_2),
+    "13.3": ("significance.f_test_sigma0(0.0131, 0.01, 10): its critical value, and the r it was given", _r_13_3),
 }
 
 

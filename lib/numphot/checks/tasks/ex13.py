@@ -73,16 +73,16 @@ def _t2():
 @register("13.3")
 def _t3():
     ref = f_test_sigma0(SIGMA0, SIGMA, R)
+    r_min = next(r for r in range(1, 1000) if f_test_sigma0(SIGMA0, SIGMA, r).rejected)
     return {
-        "ratio": Expect(ref.ratio, rtol=1e-9, mistakes=(
-            Mistake(SIGMA0 / SIGMA, "the F test compares variances: square both standard errors."),
+        "sigma0_max": Expect(SIGMA * np.sqrt(ref.critical), rtol=1e-6, unit="mm", mistakes=(
+            Mistake(SIGMA * ref.critical, "the test compares variances: sigma0_max^2 / sigma^2 = F, so take the square root."),
+            Mistake(SIGMA * np.sqrt(chi2_ppf(0.95, R)), "that is sigma sqrt(chi2_f); F with infinite second degrees of freedom is chi2_f / f: divide by f."),
+            Mistake(SIGMA * np.sqrt(chi2_ppf(0.975, R) / R), "the F test of sigma0 is one-sided: use the 95 % quantile."),
         )),
-        "F_crit": Expect(ref.critical, rtol=1e-9, mistakes=(
-            Mistake(chi2_ppf(0.95, R), "that is the chi-square quantile; F with infinite second degrees of freedom is chi2_f / f: divide by f."),
-            Mistake(chi2_ppf(0.975, R) / R, "the F test of sigma0 is one-sided: use the 95 % quantile."),
-            Mistake(chi2_ppf(0.95, R + 5) / (R + 5), "the degrees of freedom are the redundancy r, not the number of points n."),
+        "r_min": Expect(r_min, "int", mistakes=(
+            Mistake(R, "with r = 10 the test does not reject; look for the smallest r at which it does."),
         )),
-        "rejected": Expect(bool(ref.rejected), "bool", hint="Compare the ratio with the critical value."),
     }
 
 
