@@ -1,10 +1,10 @@
 """At most one task per exercise that one library call answers, and the reworked tasks refuse that call.
 
-A task is *one-call* when a student gets full marks with one ``numphot`` call per answer (plus
-indexing, an attribute, an argmax or arithmetic with numbers the task gives), using the exercise's
-own setup:
-the call a student who wants the answer would try. Each exercise may keep one such task; the others
-ask to derive, build, predict or invert, so that the library is a tool, not the answer.
+A task is *one-call* when a student gets full marks with one ``numphot`` call per answer, using the
+exercise's own setup: the call's result read off (an entry, an attribute, an argmax, the ratio of two
+of its entries) or times a constant the task gives -- the call a student who wants the answer would
+try. Each exercise may keep one such task; the others ask to derive, build (a propagation, a plane, a
+search), predict or invert a formula, so that the library is a tool, not the answer.
 
 ``ONE_CALL`` names, for every task known to remain one-call, the call that answers it; the test runs
 that call and asks the judge, so the table cannot go stale: a task that stops being one-call fails
@@ -69,12 +69,6 @@ def _ex09():
 
 
 # ----------------------------------------------------------------------------- one call per answer
-def _c_01_1():
-    adjust, A, z = _plane()
-    res = adjust(A, z)
-    return {"sigma0": res.sigma0, "std_x": res.sigma0 * np.sqrt(np.diag(res.Qxx))}
-
-
 def _c_01_2():
     adjust, A, z = _plane()
     res = adjust(A, z)
@@ -84,6 +78,13 @@ def _c_01_2():
 def _c_01_3():
     adjust, A, z = _plane()
     return {"v_minus": adjust(A, z).leave_one_out_residuals()[2]}
+
+
+def _c_01_4():
+    adjust, A, z = _plane()
+    res = adjust(A, z)
+    return {"i_v": int(np.argmax(np.abs(res.v))), "i_scaled": int(np.nanargmax(np.abs(res.scaled_residuals))),
+            "i_loo": int(np.nanargmax(np.abs(res.leave_one_out_residuals())))}
 
 
 def _c_02_1():
@@ -233,9 +234,9 @@ def _c_14_4():
 
 #: task -> (the call that answers it, a function giving the answers that call gives)
 ONE_CALL = {
-    "01.1": ("adjust(A, z).sigma0 and its Qxx", _c_01_1),
     "01.2": ("adjust(A, z).redundancy_numbers, .r", _c_01_2),
     "01.3": ("adjust(A, z).leave_one_out_residuals()", _c_01_3),
+    "01.4": ("res.v, res.scaled_residuals, res.leave_one_out_residuals() (the setup hands res over)", _c_01_4),
     "02.1": ("parallax.design_matrix(['51'], b, d, h) and the six-point adjustment's u, r", _c_02_1),
     "03.2": ("parallax.weight_numbers(POINTS6, b, d, h)", _c_03_2),
     "04.3": ("appendix.smallest_parallax_change(...).max_change", _c_04_3),
@@ -257,7 +258,7 @@ ONE_CALL = {
 
 #: exercises that still have more than one one-call task (see the module docstring)
 NOT_YET = {
-    "01": "01.1, 01.2 and 01.3 are answered by one adjust() each",
+    "01": "01.2, 01.3 and 01.4 are answered by the adjustment's redundancy numbers and residuals",
     "14": "14.1 (experiments.wilson_interval) and 14.4 (baarda_delta0, minimal_detectable_blunder)",
     "11": "11.1 to 11.4 are answered by the fiducial transformation, radial_distortion_correction and relative_orientation",
 }
