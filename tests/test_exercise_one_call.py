@@ -213,15 +213,6 @@ def _c_13_1():
     return {"kept": Q[j, j], "absorbed": 1 - Q[j, j], "kept_2040": Q[names.index("2040"), j]}
 
 
-def _c_14_1():
-    from numphot.data import printed_table_2_6
-    from numphot.experiments import wilson_interval
-
-    printed = printed_table_2_6()
-    lo, hi = wilson_interval(int(printed["E"]["max_abs_scaled"][2]), int(printed["E"]["n"]), 0.95)
-    return {"lo": lo, "hi": hi}
-
-
 def _c_14_4():
     from numphot.experiments import layout_qvv
     from numphot.significance import baarda_delta0, minimal_detectable_blunder
@@ -252,14 +243,12 @@ ONE_CALL = {
     "11.4": ("relative_orientation(p, b, d, h, use=POINTS6).dbz, .dphi", _c_11_4),
     "12.4": ("adjust(A_C, l_C).leave_out([5, 6])", _c_12_4),
     "13.1": ("experiments.layout_qvv('C'), read at 2050 (the setup hands it over)", _c_13_1),
-    "14.1": ("experiments.wilson_interval(k, n, 0.95)", _c_14_1),
     "14.4": ("significance.baarda_delta0 and minimal_detectable_blunder", _c_14_4),
 }
 
 #: exercises that still have more than one one-call task (see the module docstring)
 NOT_YET = {
     "01": "01.2, 01.3 and 01.4 are answered by the adjustment's redundancy numbers and residuals",
-    "14": "14.1 (experiments.wilson_interval) and 14.4 (baarda_delta0, minimal_detectable_blunder)",
     "11": "11.1 to 11.4 are answered by the fiducial transformation, radial_distortion_correction and relative_orientation",
 }
 
@@ -370,6 +359,12 @@ def _r_13_3():
     return {"sigma0_max": ref.critical, "r_min": 10}
 
 
+def _r_14_1():
+    from numphot.data import printed_table_2_6
+
+    return {"n_below": int(printed_table_2_6()["E"]["n"])}   # the interval is for the printed n
+
+
 def _r_12_1():
     from numphot.adjust import adjust
     from numphot.layouts import molnar, normal_case_design_matrix
@@ -416,6 +411,7 @@ REWORKED = {
     "12.1": ("adjust(A_E, l, P).redundancy_numbers (the weighted Qvv the task built by hand)", _r_12_1),
     "12.2": ("adjust(...).minimal_detectable_blunder(sigma, k=3)", _r_12_2),
     "13.3": ("significance.f_test_sigma0(0.0131, 0.01, 10): its critical value, and the r it was given", _r_13_3),
+    "14.1": ("experiments.wilson_interval(k, n, 0.95) of the printed cell, with its n", _r_14_1),
 }
 
 

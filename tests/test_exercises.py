@@ -279,12 +279,16 @@ def test_counts_are_exact_and_table_values_pass():
     assert judge(n_iter.value, n_iter, "n_iter") == ""
     assert "off by one" in judge(n_iter.value + 1, n_iter, "n_iter")
     assert "whole number" in judge(n_iter.value + 0.5, n_iter, "n_iter")
-    # Wilson with z = 1.96, as the setup comment rounds it
-    e = _specs("14.1")
-    k, n, z = 2, 8, 1.96
-    p = k / n
-    mid, half = (p + z**2 / (2 * n)) / (1 + z**2 / n), z * np.sqrt(p * (1 - p) / n + z**2 / (4 * n**2)) / (1 + z**2 / n)
-    assert judge(mid - half, e["lo"], "lo") == "" and judge(mid + half, e["hi"], "hi") == ""
+    # Wilson with z = 1.96, as the setup comment rounds it, finds the same number of orientations
+    e = _specs("14.1")["n_below"]
+    z = 1.96
+
+    def upper(k, n):
+        p = k / n
+        return (p + z**2 / (2 * n) + z * np.sqrt(p * (1 - p) / n + z**2 / (4 * n**2))) / (1 + z**2 / n)
+
+    n = next(n for n in range(4, 10_000, 4) if upper(n // 4, n) < 0.40)
+    assert judge(n, e, "n_below") == ""
     # delta0 read from a normal table to three digits (3.29 + 1.28), and the chapter's 80 % named
     d0 = _specs("14.4")["delta0"]
     assert judge(3.29 + 1.28, d0, "delta0") == ""

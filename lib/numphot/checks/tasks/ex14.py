@@ -3,7 +3,6 @@ import math
 
 import numpy as np
 
-from numphot.data import printed_table_2_6
 from numphot.distributions import norm_ppf
 from numphot.experiments import asymptotic_mistake_rates, layout_qvv, table_2_6, table_2_6_intervals, wilson_interval
 from numphot.significance import baarda_delta0, minimal_detectable_blunder
@@ -12,20 +11,22 @@ from numphot.checks._core import Expect, Mistake, register
 z = norm_ppf(0.975)
 
 
+#: Task 1: the upper bound the interval of a rate of one quarter is to fall below
+UPPER = 0.40
+
+
+def _first_n(upper_of):
+    """The smallest n = 4, 8, ... whose interval for k = n / 4 has an upper bound below UPPER."""
+    return next(n for n in range(4, 10_000, 4) if upper_of(n // 4, n) < UPPER)
+
+
 @register("14.1")
 def _t1():
-    printed = printed_table_2_6()
-    k, n = int(printed["E"]["max_abs_scaled"][2]), int(printed["E"]["n"])
-    low, high = wilson_interval(k, n, 0.95)   # tests/test_distributions.py: = scipy's binomtest(...).proportion_ci
-    p = k / n
-    wald = z * math.sqrt(p * (1 - p) / n)
-    # z = 1.96 (as the setup comment rounds it) moves the bounds by about 2e-5 relative: accepted
-    return {
-        "lo": Expect(low, rtol=5e-4, mistakes=(Mistake(p - wald, "that is the Wald interval p +- z sqrt(p(1-p)/n); use Wilson's formula."),
-                                                     Mistake(high, "lo and hi are swapped."))),
-        "hi": Expect(high, rtol=5e-4, mistakes=(Mistake(p + wald, "that is the Wald interval p +- z sqrt(p(1-p)/n); use Wilson's formula."),
-                                                      Mistake(low, "lo and hi are swapped."))),
-    }
+    wald = _first_n(lambda k, n: k / n + z * math.sqrt(k / n * (1 - k / n) / n))
+    return {"n_below": Expect(_first_n(lambda k, n: wilson_interval(k, n, 0.95)[1]), "int", mistakes=(
+        Mistake(wald, "that is the Wald interval p +- z sqrt(p(1-p)/n); use Wilson's formula."),
+        Mistake(_first_n(lambda k, n: wilson_interval(k, n, 0.95)[1]) - 4, "the upper bound must fall below 40 %: the n before is not there yet."),
+    ))}
 
 
 @register("14.2")
