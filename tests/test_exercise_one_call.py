@@ -171,28 +171,9 @@ def _ex11():
 
 
 def _c_11_1():
-    return {"a": _ex11().a}
-
-
-def _c_11_2():
-    st = _ex11().statistics(S=230.0)
-    return {"torsion_x": st["torsion_x"], "torsion_y": st["torsion_y"], "affine": st["affine_deformation"]}
-
-
-def _c_11_3():
-    from numphot.systematic import radial_distortion_correction
-
-    corr = radial_distortion_correction([[70.0, -50.0]], c3=-4e-9)[0]
-    return {"corr": corr, "xy_c": np.array([70.0, -50.0]) + corr}
-
-
-def _c_11_4():
-    from numphot.distortion_effects import distortion_y_parallaxes
-    from numphot.parallax import POINTS6, relative_orientation
-
-    p = distortion_y_parallaxes(92.0, 92.0, 210.0, c3=-2e-9)
-    ro = relative_orientation(p, 92.0, 92.0, 210.0, use=POINTS6)
-    return {"dbz": ro.dbz, "dphi": ro.dphi}
+    T = _ex11()
+    st = T.statistics(S=230.0)
+    return {"a": T.a, "torsion_x": st["torsion_x"], "torsion_y": st["torsion_y"], "affine": st["affine_deformation"]}
 
 
 def _c_12_4():
@@ -237,10 +218,7 @@ ONE_CALL = {
     "08.2": ("relative_orientation(left, right, c, method='molnar').elements, .iterations", _c_08_2),
     "09.1": ("strip.connect_model(P_strip, P_model): .m, .shift, .discrepancies, .rms", _c_09_1),
     "10.2": ("homogenize_strip(strip, ...).rms_before / .rms_after", _c_10_2),
-    "11.1": ("systematic.hyperbolic_fiducial_transformation(measured, FIDUCIALS).a", _c_11_1),
-    "11.2": ("hyperbolic_fiducial_transformation(...).statistics(S=230)", _c_11_2),
-    "11.3": ("systematic.radial_distortion_correction([xy], c3=c3)", _c_11_3),
-    "11.4": ("relative_orientation(p, b, d, h, use=POINTS6).dbz, .dphi", _c_11_4),
+    "11.1": ("systematic.hyperbolic_fiducial_transformation(measured, FIDUCIALS): .a, .statistics(S=230)", _c_11_1),
     "12.4": ("adjust(A_C, l_C).leave_out([5, 6])", _c_12_4),
     "13.1": ("experiments.layout_qvv('C'), read at 2050 (the setup hands it over)", _c_13_1),
     "14.4": ("significance.baarda_delta0 and minimal_detectable_blunder", _c_14_4),
@@ -249,7 +227,6 @@ ONE_CALL = {
 #: exercises that still have more than one one-call task (see the module docstring)
 NOT_YET = {
     "01": "01.2, 01.3 and 01.4 are answered by the adjustment's redundancy numbers and residuals",
-    "11": "11.1 to 11.4 are answered by the fiducial transformation, radial_distortion_correction and relative_orientation",
 }
 
 
@@ -365,6 +342,25 @@ def _r_14_1():
     return {"n_below": int(printed_table_2_6()["E"]["n"])}   # the interval is for the printed n
 
 
+def _r_11_2():
+    xy = np.array([[60.0, -40.0]])
+    return {"torsion_pt": np.asarray(_ex11().apply(xy))[0] - xy[0]}
+
+
+def _r_11_3():
+    from numphot.systematic import radial_distortion_correction
+
+    return {"r_5um": float(np.hypot(*radial_distortion_correction([[70.0, -50.0]], c3=-4e-9)[0]))}
+
+
+def _r_11_4():
+    from numphot.distortion_effects import distortion_y_parallaxes
+    from numphot.parallax import POINTS6, relative_orientation
+
+    p = distortion_y_parallaxes(92.0, 92.0, 210.0, c3=-2e-9)
+    return {"c3_needed": relative_orientation(p, 92.0, 92.0, 210.0, use=POINTS6).dphi}
+
+
 def _r_12_1():
     from numphot.adjust import adjust
     from numphot.layouts import molnar, normal_case_design_matrix
@@ -408,6 +404,9 @@ REWORKED = {
     "09.2": ("strip.connect_model(P_strip, P_model).m", _r_09_2),
     "09.3": ("strip.connect_model(P_strip, P_model).rms", _r_09_3),
     "10.1": ("homogenization.deformation_1_25 / deformation_1_24 with the old kappa error", _r_10_1),
+    "11.2": ("hyperbolic_fiducial_transformation(...).apply(xy) - xy, the whole correction", _r_11_2),
+    "11.3": ("systematic.radial_distortion_correction([xy], c3=c3) of the old task's point", _r_11_3),
+    "11.4": ("relative_orientation(p, b, d, h, use=POINTS6).dphi", _r_11_4),
     "12.1": ("adjust(A_E, l, P).redundancy_numbers (the weighted Qvv the task built by hand)", _r_12_1),
     "12.2": ("adjust(...).minimal_detectable_blunder(sigma, k=3)", _r_12_2),
     "13.3": ("significance.f_test_sigma0(0.0131, 0.01, 10): its critical value, and the r it was given", _r_13_3),
