@@ -226,7 +226,8 @@ ONE_CALL = {
 
 #: exercises that still have more than one one-call task (see the module docstring)
 NOT_YET = {
-    "01": "01.2, 01.3 and 01.4 are answered by the adjustment's redundancy numbers and residuals",
+    "01": ("01.2, 01.3 and 01.4 are answered by the adjustment's redundancy numbers and residuals; "
+           "the nbgrader round trip of tests/test_nbgrader.py is built on exercise 01's answers"),
 }
 
 
