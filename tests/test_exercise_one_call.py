@@ -333,7 +333,7 @@ def _r_10_1():
 def _r_13_3():
     from numphot.significance import f_test_sigma0
 
-    ref = f_test_sigma0(0.0131, 0.01, 10)
+    ref = f_test_sigma0(0.0127, 0.01, 10)
     return {"sigma0_max": ref.critical, "r_min": 10}
 
 
@@ -410,7 +410,7 @@ REWORKED = {
     "11.4": ("relative_orientation(p, b, d, h, use=POINTS6).dphi", _r_11_4),
     "12.1": ("adjust(A_E, l, P).redundancy_numbers (the weighted Qvv the task built by hand)", _r_12_1),
     "12.2": ("adjust(...).minimal_detectable_blunder(sigma, k=3)", _r_12_2),
-    "13.3": ("significance.f_test_sigma0(0.0131, 0.01, 10): its critical value, and the r it was given", _r_13_3),
+    "13.3": ("significance.f_test_sigma0(0.0127, 0.01, 10): its critical value, and the r it was given", _r_13_3),
     "14.1": ("experiments.wilson_interval(k, n, 0.95) of the printed cell, with its n", _r_14_1),
 }
 

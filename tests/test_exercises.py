@@ -287,7 +287,7 @@ def test_counts_are_exact_and_table_values_pass():
         p = k / n
         return (p + z**2 / (2 * n) + z * np.sqrt(p * (1 - p) / n + z**2 / (4 * n**2))) / (1 + z**2 / n)
 
-    n = next(n for n in range(4, 10_000, 4) if upper(n // 4, n) < 0.40)
+    n = next(n for n in range(4, 10_000, 4) if upper(n // 4, n) < 0.35)
     assert judge(n, e, "n_below") == ""
     # delta0 read from a normal table to three digits (3.29 + 1.28), and the chapter's 80 % named
     d0 = _specs("14.4")["delta0"]

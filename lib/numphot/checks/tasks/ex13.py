@@ -12,7 +12,7 @@ from numphot.significance import f_test_sigma0
 from numphot.checks._core import Expect, Mistake, register
 
 #: Task 3: an orientation on layout B (15 points, r = 10)
-SIGMA0, SIGMA, R = 0.0131, 0.01, 10
+SIGMA0, SIGMA, R = 0.0127, 0.01, 10
 
 
 def _layout(name="C"):

@@ -12,7 +12,7 @@ z = norm_ppf(0.975)
 
 
 #: Task 1: the upper bound the interval of a rate of one quarter is to fall below
-UPPER = 0.40
+UPPER = 0.35
 
 
 def _first_n(upper_of):
@@ -25,7 +25,7 @@ def _t1():
     wald = _first_n(lambda k, n: k / n + z * math.sqrt(k / n * (1 - k / n) / n))
     return {"n_below": Expect(_first_n(lambda k, n: wilson_interval(k, n, 0.95)[1]), "int", mistakes=(
         Mistake(wald, "that is the Wald interval p +- z sqrt(p(1-p)/n); use Wilson's formula."),
-        Mistake(_first_n(lambda k, n: wilson_interval(k, n, 0.95)[1]) - 4, "the upper bound must fall below 40 %: the n before is not there yet."),
+        Mistake(_first_n(lambda k, n: wilson_interval(k, n, 0.95)[1]) - 4, "the upper bound must fall below 35 %: the n before is not there yet."),
     ))}
 
 
