@@ -87,29 +87,31 @@ def test_placeholder_says_no_value_yet():
     [
         ("01.1", "sigma0", lambda e: e["sigma0"].mistakes[0].value, "divided [vv] by n"),      # n vs r
         ("01.2", "r_i", lambda e: 1 - e["r_i"].value, "hat matrix"),                          # 1 - q vs q
-        ("12.1", "q_E", lambda e: 1 - e["q_E"].value, "hat matrix"),
+        ("12.1", "p_half", lambda e: e["p_half"].mistakes[1].value, "2 + 1/h"),
         ("13.1", "absorbed", lambda e: e["kept"].value, "the part that stays"),
         ("01.3", "v_minus", lambda e: e["v_minus"].mistakes[1].value, "scaled residual"),     # v/sqrt(q) for v-
         ("13.2", "v_minus", lambda e: e["v_bar"].value, "not the left-out residual"),
         ("01.3", "v_minus", lambda e: e["v_minus"].mistakes[2].value, "index 2"),             # off-by-one point
-        ("03.1", "vv9", lambda e: e["vv9"].mistakes[0].value, "literal reading of (8)"),
-        ("03.1", "mu9", lambda e: e["mu9"].mistakes[0].value, "factor 1/2"),                  # missing 1/2 in (9)
-        ("03.3", "dbz6", lambda e: e["dbz6"].mistakes[0].value, "wrong pair of points"),      # wrong point of a pair
+        ("03.1", "vv_rows", lambda e: e["vv_rows"].mistakes[0].value, "literal reading of (8)"),
+        ("03.1", "vv_rows", lambda e: e["vv_rows"].mistakes[1].value, "factor 1/6"),          # the 1/6 left out
+        ("03.3", "ddbz6", lambda e: e["ddbz6"].mistakes[0].value, "uses the points 13 and 53 only"),
         ("12.4", "v_minus_pair", lambda e: e["v_minus_pair"].mistakes[0].value, "single-point formula"),
-        ("13.3", "F_crit", lambda e: e["F_crit"].mistakes[0].value, "divide by f"),           # F test, f forgotten
-        ("13.3", "ratio", lambda e: e["ratio"].mistakes[0].value, "variances"),               # squared vs not
+        ("13.3", "sigma0_max", lambda e: e["sigma0_max"].mistakes[1].value, "divide by f"),   # F test, f forgotten
+        ("13.3", "sigma0_max", lambda e: e["sigma0_max"].mistakes[0].value, "variances"),     # squared vs not
         ("06.2", "Q5", lambda e: e["Q5"].mistakes[2].value, "off by one"),
-        ("06.3", "m_X10", lambda e: e["m_X10"].mistakes[0].value, "square root"),
+        ("06.3", "mu_max", lambda e: e["mu_max"].mistakes[1].value, "square root"),
         ("14.2", "n_needed", lambda e: e["n_needed"].value + 1, "off by one"),
         ("14.2", "n_needed", lambda e: e["n_needed"].mistakes[0].value, "half-width"),
-        ("02.6", "r_corner", lambda e: e["r_corner"].mistakes[0].value, "hat matrix"),
+        ("02.6", "r_corner", lambda e: e["r_corner"].mistakes[1].value, "hat matrix"),
+        ("02.6", "r_31", lambda e: e["r_31"].mistakes[0].value, "equal weights"),
         ("08.3", "X_model", lambda e: e["X_model"].value[:, ::-1].copy()[:, ::-1] * 1000, "1000"),  # units
         ("08.1", "A1", lambda e: e["A1"].value.T, "transposed"),
-        ("07.1", "py0", lambda e: -e["py0"].value, "remainder y-parallax (1.8) is y' - y''_0"),  # v for p_y0
-        ("07.1", "sigma0", lambda e: e["sigma0"].mistakes[0].value, "redundancy r = n - 5"),  # n vs r
+        ("07.1", "dyt", lambda e: e["dyt"].mistakes[0].value, "that is p_y0 itself"),          # no derivative
+        ("07.1", "dyt", lambda e: -e["dyt"].value, "y''_0 must grow by p_y0 = y' - y''_0"),       # v for p_y0
         ("07.2", "x0_113", lambda e: e["x0_113"].mistakes[0].value, "not y' / y''_0"),       # factor inverted
         ("15.1", "M", lambda e: e["M"].value / 1000, "1/1000"),
-        ("04.1", "mu15", lambda e: e["mu15"].mistakes[0].value, "divided [vv] by n"),
+        ("04.1", "mu15", lambda e: e["mu15"].mistakes[1].value, "divided [pvv] by n"),
+        ("04.1", "mu15", lambda e: e["mu15"].mistakes[0].value, "equal weights"),
     ],
 )
 def test_task_mistakes_are_diagnosed(task, name, wrong, words):
