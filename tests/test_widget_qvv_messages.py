@@ -90,3 +90,67 @@ def test_a_request_while_the_function_runs_is_not_lost():
 
     c = asyncio.run(go())
     assert seen == [1, 2] and c.runs == 2 and not c.pending
+
+
+# ---------------------------------------------------------------------------------------------------------------
+# When the browser tests may read the layout a drag ended with (tests_e2e/helpers.py: drag_over_in_kernel)
+def _e2e_helpers():
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "tests_e2e" / "helpers.py"
+    spec = importlib.util.spec_from_file_location("e2e_helpers", path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+class _Probe:
+    """Stands in for the browser tests' second kernel client: evaluates an expression on the explorer."""
+
+    def __init__(self, ex):
+        self.ns = {"explorer": ex}
+
+    def value(self, expr, timeout=30):
+        return eval(expr, self.ns)        # noqa: S307 - the tests' own expressions
+
+
+def test_a_layout_near_the_target_is_not_yet_the_one_the_mouse_let_go_at():
+    """A drag moves the point about 1 mm per mouse move. On a busy machine the kernel is behind the page:
+    it may hold the position one move before the last -- within the two pixels (1.7 mm) the browser test
+    allowed around the target -- and print the same q_ii as the final layout, while the page's preview
+    already drew the last one. The test compared the preview with that position (0.98 mm apart) and
+    failed; it now waits until the kernel has taken the mouse-up, and then the kernel holds exactly the
+    last position."""
+    helpers = _e2e_helpers()
+    target = np.array([20.0, -30.0])
+    seen = {}
+
+    async def go():
+        ex = QvvExplorer.from_layout("E")
+        i = ex.names.index("1030")
+        path = ex.xy[i] + np.linspace(0, 1, 37)[1:, None] * (target - ex.xy[i])    # 36 moves, 3 s at 12 per s
+        _start(ex, i)
+        for p in path[:-1]:
+            _state(ex, i, p)
+            await asyncio.sleep(0.002)
+        await asyncio.sleep(0.1)                   # the kernel has shown the move before the last one
+        probe = _Probe(ex)
+        seen["step_mm"] = float(np.abs(path[-1] - path[-2]).max())
+        seen["near"] = bool(np.all(np.abs(ex.xy[i] - target) <= 2 * 0.84))     # 2 px of the points figure
+        seen["over_before"] = helpers.drag_over_in_kernel(probe, "explorer")
+        seen["readout_before"] = helpers.kernel_readout(probe, "explorer", ex.names, ex.xy)
+        _end(ex, i, path[-1])                      # drag_end overtakes the last position message
+        _state(ex, i, path[-1])
+        await asyncio.sleep(0.2)
+        seen["over_after"] = helpers.drag_over_in_kernel(probe, "explorer")
+        seen["readout_after"] = helpers.kernel_readout(probe, "explorer", ex.names, ex.xy)
+        return ex
+
+    ex = asyncio.run(go())
+    assert seen["step_mm"] < 2 * 0.84 and seen["near"]            # the old landing check would have taken it
+    assert not seen["over_before"] and seen["readout_before"] is None
+    assert seen["over_after"]
+    np.testing.assert_array_equal(ex.xy[ex.names.index("1030")], target)
+    exp = helpers.expected_qvv_readout(list(ex.names), ex.xy)
+    assert helpers.diff_readouts(seen["readout_after"], exp) == ""

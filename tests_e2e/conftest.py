@@ -117,9 +117,12 @@ class Server:
         return json.loads(body) if body else None
 
     def shutdown_sessions(self):
-        """End every notebook session (and its kernel) the tests opened."""
+        """End every notebook session (and its kernel) the tests opened, but those of a shared tab
+        (``keep_kernels``, see :func:`chapter12`)."""
+        keep = getattr(self, "keep_kernels", set())
         for ses in self.api("GET", "/api/sessions") or []:
-            self.api("DELETE", f"/api/sessions/{ses['id']}")
+            if (ses.get("kernel") or {}).get("id") not in keep:
+                self.api("DELETE", f"/api/sessions/{ses['id']}")
 
     def wait_http(self, path, timeout, with_token=True):
         """Poll ``path`` until it answers 200; fail with the log tail on timeout or early exit."""
@@ -377,6 +380,7 @@ def lab_server(artifacts, tmp_path_factory):
     server = Server("JupyterLab", cmd, env, REPO, port, token, artifacts / "jupyterlab.log")
     server.runtime_dir = Path(env["JUPYTER_RUNTIME_DIR"])
     server.env = env
+    server.keep_kernels = set()     # kernels of tabs shared by several tests (not shut down after each)
     try:
         server.wait_http("/api/status", seconds(60))
         # the front ends of ipywidgets and ipympl must be served as prebuilt lab extensions
@@ -418,11 +422,8 @@ def page(browser, request, artifacts):
     """A fresh tab; its console errors are collected; a screenshot is saved when the test ends."""
     pg = browser.new_page()
     pg.set_default_timeout(seconds(30) * 1000)
-    pg.console_errors = []
+    watch_console(pg)
     pg.after_close = []        # callbacks run after the tab is closed (e.g. shut the kernels down)
-    pg.on("console", lambda m: pg.console_errors.append(m.text) if m.type == "error" else None)
-    pg.on("pageerror", lambda e: pg.console_errors.append(f"pageerror: {e}"))
-    pg.on("requestfailed", lambda r: pg.console_errors.append(f"request failed: {r.url} ({r.failure})"))
     yield pg
     name = request.node.name.replace("/", "_").replace("[", "-").replace("]", "")
     try:
@@ -435,19 +436,122 @@ def page(browser, request, artifacts):
         callback()
 
 
+def watch_console(pg):
+    """Collect the console errors, page errors and failed requests of the tab ``pg`` in ``pg.console_errors``."""
+    pg.console_errors = []
+    pg.on("console", lambda m: pg.console_errors.append(m.text) if m.type == "error" else None)
+    pg.on("pageerror", lambda e: pg.console_errors.append(f"pageerror: {e}"))
+    pg.on("requestfailed", lambda r: pg.console_errors.append(f"request failed: {r.url} ({r.failure})"))
+
+
+CH12 = "notebooks/12-geometric-weights.ipynb"
+#: What the tests of the shared chapter-12 tab start from: the starting layout, normal size, a 5 mm step.
+_CH12_RESET = ("[explorer.projector.set_trait('value', False), explorer.step.set_trait('value', '5.0'), "
+               "explorer.reset()] and 0")
+
+
+class NotebookTab:
+    """A browser tab with a notebook of the test Lab open and run (``page``, ``kernel_id``)."""
+
+    def __init__(self, page, kernel_id):
+        self.page, self.kernel_id, self.spoiled = page, kernel_id, False
+
+
+@pytest.fixture(scope="session")
+def _chapter12_tab(browser, lab_server):
+    """Chapter 12 opened and run once in a tab of its own, for the tests that need only its explorer (each
+    starts from the starting layout, see :func:`chapter12`). A test that spoils it (restarts the kernel) sets
+    ``spoiled``; the next test then gets a new tab with the chapter run again."""
+    from helpers import lab_state, open_notebook, run_all_cells
+
+    held = {}
+
+    def get():
+        tab = held.get("tab")
+        if tab is not None and not tab.spoiled and not tab.page.is_closed():
+            return tab
+        if tab is not None and not tab.page.is_closed():
+            tab.page.close()
+        pg = browser.new_page()
+        pg.set_default_timeout(seconds(30) * 1000)
+        watch_console(pg)
+        open_notebook(pg, lab_server, CH12)
+        run_all_cells(pg, CH12)
+        if tab is not None:
+            lab_server.keep_kernels.discard(tab.kernel_id)
+        tab = held["tab"] = NotebookTab(pg, lab_state(pg)["kernel_id"])
+        lab_server.keep_kernels.add(tab.kernel_id)
+        return tab
+
+    yield get
+    if "tab" in held:
+        lab_server.keep_kernels.discard(held["tab"].kernel_id)
+        if not held["tab"].page.is_closed():
+            held["tab"].page.close()
+
+
+@pytest.fixture
+def chapter12(_chapter12_tab, lab_server, request, artifacts):
+    """``tab(viewport)``: the shared tab of chapter 12 (run once per session) in front at ``viewport``, its
+    explorer back at the starting layout, normal size and a 5 mm step; a screenshot and the console
+    errors of the test go to the artifacts folder when it ends."""
+    from helpers import kernel_probe, wait_until
+
+    used = []
+
+    def tab(viewport=(1366, 768)):
+        t = _chapter12_tab()
+        pg = t.page
+        pg.bring_to_front()
+        pg.set_viewport_size({"width": viewport[0], "height": viewport[1]})
+        probe = kernel_probe(lab_server, t.kernel_id)
+        try:
+            probe.value(_CH12_RESET)
+            wait_until("the explorer to be back at its starting layout",
+                       lambda: probe.value("not explorer.stale and explorer.size == 'laptop' "
+                                           "and not explorer._coalescer.pending"), seconds(15))
+        finally:
+            probe.close()
+        pg.console_errors.clear()
+        used.append(t)
+        return t
+
+    yield tab
+    name = request.node.name.replace("/", "_").replace("[", "-").replace("]", "")
+    for t in used[-1:]:
+        if t.page.is_closed():
+            continue
+        try:
+            t.page.screenshot(path=str(artifacts / f"{name}-end.png"), full_page=False)
+        except Exception:  # noqa: BLE001 - a screenshot must not hide the test's own error
+            pass
+        (artifacts / f"{name}-console.txt").write_text("\n".join(t.page.console_errors))
+
+
+def app_args():
+    """The options ``make app`` serves the classroom app with (``APP_ARGS`` of the Makefile)."""
+    import re
+    import shlex
+
+    m = re.search(r"^APP_ARGS :=((?:.*\\\n)*.*)$", (REPO / "Makefile").read_text(), re.M)
+    if not m:
+        raise RuntimeError("the Makefile defines no APP_ARGS (the options of make app)")
+    return shlex.split(m.group(1).replace("\\\n", " "))
+
+
 def voila_command(notebook, port, token=None):
-    """The Voilà command line of the classroom app (``make app`` runs the same with a fixed port)."""
-    cmd = [str(BIN / "voila"), str(notebook), f"--port={port}", "--no-browser", "--Voila.ip=127.0.0.1",
-           "--Voila.port_retries=0", "--theme=light", "--template=classroom",
-           "--VoilaConfiguration.preheat_kernel=True"]
+    """The Voilà command line of the classroom app: ``make app``'s, on another port."""
+    cmd = [str(BIN / "voila"), str(notebook), f"--port={port}", "--Voila.ip=127.0.0.1", "--Voila.port_retries=0",
+           *app_args()]
     if token:
         cmd.append(f"--Voila.token={token}")
     return cmd
 
 
-@pytest.fixture(scope="module")
-def voila_server(artifacts, tmp_path_factory):
-    """Voilà serving app/classroom.ipynb on 127.0.0.1:<free port> with a random token; always stopped."""
+@pytest.fixture(scope="session")
+def voila_process(artifacts, tmp_path_factory):
+    """Voilà serving app/classroom.ipynb on 127.0.0.1:<free port> with a random token, started once per
+    run; always stopped. Each visit gets a pre-heated kernel of its own (see :func:`voila_server`)."""
     if not (BIN / "voila").exists():
         pytest.fail(f"voila is not installed in {BIN.parent}; pip install -e '.[e2e]'")
     tmp = tmp_path_factory.mktemp("voila")
@@ -457,32 +561,46 @@ def voila_server(artifacts, tmp_path_factory):
     server = Server("Voila", voila_command(REPO / "app" / "classroom.ipynb", port, token), env, REPO, port,
                     token, artifacts / "voila.log")
     server.runtime_dir = Path(env["JUPYTER_RUNTIME_DIR"])
+    server.visited = set()          # connection files of the kernels a visit has had
     try:
         # without the token "/" redirects to the login page: an answer that starts no kernel
         server.wait_http("/", seconds(60), with_token=False)
-        # the pre-heated kernel runs the app before the first visitor comes, as before a class
         import re
 
-        from helpers import KernelProbe, wait_until
+        from helpers import wait_until
 
         wait_until("Voilà to pre-heat a kernel for the app", lambda: "is filled with" in server.log_tail(200),
                    seconds(60), describe=server.log_tail)
         m = re.search(r"Storing connection files in (\S+?)\.?$", server.log_tail(200), re.M)
         server.connection_dir = Path(m.group(1)) if m else server.runtime_dir
-
-        def app_ran():
-            for path in server.connection_dir.glob("kernel-*.json"):
-                probe = KernelProbe(path)
-                try:
-                    if probe.value("'blunder' in globals()", timeout=5):
-                        return path
-                except Exception:  # noqa: BLE001 - still starting
-                    pass
-                finally:
-                    probe.close()
-            return None
-
-        server.app_kernel = wait_until("the pre-heated kernel to run the app", app_ran, seconds(90))
         yield server
     finally:
         server.stop()
+
+
+@pytest.fixture
+def voila_server(voila_process):
+    """The Voilà server once its pool holds a pre-heated kernel that has run the app and served no page yet
+    (as before a class: the next visit gets it); ``app_kernel`` is that kernel's connection file."""
+    from helpers import KernelProbe, wait_until
+
+    server = voila_process
+
+    def app_ran():
+        for path in server.connection_dir.glob("kernel-*.json"):
+            if path in server.visited:
+                continue
+            probe = KernelProbe(path)
+            try:
+                if probe.value("'blunder' in globals()", timeout=5):
+                    return path
+            except Exception:  # noqa: BLE001 - still starting
+                pass
+            finally:
+                probe.close()
+        return None
+
+    server.app_kernel = wait_until("the pre-heated kernel to run the app", app_ran, seconds(90),
+                                   describe=lambda: server.log_tail(20))
+    server.visited.add(server.app_kernel)
+    return server

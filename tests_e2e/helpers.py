@@ -251,6 +251,60 @@ def explorer_kernel_state(probe, var):
         return f"kernel: could not read the explorer's state ({exc!r})"
 
 
+def drag_over_in_kernel(probe, var):
+    """The kernel's explorer ``var`` has taken the mouse-up of the drag (its ``drag_end``) and has no
+    recompute pending: only then is the layout it holds the one the mouse let go at.
+
+    A position within a few pixels of the target is not enough: the moves of a drag lie about
+    1 mm (a pixel or so) apart, and on a busy machine the kernel is a message or two behind the
+    page, so it may hold the position one move before the last one (whose readout can even print
+    the same digits)."""
+    return bool(probe.value(f"not {var}._dragging and not {var}._coalescer.pending"))
+
+
+def kernel_readout(probe, var, names, xy):
+    """What the kernel's explorer ``var`` last wrote into its readout, in the form of :func:`parse_qvv_table`,
+    once it is done with the layout ``names``, ``xy``: it holds that layout, no drag or recompute is
+    pending and the readout was written for its newest computation. ``None`` while it is not done."""
+    expr = (f"(list({var}.names), {var}.xy.tolist(), bool({var}._dragging or {var}._coalescer.pending "
+            f"or {var}._last_full < {var}.updates), list({var}.summary.names), {var}.summary.qii.tolist(), "
+            f"{var}.summary.sqrt_qii.tolist(), int({var}.summary.u), int({var}.summary.r), float({var}.summary.trace))")
+    k_names, k_xy, busy, s_names, qii, sqrt_qii, u, r, trace = probe.value(expr, timeout=10)
+    import numpy as np
+
+    if busy or k_names != list(names) or np.shape(k_xy) != np.shape(xy) or not np.allclose(k_xy, xy, rtol=0,
+                                                                                                atol=1e-9):
+        return None
+    return {"n": len(s_names), "u": u, "r": r, "trace": f"{trace:.3f}",
+            "rows": {n: (f"{q:.3f}", f"{s:.3f}") for n, q, s in zip(s_names, qii, sqrt_qii, strict=True)}}
+
+
+def wait_readout(what, shown, expected, probe, var, names, xy, timeout=15, describe=None):
+    """Wait until the readout the page shows (``shown()``, parsed) equals ``expected`` (the library's numbers
+    for ``names``, ``xy``).
+
+    It fails at once, with :class:`E2EError` (a wrong number, not a slow machine), when the page has settled
+    on other numbers: the kernel is done with that layout (:func:`kernel_readout`) and the page shows
+    exactly what the kernel wrote. Only while the kernel or the page is still on its way does it wait, up
+    to ``timeout`` seconds (scaled), and then fails with :class:`E2ETimeout`.
+    """
+    describe = describe or (lambda: diff_readouts(shown(), expected))
+
+    def done():
+        now = shown()
+        if diff_readouts(now, expected) == "":
+            return "ok"
+        kernel = kernel_readout(probe, var, names, xy)
+        if kernel is not None and diff_readouts(now, kernel) == "":
+            return "settled: " + diff_readouts(now, expected)
+        return None
+
+    res = wait_until(what, done, seconds(timeout), describe=describe)
+    if res != "ok":
+        raise E2EError(f"{what}: the page settled on other numbers (the kernel is done with this layout and the "
+                       f"page shows what it wrote): {res[len('settled: '):]}\nshown: {describe()}")
+
+
 def kernel_probe(server, kernel_id):
     path = Path(server.runtime_dir) / f"kernel-{kernel_id}.json"
     wait_until(f"the connection file {path}", path.exists, seconds(10))
@@ -518,3 +572,22 @@ def check_preview(page, xy, names, b=90.0, c=152.0):
     if dev > 1e-9:
         raise E2EError(f"the browser's Q_vv preview differs from the library's by {dev:.2e}")
     return st["count"]
+
+
+# ---------------------------------------------------------------------------- Voilà: time to the first widget
+#: Installed in the page before it loads: the time (ms after the navigation started, performance.now() of the
+#: new document) at which the Q_vv explorer's two bqplot figures are in the DOM -- the first widget.
+FIRST_WIDGET_JS = """(() => {
+    const t = window.__numphotFirstWidget = {};
+    const mo = new MutationObserver(() => {
+        const e = document.querySelector('.numphot-qvv-explorer');
+        if (e && e.querySelectorAll('rect.plotarea_background').length >= 2) { t.ms = performance.now(); mo.disconnect(); }
+    });
+    mo.observe(document, {subtree: true, childList: true});
+})();"""
+
+
+def first_widget_s(page):
+    """Seconds from the navigation's start to the first widget (see :data:`FIRST_WIDGET_JS`), or None."""
+    ms = page.evaluate("() => (window.__numphotFirstWidget || {}).ms")
+    return None if ms is None else ms / 1000.0

@@ -47,6 +47,8 @@ CHROMIUM_ARGS = [
     "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
     "--disable-background-networking", "--disable-component-update", "--disable-sync",
 ]
+#: Any http(s) or ws(s) URL whose host is not 127.0.0.1.
+OFF_HOST = re.compile(r"^(?:https?|wss?)://(?!127\.0\.0\.1(?:[:/?#]|$))", re.I)
 TIMEOUT_MS = int(30_000 * float(os.environ.get("E2E_TIMEOUT", "1")))
 ARTIFACTS = Path(os.environ.get("E2E_ARTIFACTS", "/tmp/numphot-e2e")) / "book"
 
@@ -120,7 +122,8 @@ class Visit:
     def __init__(self, browser):
         self.context = browser.new_context(viewport={"width": 1280, "height": 900}, service_workers="block")
         self.off_host, self.errors, self.bad = [], [], []
-        self.context.route("**/*", self._route)
+        # only requests off 127.0.0.1 are routed (matched by the browser, so the others do not wait for Python)
+        self.context.route(OFF_HOST, self._abort_off_host)
         self.page = self.context.new_page()
         self.page.set_default_timeout(TIMEOUT_MS)
         self.page.on("console", lambda m: self.errors.append(f"console.{m.type}: {m.text}") if m.type == "error" else None)
@@ -128,7 +131,7 @@ class Visit:
         self.page.on("requestfailed", lambda r: self.bad.append(f"failed: {r.url} ({r.failure})"))
         self.page.on("response", lambda r: self.bad.append(f"HTTP {r.status}: {r.url}") if r.status >= 400 else None)
 
-    def _route(self, route):
+    def _abort_off_host(self, route):
         url = route.request.url
         if urlparse(url).scheme in ("http", "https", "ws", "wss") and urlparse(url).hostname != "127.0.0.1":
             self.off_host.append(url)

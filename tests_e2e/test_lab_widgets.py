@@ -36,12 +36,12 @@ import time
 import numpy as np
 import pytest
 
-from conftest import REPO
-from conftest import record_bench
-from helpers import (E2EError, E2ETimeout, check_keeps_pace, check_last_position_shown, check_preview, diff_readouts, drag_figures, expected_qvv_readout, find, install_meters,
-                     kernel_probe, lab_command, lab_state, mouse_path, open_notebook,
-                     parse_parallax_readout, parse_qvv_table, plot_area, read_meters, run_all_cells, screen_mapping, seconds,
-                     wait_until)
+from conftest import REPO, record_bench, watch_console
+from helpers import (E2EError, E2ETimeout, check_keeps_pace, check_last_position_shown, check_preview, diff_readouts,
+                     drag_figures, drag_over_in_kernel, expected_qvv_readout, explorer_kernel_state, find,
+                     install_meters, kernel_probe, lab_command, lab_state, mouse_path, open_notebook,
+                     parse_parallax_readout, parse_qvv_table, plot_area, read_meters, run_all_cells, screen_mapping,
+                     seconds, wait_readout, wait_until)
 
 CH12 = "notebooks/12-geometric-weights.ipynb"
 CH02 = "notebooks/02-y-parallax-and-relative-orientation.ipynb"
@@ -113,6 +113,9 @@ def measured_drag(page, probe, out, fig, heat, readout, point, target, *, step_n
     tol = 2 * mm_per_px + 1e-9
 
     def landed():
+        # the kernel has taken the mouse-up: the layout it holds is the one the mouse let go at
+        if not drag_over_in_kernel(probe, "explorer"):
+            return None
         xy = np.array(probe.value("explorer.xy.tolist()"))
         ok = (np.all(np.abs(xy[i] - np.asarray(target)) <= tol)
               and np.array_equal(np.delete(xy, i, 0), np.delete(xy0, i, 0)))
@@ -121,16 +124,17 @@ def measured_drag(page, probe, out, fig, heat, readout, point, target, *, step_n
     def where():
         xy = np.array(probe.value("explorer.xy.tolist()"))
         return (f"the point is at {xy[i].round(3).tolist()} mm, the mouse went to {list(target)} mm "
-                f"(1 px = {mm_per_px:.3f} mm); readout changed: {readout.inner_text() != before}")
+                f"(1 px = {mm_per_px:.3f} mm); readout changed: {readout.inner_text() != before}\n"
+                + explorer_kernel_state(probe, "explorer"))
 
     (xy1,) = wait_until(f"step '{step_name}': the point to arrive under the mouse", landed, seconds(15),
                         describe=where)
     check_last_position_shown(fig, i, dst, f"step '{step_name}'")
     exp = expected_qvv_readout(names, xy1)
     shown = lambda: parse_qvv_table(readout.inner_text())  # noqa: E731
-    wait_until(f"step '{step_name}': the readout to show qvv_summary of the new layout",
-               lambda: diff_readouts(shown(), exp) == "", seconds(15),
-               describe=lambda: diff_readouts(shown(), exp) + "\n--- widget text ---\n" + out.inner_text()[:1500])
+    wait_readout(f"step '{step_name}': the readout to show qvv_summary of the new layout", shown, exp, probe,
+                 "explorer", names, xy1,
+                 describe=lambda: diff_readouts(shown(), exp) + "\n--- widget text ---\n" + out.inner_text()[:1500])
     cells = _expected_cells(names, xy1)
     wait_until(f"step '{step_name}': the heat map to show Q_vv of the new layout", lambda: _heat_cells(heat) == cells,
                seconds(15), describe=lambda: f"shown {_heat_cells(heat)[:12]}..., library {cells[:12]}...")
@@ -155,14 +159,15 @@ def qvv_scenario(page, server, relpath, artifacts, tag, point="1030", target=(25
     fig.scroll_into_view_if_needed()
     shown = lambda: parse_qvv_table(readout.inner_text())  # noqa: E731
 
+    probe = kernel_probe(server, kid)
+
     def expect(step, names, xy):
         exp = expected_qvv_readout(names, xy)
-        wait_until(f"step '{step}': the readout to show qvv_summary of the new layout",
-                   lambda: diff_readouts(shown(), exp) == "", seconds(15),
-                   describe=lambda: diff_readouts(shown(), exp) + "\n--- widget text ---\n" + out.inner_text()[:1500])
+        wait_readout(f"step '{step}': the readout to show qvv_summary of the new layout", shown, exp, probe,
+                     "explorer", names, xy,
+                     describe=lambda: diff_readouts(shown(), exp) + "\n--- widget text ---\n" + out.inner_text()[:1500])
         return exp
 
-    probe = kernel_probe(server, kid)
     try:
         names = probe.value("list(explorer.names)")
         xy0 = np.array(probe.value("explorer.xy.tolist()"))
@@ -233,16 +238,14 @@ def explorer_names(server, kid):
         probe.close()
 
 
-def test_no_stuck_drag_in_lab(lab_server, page, artifacts, untouched):
+def test_no_stuck_drag_in_lab(lab_server, chapter12, artifacts, untouched):
     """A release outside the figure, or a double click on a point, leaves no drag active: moving the
     bare mouse over the figure afterwards moves no point, in the browser or in the kernel.
 
     Run on a 1366 x 768 screen with the file browser open: the explorer must fit without sideways
     scrolling and show every row of its readout table."""
-    page.set_viewport_size({"width": 1366, "height": 768})
-    open_notebook(page, lab_server, CH12)
-    run_all_cells(page, CH12)
-    kid = lab_state(page)["kernel_id"]
+    tab = chapter12((1366, 768))
+    page, kid = tab.page, tab.kernel_id
     out, fig, heat, readout = explorer_parts(page)
     fig.scroll_into_view_if_needed()
     fits = out.evaluate("""e => { const area = e.closest('.jp-OutputArea-output') || e.parentElement;
@@ -347,12 +350,33 @@ def _open_ipympl(page, server, rel):
     return kid, out, canvas
 
 
-def test_ipympl_baseline_in_lab(lab_server, page, artifacts, repo_work_dir, record_property):
-    """The first (ipympl) explorer dragged the same way, for the benchmark: no target asserted."""
-    path = _ipympl_copy(repo_work_dir, "12-ipympl-baseline.ipynb")
+@pytest.fixture(scope="module")
+def ipympl_tab(browser, lab_server, repo_work_dir, artifacts):
+    """The copy of chapter 12 with the first (ipympl) explorer, opened and run once in a tab of its own for the
+    baseline drag and then the stuck-drag control (in this order: the control leaves a drag stuck)."""
+    path = _ipympl_copy(repo_work_dir, "12-ipympl.ipynb")
     rel = str(path.relative_to(REPO))
+    pg = browser.new_page()
+    pg.set_default_timeout(seconds(30) * 1000)
+    watch_console(pg)
+    kid = None
     try:
-        kid, out, canvas = _open_ipympl(page, lab_server, rel)
+        kid, out, canvas = _open_ipympl(pg, lab_server, rel)
+        lab_server.keep_kernels.add(kid)
+        yield pg, kid, out, canvas
+    finally:
+        (artifacts / "ipympl-tab-console.txt").write_text("\n".join(pg.console_errors))
+        pg.close()
+        lab_server.keep_kernels.discard(kid)
+        lab_server.shutdown_sessions()
+        path.unlink(missing_ok=True)
+
+
+def test_ipympl_baseline_in_lab(lab_server, ipympl_tab, artifacts, record_property):
+    """The first (ipympl) explorer dragged the same way, for the benchmark: no target asserted."""
+    page, kid, out, canvas = ipympl_tab
+    page.bring_to_front()
+    try:
         out.evaluate("e => e.classList.add('numphot-ipympl-baseline')")
         probe = kernel_probe(lab_server, kid)
         try:
@@ -376,55 +400,52 @@ def test_ipympl_baseline_in_lab(lab_server, page, artifacts, repo_work_dir, reco
         record_bench("ipympl_explorer_lab", {k: figures[k] for k in BENCH_KEYS})
         print("ipympl baseline drag:", figures)
     finally:
-        path.unlink(missing_ok=True)
+        _shot(page, artifacts, "ipympl-baseline", "end")
 
 
-def test_stuck_drag_is_caught_on_the_old_explorer(lab_server, page, artifacts, repo_work_dir):
+def test_stuck_drag_is_caught_on_the_old_explorer(lab_server, ipympl_tab, artifacts):
     """Negative control of ``test_no_stuck_drag_in_lab``: the first (ipympl) explorer, kept as the
     benchmark baseline, still has the defect -- a press on a point, a release outside the figure,
     and the bare mouse drags the point on. The same check must see it there."""
-    path = _ipympl_copy(repo_work_dir, "12-ipympl-stuck.ipynb")
-    rel = str(path.relative_to(REPO))
+    page, kid, out, canvas = ipympl_tab
+    page.bring_to_front()
+    canvas.scroll_into_view_if_needed()
+    probe = kernel_probe(lab_server, kid)
     try:
-        kid, out, canvas = _open_ipympl(page, lab_server, rel)
-        probe = kernel_probe(lab_server, kid)
+        names = probe.value("list(explorer.names)")
+        xy0 = np.array(probe.value("explorer.xy.tolist()"))
+        fig_w, fig_h = probe.value("tuple(map(float, explorer.fig.bbox.size))")
+        i = names.index("1030")
+        (src_px,) = probe.value(f"explorer.ax.transData.transform([{xy0[i].tolist()}]).tolist()")
+        box = canvas.bounding_box()
+        sx, sy = box["width"] / fig_w, box["height"] / fig_h
+        x0, y0 = box["x"] + src_px[0] * sx, box["y"] + (fig_h - src_px[1]) * sy
+        page.mouse.move(x0, y0)
+        page.mouse.down()
+        for k in range(1, 7):                  # a short drag inside the figure ...
+            page.mouse.move(x0 + 6 * k, y0 - 4 * k)
+            page.wait_for_timeout(60)
+        page.mouse.move(box["x"] + box["width"] + 40, box["y"] + box["height"] + 60, steps=5)
+        page.mouse.up()                        # ... let go outside the figure
+        page.wait_for_timeout(1500)
+        xy_released = np.array(probe.value("explorer.xy.tolist()"))
+        for k in range(12):                    # the bare mouse across the figure
+            page.mouse.move(box["x"] + box["width"] * (0.1 + 0.06 * k), box["y"] + box["height"] * (0.3 + 0.03 * k))
+            page.wait_for_timeout(80)
+
+        def moved():
+            return np.abs(np.array(probe.value("explorer.xy.tolist()")) - xy_released).max() > 1.0
+
+        stuck = True
         try:
-            names = probe.value("list(explorer.names)")
-            xy0 = np.array(probe.value("explorer.xy.tolist()"))
-            fig_w, fig_h = probe.value("tuple(map(float, explorer.fig.bbox.size))")
-            i = names.index("1030")
-            (src_px,) = probe.value(f"explorer.ax.transData.transform([{xy0[i].tolist()}]).tolist()")
-            box = canvas.bounding_box()
-            sx, sy = box["width"] / fig_w, box["height"] / fig_h
-            x0, y0 = box["x"] + src_px[0] * sx, box["y"] + (fig_h - src_px[1]) * sy
-            page.mouse.move(x0, y0)
-            page.mouse.down()
-            for k in range(1, 7):                  # a short drag inside the figure ...
-                page.mouse.move(x0 + 6 * k, y0 - 4 * k)
-                page.wait_for_timeout(60)
-            page.mouse.move(box["x"] + box["width"] + 40, box["y"] + box["height"] + 60, steps=5)
-            page.mouse.up()                        # ... let go outside the figure
-            page.wait_for_timeout(1500)
-            xy_released = np.array(probe.value("explorer.xy.tolist()"))
-            for k in range(12):                    # the bare mouse across the figure
-                page.mouse.move(box["x"] + box["width"] * (0.1 + 0.06 * k), box["y"] + box["height"] * (0.3 + 0.03 * k))
-                page.wait_for_timeout(80)
-
-            def moved():
-                return np.abs(np.array(probe.value("explorer.xy.tolist()")) - xy_released).max() > 1.0
-
-            stuck = True
-            try:
-                wait_until("the old explorer's point to follow the bare mouse", moved, seconds(20))
-            except E2ETimeout:
-                stuck = False
-        finally:
-            probe.close()
-        _shot(page, artifacts, "negative-stuck-ipympl", "after-hover")
-        assert stuck, ("the old ipympl explorer did not show the stuck drag: this negative control no longer "
-                       "proves that test_no_stuck_drag_in_lab can see the defect")
+            wait_until("the old explorer's point to follow the bare mouse", moved, seconds(20))
+        except E2ETimeout:
+            stuck = False
     finally:
-        path.unlink(missing_ok=True)
+        probe.close()
+    _shot(page, artifacts, "negative-stuck-ipympl", "after-hover")
+    assert stuck, ("the old ipympl explorer did not show the stuck drag: this negative control no longer "
+                   "proves that test_no_stuck_drag_in_lab can see the defect")
 
 
 # ------------------------------------------------------------------------------------------ negative control

@@ -106,10 +106,37 @@ def test_chapter_00_opens_and_an_exercise_is_two_double_clicks_away(make_lab, pa
                describe=lambda: repr(page.evaluate(title)))
 
 
+@pytest.fixture(scope="module")
+def menu_page(make_lab, browser, artifacts):
+    """One tab on the page `make lab` hands to the browser, shared by the menu checks: each opens its
+    menu and closes it again with Escape, so the next one finds JupyterLab as it was."""
+    pg = browser.new_page()
+    pg.set_default_timeout(seconds(30) * 1000)
+    pg.goto(make_lab.first_url, wait_until="domcontentloaded", timeout=seconds(90) * 1000)
+    wait_until("a notebook in front", lambda: (lab_state(pg) or {}).get("path"), seconds(90))
+    yield pg
+    pg.close()
+
+
 @pytest.mark.parametrize("path", _readme_menu_paths())
-def test_the_readme_s_menu_items_are_in_jupyterlab_s_menus(make_lab, page, path):
-    page.goto(make_lab.first_url, wait_until="domcontentloaded", timeout=seconds(90) * 1000)
-    wait_until("a notebook in front", lambda: (lab_state(page) or {}).get("path"), seconds(90))
+def test_the_readme_s_menu_items_are_in_jupyterlab_s_menus(menu_page, artifacts, path):
+    page = menu_page
+    wait_until("no menu open", lambda: page.locator(".lm-Menu:visible").count() == 0, seconds(10))
+    try:
+        _open_menu_path(page, path)
+    finally:
+        page.screenshot(path=str(artifacts / f"make-lab-menu-{re.sub(r'[^A-Za-z]+', '-', path)}.png"))
+        _close_menus(page)
+
+
+def _close_menus(page):
+    """Close the open menu (and its submenus) of JupyterLab's menu bar, so that the next check finds it closed."""
+    page.evaluate("""() => { for (const bar of window.jupyterapp.shell.widgets('menu')) {
+        if (bar.activeMenu) bar.activeMenu.close();
+        if ('activeIndex' in bar) bar.activeIndex = -1; } }""")
+
+
+def _open_menu_path(page, path):
     top, *items = [p.strip() for p in path.split(" ▸ ")]
     page.locator(".lm-MenuBar-item", has_text=re.compile(rf"^{re.escape(top)}$")).click()
     for i, label in enumerate(items):
@@ -122,4 +149,3 @@ def test_the_readme_s_menu_items_are_in_jupyterlab_s_menus(make_lab, page, path)
             raise E2EError(f"README names *{path}*, which this JupyterLab does not have: {err}") from None
         if i < len(items) - 1:
             entry.first.hover()                                           # open the submenu
-    page.keyboard.press("Escape")

@@ -26,9 +26,10 @@ import time
 import numpy as np
 
 from conftest import record_bench
-from helpers import (E2EError, check_keeps_pace, check_last_position_shown, check_preview, diff_readouts, drag_figures,
-                     expected_qvv_readout, explorer_kernel_state, find, install_meters, mouse_path, parse_qvv_table,
-                     plot_area, read_meters, screen_mapping, seconds, wait_until)
+from helpers import (FIRST_WIDGET_JS, E2EError, check_keeps_pace, check_last_position_shown, check_preview,
+                     diff_readouts, drag_figures, drag_over_in_kernel, expected_qvv_readout, explorer_kernel_state, find,
+                     first_widget_s, install_meters, mouse_path, parse_qvv_table, plot_area, read_meters,
+                     screen_mapping, seconds, wait_readout, wait_until)
 
 
 def _drag(page, probe, fig, readout, names, i, target, what):
@@ -42,6 +43,10 @@ def _drag(page, probe, fig, readout, names, i, target, what):
     t_down = mouse_path(page, to_client(xy0[i]), to_client(target), seconds_=3.0)
 
     def landed():
+        # the kernel has taken the mouse-up: the layout it holds is the one the mouse let go at (a position
+        # within 2 px of the target may still be the one a move before the last, about 1 mm away)
+        if not drag_over_in_kernel(probe, "qvv"):
+            return None
         xyk = np.array(probe.value("qvv.xy.tolist()"))
         return (xyk,) if np.all(np.abs(xyk[i] - target) <= 2 * mm_per_px + 1e-9) else None
 
@@ -50,10 +55,9 @@ def _drag(page, probe, fig, readout, names, i, target, what):
                         f"to {list(target)}\n{explorer_kernel_state(probe, 'qvv')}")
     check_last_position_shown(fig, i, to_client(target), what)
     exp = expected_qvv_readout(names, xy1)
-    wait_until(f"{what}: the readout to show qvv_summary of the new layout",
-               lambda: diff_readouts(shown(), exp) == "", seconds(15),
-               describe=lambda: diff_readouts(shown(), exp) + "\n" + readout.inner_text() + "\n"
-               + explorer_kernel_state(probe, "qvv"))
+    wait_readout(f"{what}: the readout to show qvv_summary of the new layout", shown, exp, probe, "qvv", names, xy1,
+                 describe=lambda: diff_readouts(shown(), exp) + "\n" + readout.inner_text() + "\n"
+                 + explorer_kernel_state(probe, "qvv"))
     page.wait_for_timeout(800)
     figures = drag_figures(read_meters(page), t_down)
     figures["previews"] = check_preview(page, xy1, list(names))
@@ -88,13 +92,14 @@ def test_classroom_app(voila_server, page, artifacts, record_property, cpu_burne
     outside = []
     page.on("request", lambda r: outside.append(r.url) if not r.url.startswith(
         ("http://127.0.0.1", "data:", "blob:")) else None)
+    page.add_init_script(FIRST_WIDGET_JS)
     t0 = time.monotonic()
     page.goto(voila_server.url("/"), wait_until="domcontentloaded", timeout=seconds(60) * 1000)
     qvv = page.locator(".numphot-qvv-explorer")
     blu = page.locator(".numphot-blunder-widget")
-    wait_until("Voilà to show the first widget", lambda: qvv.locator("rect.plotarea_background").count() >= 2,
+    wait_until("Voilà to show the first widget", lambda: first_widget_s(page) is not None,
                seconds(90), describe=lambda: page.locator("body").inner_text()[:1500])
-    t_first = time.monotonic() - t0
+    t_first = first_widget_s(page)          # measured in the page, from the navigation's start
     wait_until("Voilà to render both widgets", lambda: blu.count() == 1 and blu.locator("table").count() == 1,
                seconds(60), describe=lambda: page.locator("body").inner_text()[:1500])
     t_render = time.monotonic() - t0
@@ -137,9 +142,8 @@ def test_classroom_app(voila_server, page, artifacts, record_property, cpu_burne
         xy2 = xy1.copy()
         xy2[list(names).index("1011"), 1] -= step
         exp = expected_qvv_readout(names, xy2)
-        wait_until("the Q_vv readout to show qvv_summary after moving 1011 by -y",
-                   lambda: diff_readouts(shown(), exp) == "", seconds(15),
-                   describe=lambda: diff_readouts(shown(), exp) + "\n" + readout.inner_text())
+        wait_readout("the Q_vv readout to show qvv_summary after moving 1011 by -y", shown, exp, probe, "qvv",
+                     names, xy2, describe=lambda: diff_readouts(shown(), exp) + "\n" + readout.inner_text())
         t_qvv = time.monotonic() - t1
         qvv.screenshot(path=str(artifacts / "voila-2-qvv-after.png"))
 

@@ -38,35 +38,24 @@ from __future__ import annotations
 
 import json
 import re
-import time
 
 import numpy as np
-import pytest
 
 from conftest import record_bench
-from helpers import (E2EError, dot_centers, find, kernel_probe, lab_state, mouse_path, open_notebook,
-                     plot_area, run_all_cells, seconds, wait_until)
+from helpers import (FIRST_WIDGET_JS, E2EError, dot_centers, find, first_widget_s, kernel_probe, lab_state, mouse_path,
+                     plot_area, seconds, wait_until)
 
-CH12 = "notebooks/12-geometric-weights.ipynb"
 SIZES = {"1366x768": (1366, 768), "1920x1080": (1920, 1080), "1024x768": (1024, 768)}
 #: The lab extensions the classroom app needs (widgets, bqplot and its scales, the preview's anywidget).
 APP_EXTENSIONS = {"@jupyter-widgets/jupyterlab-manager", "@voila-dashboards/widgets-manager8", "anywidget",
                   "bqplot", "bqscales"}
 
 
-@pytest.fixture
-def page(page, lab_server):
-    """The browser tab; after it is closed the kernels this test started are shut down."""
-    page.after_close.append(lab_server.shutdown_sessions)
-    return page
-
-
-def _explorer(page, server, viewport=(1366, 768)):
-    """Chapter 12 run in Lab at ``viewport``; (kernel id, explorer root, points figure, heat map, readout)."""
-    page.set_viewport_size({"width": viewport[0], "height": viewport[1]})
-    open_notebook(page, server, CH12)
-    run_all_cells(page, CH12)
-    kid = lab_state(page)["kernel_id"]
+def _explorer(chapter12, viewport=(1366, 768)):
+    """Chapter 12 run in Lab (the shared tab, its explorer at the starting layout) at ``viewport``;
+    (tab, explorer root, points figure, heat map, readout)."""
+    tab = chapter12(viewport)
+    page = tab.page
     out = page.locator(".numphot-qvv-explorer").first
     wait_until("the Q_vv explorer to render", lambda: out.count() == 1
                and out.locator("rect.plotarea_background").count() >= 2
@@ -75,7 +64,7 @@ def _explorer(page, server, viewport=(1366, 768)):
     heat = find(out.locator(".numphot-qvv-heatmap"), "the heat map").first
     readout = find(out.locator(".numphot-readout"), "the readout").first
     wait_until("the heat map to draw its cells", lambda: heat.locator("rect.heatmapcell").count() >= 36, seconds(20))
-    return kid, out, fig, heat, readout
+    return tab, out, fig, heat, readout
 
 
 # ------------------------------------------------------------------------------------------ measurements in the DOM
@@ -221,16 +210,17 @@ def _library_numbers(names, xy, b=90.0, c=152.0):
 
 
 # ------------------------------------------------------------------------------------------ the tests
-def test_explorer_is_readable(lab_server, page, artifacts):
+def test_explorer_is_readable(lab_server, chapter12, artifacts):
     problems, report = [], {}
     for tag, (width, height) in SIZES.items():
-        page.set_viewport_size({"width": width, "height": height})
         if tag == "1366x768":
-            kid, out, fig, heat, readout = _explorer(page, lab_server, (width, height))
-            probe = kernel_probe(lab_server, kid)
+            tab, out, fig, heat, readout = _explorer(chapter12, (width, height))
+            page = tab.page
+            probe = kernel_probe(lab_server, tab.kernel_id)
             fb = page.evaluate("() => { const f = document.querySelector('.jp-FileBrowser'); "
                                "return !!(f && f.offsetWidth > 0); }")
             assert fb, "the file browser is not open"
+        page.set_viewport_size({"width": width, "height": height})
         page.wait_for_timeout(800)
         for mode in ("laptop", "projector"):
             if mode == "projector":
@@ -307,15 +297,15 @@ def _check_stale_cells(page, probe, heat, step):
                       describe=shown)
 
 
-def _explorer_top(page, server, viewport):
-    """The explorer at ``viewport``, scrolled to the top of the window, and a probe of its kernel."""
-    kid, out, fig, heat, readout = _explorer(page, server, viewport)
+def _explorer_top(chapter12, server, viewport):
+    """The explorer at ``viewport``, scrolled to the top of the window, its tab and a probe of its kernel."""
+    tab, out, fig, heat, readout = _explorer(chapter12, viewport)
     out.evaluate("e => e.scrollIntoView({block: 'start'})")
-    return kernel_probe(server, kid), out, fig, heat, readout
+    return tab.page, kernel_probe(server, tab.kernel_id), out, fig, heat, readout
 
 
-def test_stale_shows_the_last_valid_layout(lab_server, page, artifacts):
-    probe, out, fig, heat, readout = _explorer_top(page, lab_server, (1600, 1000))
+def test_stale_shows_the_last_valid_layout(lab_server, chapter12, artifacts):
+    page, probe, out, fig, heat, readout = _explorer_top(chapter12, lab_server, (1600, 1000))
     try:
         limit = probe.value("explorer.limit")
         ymax = probe.value("float(explorer.sy.max)")
@@ -353,8 +343,8 @@ def test_stale_shows_the_last_valid_layout(lab_server, page, artifacts):
         probe.close()
 
 
-def test_release_outside_the_figure(lab_server, page, artifacts):
-    probe, out, fig, heat, readout = _explorer_top(page, lab_server, (1366, 768))
+def test_release_outside_the_figure(lab_server, chapter12, artifacts):
+    page, probe, out, fig, heat, readout = _explorer_top(chapter12, lab_server, (1366, 768))
     try:
         names = probe.value("list(explorer.names)")
         xy0 = np.array(probe.value("explorer.xy.tolist()"))
@@ -391,8 +381,10 @@ def test_release_outside_the_figure(lab_server, page, artifacts):
         probe.close()
 
 
-def test_restarted_kernel_is_said_in_words(lab_server, page, artifacts):
-    kid, out, fig, heat, readout = _explorer(page, lab_server, (1600, 1000))
+def test_restarted_kernel_is_said_in_words(lab_server, chapter12, artifacts):
+    tab, out, fig, heat, readout = _explorer(chapter12, (1600, 1000))
+    page = tab.page
+    tab.spoiled = True          # the kernel restarts: a later test gets the chapter run again
     out.evaluate("e => e.scrollIntoView({block: 'start'})")
     banner = out.locator(".numphot-kernel-banner").first
     assert not banner.is_visible(), "the kernel banner shows while the kernel runs"
@@ -417,12 +409,11 @@ def test_restarted_kernel_is_said_in_words(lab_server, page, artifacts):
 
 
 def test_voila_loads_only_what_it_uses(voila_server, page, artifacts):
-    t0 = time.monotonic()
+    page.add_init_script(FIRST_WIDGET_JS)
     page.goto(voila_server.url("/"), wait_until="domcontentloaded", timeout=seconds(60) * 1000)
-    qvv = page.locator(".numphot-qvv-explorer")
-    wait_until("Voilà to show the first widget", lambda: qvv.locator("rect.plotarea_background").count() >= 2,
+    wait_until("Voilà to show the first widget", lambda: first_widget_s(page) is not None,
                seconds(90), describe=lambda: page.locator("body").inner_text()[:1500])
-    t_first = time.monotonic() - t0
+    t_first = first_widget_s(page)          # measured in the page, from the navigation's start
     record_bench("voila", {"first_widget_s": t_first})
     print(f"Voilà: first widget after {t_first:.2f} s")
     wait_until("the blunder widget", lambda: page.locator(".numphot-blunder-widget table").count() == 1, seconds(60))
