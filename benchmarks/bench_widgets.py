@@ -33,19 +33,24 @@ REPO = HERE.parent
 TESTS = ("tests_e2e/test_lab_widgets.py::test_qvv_explorer_in_lab",
          "tests_e2e/test_lab_widgets.py::test_parallax_sliders_in_lab",
          "tests_e2e/test_lab_widgets.py::test_ipympl_baseline_in_lab",
-         "tests_e2e/test_voila_app.py::test_classroom_app")
+         "tests_e2e/test_voila_app.py::test_classroom_app",
+         "tests_e2e/test_widget_class.py::test_voila_loads_only_what_it_uses")
 
 #: Cases as they are named in the keys (``widget.<case>.<figure>``) and in the table.
 CASES = {"explorer_lab": "Q_vv explorer, JupyterLab", "explorer_voila": "Q_vv explorer, Voilà",
          "parallax_lab": "parallax sliders, JupyterLab",
-         "ipympl_explorer_lab": "first Q_vv explorer, JupyterLab (ipympl, baseline)"}
+         "ipympl_explorer_lab": "first Q_vv explorer, JupyterLab (ipympl, baseline)",
+         "voila": "classroom app, Voilà (the visit of the console-error test)"}
 
 #: figure -> (comparison, target, what it says). The ipympl baseline is measured for comparison only.
 TARGETS = {
     "drag_updates_per_s": (">=", 8.0, "figure updates per s during the drag"),
     "updates_per_move": (">=", 0.8, "figure updates per mouse move delivered"),
     "release_to_figure_ms": ("<=", 200.0, "ms from mouse-up to the final figure"),
-    "first_widget_s": ("<=", 8.0, "s from the request to the first widget (Voilà)"),
+    # issue 24: the first widget within 3 s on an idle machine; measured in the page from the navigation's start
+    # to the explorer's two figures in the DOM, with a pre-heated kernel that has run the app (server start,
+    # kernel start, imports and the first computation are done before the visit)
+    "first_widget_s": ("<=", 3.0, "s from the request to the first widget (Voilà)"),
 }
 BEGIN = "<!-- bench-widgets: begin (written by make bench-widgets; do not edit by hand) -->"
 END = "<!-- bench-widgets: end -->"
