@@ -106,10 +106,10 @@ $(E2E_STAMP): pyproject.toml | $(STAMP)
 # How the classroom app is served; the browser tests serve it with the same options (read from here).
 # Voila 0.5 takes only `resources` from a template's conf.json (its other settings are read before the
 # template is known), so the pre-heated kernel is asked for here.
-APP_ARGS := --no-browser --theme=light --template=classroom --VoilaConfiguration.preheat_kernel=True
+APP_ARGS := --theme=light --template=classroom --VoilaConfiguration.preheat_kernel=True
 
 app: $(APP_STAMP)
-	JUPYTER_PATH=$(CURDIR)/app/share $(BIN)/voila app/classroom.ipynb --Voila.ip=127.0.0.1 --port=$(APP_PORT) $(APP_ARGS)
+	JUPYTER_PATH=$(CURDIR)/app/share $(BIN)/voila app/classroom.ipynb --Voila.ip=127.0.0.1 --port=$(APP_PORT) --no-browser $(APP_ARGS)
 
 # Screenshots, server logs and the widget figures measured on the way go to E2E_ARTIFACTS
 # (default: a fresh temporary folder; the path is printed); no tracked file is written.

@@ -542,7 +542,7 @@ def app_args():
 def voila_command(notebook, port, token=None):
     """The Voilà command line of the classroom app: ``make app``'s, on another port."""
     cmd = [str(BIN / "voila"), str(notebook), f"--port={port}", "--Voila.ip=127.0.0.1", "--Voila.port_retries=0",
-           *app_args()]
+           "--no-browser", *app_args()]
     if token:
         cmd.append(f"--Voila.token={token}")
     return cmd
