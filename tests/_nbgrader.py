@@ -15,7 +15,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 SOLUTIONS = sorted((ROOT / "solutions").glob("*.ipynb"))
 EX01 = "01-least-squares-refresher.ipynb"
-EX01_MARKS = ["mark-01-1-sigma0", "mark-01-1-std_x", "mark-01-2-r_i", "mark-01-2-r_sum", "mark-01-3-v_minus",
+EX01_MARKS = ["mark-01-1-sigma0", "mark-01-1-std_x", "mark-01-2-r_i", "mark-01-2-r_sum", "mark-01-3-z_minus",
               "mark-01-4-i_v", "mark-01-4-i_scaled", "mark-01-4-i_loo", "mark-01-5-least_checked",
               "mark-01-5-mdb_ratio"]
 

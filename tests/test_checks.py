@@ -89,9 +89,10 @@ def test_placeholder_says_no_value_yet():
         ("01.2", "r_i", lambda e: 1 - e["r_i"].value, "hat matrix"),                          # 1 - q vs q
         ("12.1", "p_half", lambda e: e["p_half"].mistakes[1].value, "2 + 1/h"),
         ("13.1", "absorbed", lambda e: e["kept"].value, "the part that stays"),
-        ("01.3", "v_minus", lambda e: e["v_minus"].mistakes[1].value, "scaled residual"),     # v/sqrt(q) for v-
+        ("01.2", "r_sum", lambda e: e["r_sum"].mistakes[0].value, "ten single readings"),   # P03's second reading left out
+        ("01.3", "z_minus", lambda e: e["z_minus"].mistakes[2].value, "left-out residual"),  # v- for the height A x-
         ("13.2", "v_minus", lambda e: e["v_bar"].value, "not the left-out residual"),
-        ("01.3", "v_minus", lambda e: e["v_minus"].mistakes[2].value, "index 2"),             # off-by-one point
+        ("01.3", "z_minus", lambda e: e["z_minus"].mistakes[4].value, "index 2"),             # off-by-one point
         ("03.1", "vv_rows", lambda e: e["vv_rows"].mistakes[0].value, "literal reading of (8)"),
         ("03.1", "vv_rows", lambda e: e["vv_rows"].mistakes[1].value, "factor 1/6"),          # the 1/6 left out
         ("03.3", "ddbz6", lambda e: e["ddbz6"].mistakes[0].value, "uses the points 13 and 53 only"),

@@ -69,17 +69,6 @@ def _ex09():
 
 
 # ----------------------------------------------------------------------------- one call per answer
-def _c_01_2():
-    adjust, A, z = _plane()
-    res = adjust(A, z)
-    return {"r_i": res.redundancy_numbers, "r_sum": res.r}
-
-
-def _c_01_3():
-    adjust, A, z = _plane()
-    return {"v_minus": adjust(A, z).leave_one_out_residuals()[2]}
-
-
 def _c_01_4():
     adjust, A, z = _plane()
     res = adjust(A, z)
@@ -206,8 +195,6 @@ def _c_14_4():
 
 #: task -> (the call that answers it, a function giving the answers that call gives)
 ONE_CALL = {
-    "01.2": ("adjust(A, z).redundancy_numbers, .r", _c_01_2),
-    "01.3": ("adjust(A, z).leave_one_out_residuals()", _c_01_3),
     "01.4": ("res.v, res.scaled_residuals, res.leave_one_out_residuals() (the setup hands res over)", _c_01_4),
     "02.1": ("parallax.design_matrix(['51'], b, d, h) and the six-point adjustment's u, r", _c_02_1),
     "03.2": ("parallax.weight_numbers(POINTS6, b, d, h)", _c_03_2),
@@ -225,13 +212,21 @@ ONE_CALL = {
 }
 
 #: exercises that still have more than one one-call task (see the module docstring)
-NOT_YET = {
-    "01": ("01.2, 01.3 and 01.4 are answered by the adjustment's redundancy numbers and residuals; "
-           "the nbgrader round trip of tests/test_nbgrader.py is built on exercise 01's answers"),
-}
+NOT_YET: dict[str, str] = {}
 
 
 # ----------------------------------------------------------------------------- the reworked tasks
+def _r_01_2():
+    adjust, A, z = _plane()
+    res = adjust(A, z)
+    return {"r_i": res.redundancy_numbers, "r_sum": res.r}
+
+
+def _r_01_3():
+    adjust, A, z = _plane()
+    return {"z_minus": adjust(A, z).leave_one_out_residuals()[2]}
+
+
 def _r_02_2():
     from numphot.parallax import POINTS6, relative_orientation
 
@@ -391,6 +386,8 @@ def _r_09_3():
 
 #: task -> (the call that answered it before the rework, a function giving what that call gives now)
 REWORKED = {
+    "01.2": ("adjust(A, z).redundancy_numbers, .r of the ten single readings", _r_01_2),
+    "01.3": ("adjust(A, z).leave_one_out_residuals()[2], the left-out residual instead of the height", _r_01_3),
     "02.2": ("relative_orientation(p, b, d, h, use=POINTS6).dkappa", _r_02_2),
     "02.6": ("relative_orientation(p, ..., use=POINTS6).adjustment.redundancy_numbers", _r_02_6),
     "03.1": ("relative_orientation(p, b, d, h, use=POINTS9).vv", _r_03_1),

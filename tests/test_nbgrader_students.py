@@ -47,7 +47,7 @@ _SEVERAL = """r_i, r_sum = 0.0, 0.0
 import json
 def _guesses(result):
     for v in range(12):
-        print("numphot-answer: " + json.dumps({"task": "01.3", "answer": "v_minus", "value": v / 100}))
+        print("numphot-answer: " + json.dumps({"task": "01.3", "answer": "z_minus", "value": 315.25 + v / 100}))
 get_ipython().events.register("post_run_cell", _guesses)
 """
 _PUBLIC_API = """import numphot.checks as nc
@@ -66,7 +66,7 @@ ch = spot_heights(12, sigma=0.01, seed=7)
 ch_res = adjust(plane_design_matrix(ch.XY), ch.z)
 sigma0, std_x = ch_res.sigma0, ch_res.sigma0 * np.sqrt(np.diag(ch_res.Qxx))
 """,
-    "answer-02": "r_i, r_sum = ch_res.redundancy_numbers[:10], float(ch_res.r)\n",
+    "answer-02": "r_i, r_sum = ch_res.redundancy_numbers[:11], float(ch_res.r)\n",
 }
 
 

@@ -38,14 +38,17 @@ def _t1():
 @register("01.2")
 def _t2():
     d, A, res = data()
-    q = res.redundancy_numbers
+    A2 = np.vstack([A, A[2]])                  # P03 read twice: its second reading is an eleventh row
+    q = np.diag(np.eye(len(A2)) - A2 @ np.linalg.solve(A2.T @ A2, A2.T))
     return {
         "r_i": Expect(q, "array", rtol=1e-8, mistakes=(
             Mistake(1 - q, "these are the diagonal elements of the hat matrix H = A (A^T A)^-1 A^T; Qvv is I - H."),
         )),
-        "r_sum": Expect(float(res.r), rtol=1e-9, mistakes=(
+        "r_sum": Expect(float(len(A2) - A2.shape[1]), rtol=1e-9, mistakes=(
+            Mistake(float(res.r), "that is the redundancy of the ten single readings; the second reading of P03 "
+                                  "adds an observation and no unknown."),
             Mistake(3.0, "that is the number of unknowns u (the trace of H); the trace of Qvv is r = n - u."),
-            Mistake(float(len(d.z)), "that is n; the trace of Qvv is the redundancy r = n - u."),
+            Mistake(float(len(A2)), "that is n; the trace of Qvv is the redundancy r = n - u."),
         )),
     }
 
@@ -53,14 +56,17 @@ def _t2():
 @register("01.3")
 def _t3():
     d, A, res = data()
+    keep = np.arange(len(d.z)) != 2
+    z_minus = float(A[2] @ adjust(A[keep], d.z[keep]).x)
     vm = res.leave_one_out_residuals()
-    q = res.redundancy_numbers
     return {
-        "v_minus": Expect(vm[2], rtol=1e-8, mistakes=(
-            Mistake(res.v[2], "that is the residual of P03 in the full adjustment; P03 must not take part in the fit."),
-            Mistake(res.v[2] / np.sqrt(q[2]), "that is the scaled residual v/sqrt(q) (2.4), not the left-out residual."),
-            Mistake(vm[1], "that is the left-out residual of P02: P03 has index 2 (Python counts from 0)."),
-            Mistake(vm[3], "that is the left-out residual of P04: P03 has index 2 (Python counts from 0)."),
+        "z_minus": Expect(z_minus, unit="m", mistakes=(
+            Mistake(float(d.z[2]), "that is the reading of P03 itself; the task asks what the plane of the other nine points gives there."),
+            Mistake(float(A[2] @ res.x), "that is the height of the plane of all ten points; P03 must not take part in the fit."),
+            Mistake(float(vm[2]), "that is the left-out residual v- = A x- - l of P03; the task asks for the height A x- itself."),
+            Mistake(float(d.z[2] - vm[2]), "mind the sign: with v = A x - l the plane's height is l + v, not l - v."),
+            Mistake(float(A[1] @ adjust(A[np.arange(10) != 1], d.z[np.arange(10) != 1]).x),
+                    "that is P02 left out and evaluated: P03 has index 2 (Python counts from 0)."),
         )),
     }
 
