@@ -111,6 +111,8 @@ def test_placeholder_says_no_value_yet():
         ("07.1", "dyt", lambda e: -e["dyt"].value, "y''_0 must grow by p_y0 = y' - y''_0"),       # v for p_y0
         ("07.2", "x0_113", lambda e: e["x0_113"].mistakes[0].value, "not y' / y''_0"),       # factor inverted
         ("15.1", "M", lambda e: e["M"].value / 1000, "1/1000"),
+        ("15.1", "H_max", lambda e: e["H_max"].mistakes[0].value, "add the 3000 back"),     # (2.18) without its 1 : 3000
+        ("15.1", "p_min", lambda e: e["p_min"].mistakes[0].value, "in the denominator"),     # (2.19) turned round wrong
         ("04.1", "mu15", lambda e: e["mu15"].mistakes[1].value, "divided [pvv] by n"),
         ("04.1", "mu15", lambda e: e["mu15"].mistakes[0].value, "equal weights"),
     ],

@@ -193,6 +193,34 @@ def _c_14_4():
             "weakest": [n for n, m in zip(names, mdb, strict=True) if m > mdb.max() - 0.001]}
 
 
+def _ex16():
+    from numphot.checks.tasks.ex16 import ROTATION, _data
+    from numphot.realpair.load import image_coordinates
+
+    pair, L, R, truth = _data()         # the matches and the ground truth the setup cell builds
+    return L, R, truth, ROTATION, image_coordinates
+
+
+def _c_16_1():
+    L, R, _, _, image_coordinates = _ex16()
+    return {"left": image_coordinates(L), "right": image_coordinates(R, "right")}
+
+
+def _c_16_2():
+    counts = _ex16()[2].counts()
+    return {"n_mismatches": counts["mismatches"], "n_x_only": counts["x_only"]}
+
+
+def _c_16_3():
+    from numphot.realpair.detect import detection_table, turn_right
+    from numphot.realpair.load import CALIBRATION as K
+
+    L, R, truth, rotation, image_coordinates = _ex16()
+    turned = turn_right(image_coordinates(R, "right"), K.c, *rotation)
+    row = detection_table(image_coordinates(L), turned, K.c, truth, (*rotation, 0.0, 0.0), names=("data snooping",))[0]
+    return {name: row[name] for name in ("precision", "recall", "error_mrad")}
+
+
 #: task -> (the call that answers it, a function giving the answers that call gives)
 ONE_CALL = {
     "01.4": ("res.v, res.scaled_residuals, res.leave_one_out_residuals() (the setup hands res over)", _c_01_4),
@@ -209,10 +237,16 @@ ONE_CALL = {
     "12.4": ("adjust(A_C, l_C).leave_out([5, 6])", _c_12_4),
     "13.1": ("experiments.layout_qvv('C'), read at 2050 (the setup hands it over)", _c_13_1),
     "14.4": ("significance.baarda_delta0 and minimal_detectable_blunder", _c_14_4),
+    "16.1": ("realpair.load.image_coordinates(L), image_coordinates(R, 'right')", _c_16_1),
+    "16.2": ("truth.counts()['mismatches'], ['x_only'] (the setup builds truth)", _c_16_2),
+    "16.3": ("realpair.detect.detection_table(..., names=('data snooping',)): precision, recall, error_mrad", _c_16_3),
 }
 
 #: exercises that still have more than one one-call task (see the module docstring)
-NOT_YET: dict[str, str] = {}
+NOT_YET = {
+    "16": ("16.1 is image_coordinates, which the task forbids and the check cannot tell apart; 16.2 is "
+           "truth.counts() of the setup's truth; 16.3 is one row of detection_table"),
+}
 
 
 # ----------------------------------------------------------------------------- the reworked tasks
@@ -225,6 +259,13 @@ def _r_01_2():
 def _r_01_3():
     adjust, A, z = _plane()
     return {"z_minus": adjust(A, z).leave_one_out_residuals()[2]}
+
+
+def _r_15_1():
+    from numphot.tolerances import mu_xy, mu_z
+
+    t2, c2, p2 = 0.015, 152.67, 90.0
+    return {"H_max": mu_xy(t2, 2.9e6 / c2), "p_min": mu_z(t2, c2, p2)}
 
 
 def _r_02_2():
@@ -409,6 +450,8 @@ REWORKED = {
     "12.2": ("adjust(...).minimal_detectable_blunder(sigma, k=3)", _r_12_2),
     "13.3": ("significance.f_test_sigma0(0.0127, 0.01, 10): its critical value, and the r it was given", _r_13_3),
     "14.1": ("experiments.wilson_interval(k, n, 0.95) of the printed cell, with its n", _r_14_1),
+    "15.1": ("tolerances.mu_xy(t, M), mu_z(t, c, p): the tolerances of the job instead of (2.18), (2.19) turned round",
+             _r_15_1),
 }
 
 

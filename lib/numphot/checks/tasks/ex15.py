@@ -22,14 +22,24 @@ def data():
 def _t1():
     t2, c2, p2 = 0.015, 152.67, 90.0
     M = 2.9e6 / c2
+    mu_xy_max, mu_z_max = 0.080, 0.10             # the tolerances the job must keep (mm, photo scale)
+    M_max = 3000.0 + 15000.0 * (mu_xy_max / (3 * t2) - 1)      # (2.18) turned round for M
+    assert abs(mu_xy(t2, M_max) - mu_xy_max) < 1e-12
+    p_min = 5 * c2 * t2 / mu_z_max                             # (2.19) turned round for p
+    assert abs(mu_z(t2, c2, p_min) - mu_z_max) < 1e-12
     return {
         "M": Expect(M, rtol=1e-6, mistakes=(Mistake(3500.0 * 1000.0 / c2, "the flying height above the terrain is H - h, not H."),)),
         "delta": Expect(tolerance_relative_orientation(t2), rtol=1e-9),
-        "mu_XY": Expect(mu_xy(t2, M), rtol=1e-6, mistakes=(
-            Mistake(3 * t2, "(2.18) grows with the scale beyond 1 : 3000; the scale term is missing."),
+        "H_max": Expect(M_max * c2 / 1000.0, rtol=1e-6, unit="m", mistakes=(
+            Mistake(15000.0 * (mu_xy_max / (3 * t2) - 1) * c2 / 1000.0,
+                    "(2.18) counts the scale beyond 1 : 3000: add the 3000 back to M before you multiply by c."),
+            Mistake(M_max, "that is the scale denominator M; the height above the terrain is M c (in m)."),
+            Mistake(M_max * c2 / 1000.0 + 600.0,
+                    "that is the height above sea level; the task asks for the height above the terrain, H - h."),
         )),
-        "mu_Z": Expect(mu_z(t2, c2, p2), rtol=1e-9, mistakes=(
-            Mistake(5 * p2 / c2 * t2, "the ratio is c/p (principal distance over parallax), not p/c."),
+        "p_min": Expect(p_min, rtol=1e-6, mistakes=(
+            Mistake(c2 * mu_z_max / (5 * t2), "(2.19) has the parallax in the denominator: p = 5 c t / mu_Z."),
+            Mistake(mu_z(t2, c2, p2), "that is mu_Z at p = 90 mm; the task asks for the parallax that makes it 0.10 mm."),
         )),
     }
 
