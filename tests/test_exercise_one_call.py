@@ -69,17 +69,6 @@ def _ex09():
 
 
 # ----------------------------------------------------------------------------- one call per answer
-def _c_01_2():
-    adjust, A, z = _plane()
-    res = adjust(A, z)
-    return {"r_i": res.redundancy_numbers, "r_sum": res.r}
-
-
-def _c_01_3():
-    adjust, A, z = _plane()
-    return {"v_minus": adjust(A, z).leave_one_out_residuals()[2]}
-
-
 def _c_01_4():
     adjust, A, z = _plane()
     res = adjust(A, z)
@@ -204,10 +193,36 @@ def _c_14_4():
             "weakest": [n for n, m in zip(names, mdb, strict=True) if m > mdb.max() - 0.001]}
 
 
+def _ex16():
+    from numphot.checks.tasks.ex16 import ROTATION, _data
+    from numphot.realpair.load import image_coordinates
+
+    pair, L, R, truth = _data()         # the matches and the ground truth the setup cell builds
+    return L, R, truth, ROTATION, image_coordinates
+
+
+def _c_16_1():
+    L, R, _, _, image_coordinates = _ex16()
+    return {"left": image_coordinates(L), "right": image_coordinates(R, "right")}
+
+
+def _c_16_2():
+    counts = _ex16()[2].counts()
+    return {"n_mismatches": counts["mismatches"], "n_x_only": counts["x_only"]}
+
+
+def _c_16_3():
+    from numphot.realpair.detect import detection_table, turn_right
+    from numphot.realpair.load import CALIBRATION as K
+
+    L, R, truth, rotation, image_coordinates = _ex16()
+    turned = turn_right(image_coordinates(R, "right"), K.c, *rotation)
+    row = detection_table(image_coordinates(L), turned, K.c, truth, (*rotation, 0.0, 0.0), names=("data snooping",))[0]
+    return {name: row[name] for name in ("precision", "recall", "error_mrad")}
+
+
 #: task -> (the call that answers it, a function giving the answers that call gives)
 ONE_CALL = {
-    "01.2": ("adjust(A, z).redundancy_numbers, .r", _c_01_2),
-    "01.3": ("adjust(A, z).leave_one_out_residuals()", _c_01_3),
     "01.4": ("res.v, res.scaled_residuals, res.leave_one_out_residuals() (the setup hands res over)", _c_01_4),
     "02.1": ("parallax.design_matrix(['51'], b, d, h) and the six-point adjustment's u, r", _c_02_1),
     "03.2": ("parallax.weight_numbers(POINTS6, b, d, h)", _c_03_2),
@@ -222,16 +237,37 @@ ONE_CALL = {
     "12.4": ("adjust(A_C, l_C).leave_out([5, 6])", _c_12_4),
     "13.1": ("experiments.layout_qvv('C'), read at 2050 (the setup hands it over)", _c_13_1),
     "14.4": ("significance.baarda_delta0 and minimal_detectable_blunder", _c_14_4),
+    "16.1": ("realpair.load.image_coordinates(L), image_coordinates(R, 'right')", _c_16_1),
+    "16.2": ("truth.counts()['mismatches'], ['x_only'] (the setup builds truth)", _c_16_2),
+    "16.3": ("realpair.detect.detection_table(..., names=('data snooping',)): precision, recall, error_mrad", _c_16_3),
 }
 
 #: exercises that still have more than one one-call task (see the module docstring)
 NOT_YET = {
-    "01": ("01.2, 01.3 and 01.4 are answered by the adjustment's redundancy numbers and residuals; "
-           "the nbgrader round trip of tests/test_nbgrader.py is built on exercise 01's answers"),
+    "16": ("16.1 is image_coordinates, which the task forbids and the check cannot tell apart; 16.2 is "
+           "truth.counts() of the setup's truth; 16.3 is one row of detection_table"),
 }
 
 
 # ----------------------------------------------------------------------------- the reworked tasks
+def _r_01_2():
+    adjust, A, z = _plane()
+    res = adjust(A, z)
+    return {"r_i": res.redundancy_numbers, "r_sum": res.r}
+
+
+def _r_01_3():
+    adjust, A, z = _plane()
+    return {"z_minus": adjust(A, z).leave_one_out_residuals()[2]}
+
+
+def _r_15_1():
+    from numphot.tolerances import mu_xy, mu_z
+
+    t2, c2, p2 = 0.015, 152.67, 90.0
+    return {"H_max": mu_xy(t2, 2.9e6 / c2), "p_min": mu_z(t2, c2, p2)}
+
+
 def _r_02_2():
     from numphot.parallax import POINTS6, relative_orientation
 
@@ -391,6 +427,8 @@ def _r_09_3():
 
 #: task -> (the call that answered it before the rework, a function giving what that call gives now)
 REWORKED = {
+    "01.2": ("adjust(A, z).redundancy_numbers, .r of the ten single readings", _r_01_2),
+    "01.3": ("adjust(A, z).leave_one_out_residuals()[2], the left-out residual instead of the height", _r_01_3),
     "02.2": ("relative_orientation(p, b, d, h, use=POINTS6).dkappa", _r_02_2),
     "02.6": ("relative_orientation(p, ..., use=POINTS6).adjustment.redundancy_numbers", _r_02_6),
     "03.1": ("relative_orientation(p, b, d, h, use=POINTS9).vv", _r_03_1),
@@ -412,6 +450,8 @@ REWORKED = {
     "12.2": ("adjust(...).minimal_detectable_blunder(sigma, k=3)", _r_12_2),
     "13.3": ("significance.f_test_sigma0(0.0127, 0.01, 10): its critical value, and the r it was given", _r_13_3),
     "14.1": ("experiments.wilson_interval(k, n, 0.95) of the printed cell, with its n", _r_14_1),
+    "15.1": ("tolerances.mu_xy(t, M), mu_z(t, c, p): the tolerances of the job instead of (2.18), (2.19) turned round",
+             _r_15_1),
 }
 
 
