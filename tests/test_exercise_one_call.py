@@ -201,16 +201,6 @@ def _ex16():
     return L, R, truth, ROTATION, image_coordinates
 
 
-def _c_16_1():
-    L, R, _, _, image_coordinates = _ex16()
-    return {"left": image_coordinates(L), "right": image_coordinates(R, "right")}
-
-
-def _c_16_2():
-    counts = _ex16()[2].counts()
-    return {"n_mismatches": counts["mismatches"], "n_x_only": counts["x_only"]}
-
-
 def _c_16_3():
     from numphot.realpair.detect import detection_table, turn_right
     from numphot.realpair.load import CALIBRATION as K
@@ -237,16 +227,11 @@ ONE_CALL = {
     "12.4": ("adjust(A_C, l_C).leave_out([5, 6])", _c_12_4),
     "13.1": ("experiments.layout_qvv('C'), read at 2050 (the setup hands it over)", _c_13_1),
     "14.4": ("significance.baarda_delta0 and minimal_detectable_blunder", _c_14_4),
-    "16.1": ("realpair.load.image_coordinates(L), image_coordinates(R, 'right')", _c_16_1),
-    "16.2": ("truth.counts()['mismatches'], ['x_only'] (the setup builds truth)", _c_16_2),
     "16.3": ("realpair.detect.detection_table(..., names=('data snooping',)): precision, recall, error_mrad", _c_16_3),
 }
 
 #: exercises that still have more than one one-call task (see the module docstring)
-NOT_YET = {
-    "16": ("16.1 is image_coordinates, which the task forbids and the check cannot tell apart; 16.2 is "
-           "truth.counts() of the setup's truth; 16.3 is one row of detection_table"),
-}
+NOT_YET: dict[str, str] = {}
 
 
 # ----------------------------------------------------------------------------- the reworked tasks
@@ -417,6 +402,19 @@ def _r_12_2():
     return {"sigma_max": float(res.minimal_detectable_blunder(0.01, k=3).max())}
 
 
+def _r_16_1():
+    from numphot.checks.tasks.ex16 import LEFT_CROP, RIGHT_CROP
+
+    L, R, _, _, image_coordinates = _ex16()
+    Lc, Rc = L - np.array(LEFT_CROP), R - np.array(RIGHT_CROP)   # the crops' pixels the setup hands over
+    return {"left": image_coordinates(Lc), "right": image_coordinates(Rc, "right")}
+
+
+def _r_16_2():
+    counts = _ex16()[2].counts()       # at the library's 2 px
+    return {"n_added": counts["mismatches"], "share_x_only": counts["x_only"] / counts["mismatches"]}
+
+
 def _r_09_2():
     return {"m_Z": _ex09().m}
 
@@ -452,6 +450,8 @@ REWORKED = {
     "14.1": ("experiments.wilson_interval(k, n, 0.95) of the printed cell, with its n", _r_14_1),
     "15.1": ("tolerances.mu_xy(t, M), mu_z(t, c, p): the tolerances of the job instead of (2.18), (2.19) turned round",
              _r_15_1),
+    "16.1": ("realpair.load.image_coordinates(Lc), image_coordinates(Rc, 'right') of the crops' pixels", _r_16_1),
+    "16.2": ("truth.counts()['x_only'] / ['mismatches']: the library's 2 px instead of three robust sigmas", _r_16_2),
 }
 
 

@@ -1,4 +1,11 @@
-"""Exercise 16 · a real stereo pair: the right half of the Motorcycle pair, another rotation."""
+"""Exercise 16 · a real stereo pair: the right half of the Motorcycle pair, cropped, another rotation.
+
+Task 1 hands over the matches in the pixels of two crops (the calibration is of the whole images), so
+``image_coordinates`` of the crops' pixels is wrong by the crops' origins; task 2 counts the mismatches
+at a threshold the student derives from the errors themselves (three robust standard deviations) and
+asks for what no count of the library returns: how many matches that threshold adds to the 2 px
+mismatches, and the share of its mismatches that are wrong along the base only.
+"""
 from functools import lru_cache
 
 import numpy as np
@@ -13,6 +20,18 @@ from numphot.realpair.truth import classify
 #: The part of the pair (columns of the left image) and the rotation of the exercise.
 FIRST_COLUMN = 370
 ROTATION = (-0.04, 0.03, -0.06)
+#: (row, column) of the first pixel of each crop in the whole image, px.
+LEFT_CROP = (0, 370)
+RIGHT_CROP = (0, 20)
+#: Task 2's threshold: this many robust standard deviations (1.4826 x median) of max(|ex|, |ey|).
+K_SIGMA = 3.0
+MAD_TO_SIGMA = 1.4826
+
+
+def _counts(t, threshold):
+    m = np.maximum(np.abs(t.ex), np.abs(t.ey))
+    bad = m > threshold
+    return int(bad.sum()), int((bad & (np.abs(t.ey) <= threshold)).sum()), int((bad & (np.abs(t.ey) > threshold)).sum())
 
 
 @lru_cache(maxsize=1)
@@ -30,6 +49,7 @@ def _data():
 def _t1():
     _, L, R, _ = _data()
     left, right = image_coordinates(L), image_coordinates(R, "right")
+    Lc, Rc = L - np.array(LEFT_CROP), R - np.array(RIGHT_CROP)
     no_dx = np.column_stack([R[:, 1] - K.col0, K.row0 - R[:, 0]])
     return {
         "left": Expect(left, "array", atol=1e-9, mistakes=(
@@ -37,30 +57,45 @@ def _t1():
                     "y grows upwards in the image frame, while rows count downwards: y = row0 - row."),
             Mistake(np.column_stack([L[:, 0] - K.row0, L[:, 1] - K.col0]),
                     "the columns are swapped: x comes from the pixel column, y from the row."),
+            Mistake(image_coordinates(Lc),
+                    "the calibration is of the whole image: in the crop's pixels the principal point lies at "
+                    "col0 - 370 (a crop moves the origin of the pixels, not the camera)."),
         )),
         "right": Expect(right, "array", atol=1e-9, mistakes=(
             Mistake(no_dx, "the right camera's principal point lies dx further right: x'' = col - col0 - dx."),
             Mistake(np.column_stack([R[:, 1] - K.col0 + K.dx, K.row0 - R[:, 0]]),
                     "dx has the wrong sign: subtract it (the right principal point is at col0 + dx)."),
+            Mistake(image_coordinates(Rc, "right"),
+                    "the calibration is of the whole image: in the right crop's pixels the principal point lies at "
+                    "col0 + dx - 20 (a crop moves the origin of the pixels, not the camera)."),
+            Mistake(image_coordinates(Rc + np.array(LEFT_CROP), "right"),
+                    "the right image was cropped from column 20, not 370: undo each crop with its own origin."),
         )),
     }
 
 
 @register("16.2")
 def _t2():
-    pair, L, R, t = _data()
-    d = t.d
-    wrong_sign = L[:, 1] + d
-    ex_bad = R[:, 1] - wrong_sign
-    bad_sign = (np.maximum(np.abs(ex_bad), np.abs(t.ey)) > 2.0).sum()
-    only_x = (np.abs(t.ex) > 2.0).sum()
+    _, _, _, t = _data()
+    m = np.maximum(np.abs(t.ex), np.abs(t.ey))
+    n_bad, n_x, n_y = _counts(t, K_SIGMA * MAD_TO_SIGMA * np.median(m))
+    d_bad, d_x, _ = _counts(t, 2.0)                                 # the library's default threshold
+    r_bad, r_x, _ = _counts(t, K_SIGMA * np.median(m))              # the median taken for a standard deviation
+    e_bad, e_x, _ = _counts(t, K_SIGMA * MAD_TO_SIGMA * np.median(np.abs(t.ex)))   # the scatter of ex alone
+    raw = "the median is not a standard deviation: multiply it by 1.4826 before taking three of them."
+    ex_only = "the scatter is that of max(|ex|, |ey|), the quantity the threshold is applied to, not of ex alone."
     return {
-        "n_mismatches": Expect(int(t.mismatch.sum()), "int", mistakes=(
-            Mistake(int(bad_sign), "the partner of column u' lies at u' - d in the right image, not u' + d."),
-            Mistake(int(only_x), "a mismatch is off by more than 2 px along *or* across the base: test max(|ex|, |ey|)."),
+        "n_added": Expect(n_bad - d_bad, "int", mistakes=(
+            Mistake(n_bad, "that is every mismatch at t; count only those the 2 px threshold calls correct."),
+            Mistake(d_bad, "that is the number of mismatches at 2 px; count the matches t adds to them."),
+            Mistake(r_bad - d_bad, raw), Mistake(e_bad - d_bad, ex_only),
         )),
-        "n_x_only": Expect(int((t.mismatch & ~t.y_visible).sum()), "int", mistakes=(
-            Mistake(int(t.y_visible.sum()), "those are the mismatches across the base (|ey| > 2 px); count the others."),
+        "share_x_only": Expect(n_x / n_bad, unit="fraction", mistakes=(
+            Mistake(n_y / n_bad, "that is the share of the mismatches across the base (|ey| > t); take the others."),
+            Mistake(d_x / d_bad, "that is the share at the library's 2 px; the task's threshold is "
+                                 "t = 3 x 1.4826 x median(max(|ex|, |ey|))."),
+            Mistake(n_x / (n_bad - d_bad), "divide by all mismatches at t, not by those t adds."),
+            Mistake(r_x / r_bad, raw), Mistake(e_x / e_bad, ex_only),
         )),
     }
 
