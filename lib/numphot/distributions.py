@@ -95,7 +95,8 @@ def _binom_tail(k, n, p, *, lower):
         raise ValueError(f"n must be a whole number of trials from 0 to 1e15; got {n}.")
     p = _probabilities(p, "p")
     inside = np.clip(k, 0, np.maximum(n - 1, 0))
-    tail = special.bdtr(inside, n, p) if lower else special.bdtrc(inside, n, p)
+    whole = n.astype(np.int64)            # a whole number already; scipy wants an integer type
+    tail = special.bdtr(inside, whole, p) if lower else special.bdtrc(inside, whole, p)
     below, above = (0.0, 1.0) if lower else (1.0, 0.0)
     return _result(np.where(k < 0, below, np.where(k >= n, above, tail)))
 

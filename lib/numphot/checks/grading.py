@@ -160,8 +160,8 @@ def mark(task_id: str, name: str, value, context: dict | None = None) -> None:
     ratio for the student's own construction).  An answer that cannot be evaluated (not
     defined) is left out of the context.
 
-    >>> mark("01.2", "r_sum", 7.0)
-    numphot-answer: {"task": "01.2", "answer": "r_sum", "value": 7.0, "context": {}}
+    >>> mark("01.2", "r_sum", 8.0)
+    numphot-answer: {"task": "01.2", "answer": "r_sum", "value": 8.0, "context": {}}
     """
     from numphot.checks import _core, verdicts
 
@@ -186,7 +186,7 @@ def _reported(outputs) -> list[str]:
 def verdict(task_id: str, name: str, outputs) -> str:
     """``""`` if the cell's ``outputs`` report a right answer ``name`` of ``task_id``, else why not.
 
-    >>> out = [{"output_type": "stream", "name": "stdout", "text": PREFIX + '{"task": "01.2", "answer": "r_sum", "value": 8}'}]
+    >>> out = [{"output_type": "stream", "name": "stdout", "text": PREFIX + '{"task": "01.2", "answer": "r_sum", "value": 9}'}]
     >>> verdict("01.2", "r_sum", out)
     'r_sum is not right. Check your computation.'
     """
