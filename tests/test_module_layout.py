@@ -161,23 +161,19 @@ print(json.dumps(out))
 
 
 @functools.cache
-def _loaded_by_import() -> dict:
+def _loaded_by_import(modules=tuple(NUMERICAL)) -> dict:
+    """module -> the watched packages importing it loads (or {"error": ...}), from one probe run."""
     env = dict(os.environ, OPENBLAS_NUM_THREADS="1")
-    proc = subprocess.run([sys.executable, "-c", _PROBE, *NUMERICAL], capture_output=True, text=True, env=env,
+    proc = subprocess.run([sys.executable, "-c", _PROBE, *modules], capture_output=True, text=True, env=env,
                           timeout=600, check=True)
     return json.loads(proc.stdout)
 
 
 def test_the_import_probe_sees_a_heavy_import():
-    # the probe itself: a module known to bring in matplotlib is reported so
-    assert "matplotlib" in _probe_one("numphot.plots.drawing")
-    assert _probe_one("scipy.stats") == ["scipy.stats"]
-
-
-def _probe_one(module):
-    proc = subprocess.run([sys.executable, "-c", _PROBE, module], capture_output=True, text=True, timeout=120,
-                          check=True, env=dict(os.environ, OPENBLAS_NUM_THREADS="1"))
-    return json.loads(proc.stdout)[module]
+    # the probe itself: a module known to bring in matplotlib is reported so, and scipy.stats too
+    seen = _loaded_by_import(("numphot.plots.drawing", "scipy.stats"))
+    assert "matplotlib" in seen["numphot.plots.drawing"]
+    assert seen["scipy.stats"] == ["scipy.stats"]
 
 
 @pytest.mark.parametrize("module", NUMERICAL)
