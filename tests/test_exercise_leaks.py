@@ -92,7 +92,7 @@ def chapters():
     from _executed import executed
 
     out = {}
-    for number in NUMBERS:
+    for number in reversed(NUMBERS):     # the prose tests run them from the first chapter on
         nb = executed(_chapter(number))
         markdown = "\n".join(_source(c) for c in nb.cells if c.cell_type == "markdown")
         out[number] = (markdown, _outputs_text(nb))
