@@ -100,10 +100,13 @@ def test_students_who_try_score_only_what_they_solved(tmp_path):
     course = tmp_path / "course"
     course.mkdir()
     (course / "nbgrader_config.py").write_text(_config_text(), encoding="utf-8")
-    _bash(" && ".join([f"nbgrader db student add {s} --first-name={s} --last-name=X" for s in STUDENTS]
-                      + ["nbgrader db assignment add ex01",
-                         'python "$NUMPHOT/tools/nbgrader_source.py" ex01 source/ex01',
-                         "nbgrader generate_assignment ex01"]), course)
+    # one nbgrader command for the whole class (each command is a few seconds of start-up);
+    # generate_assignment adds the assignment to the gradebook
+    (course / "students.csv").write_text("id,first_name,last_name\n" + "".join(f"{s},{s},X\n" for s in STUDENTS),
+                                         encoding="utf-8")
+    _bash(" && ".join(["nbgrader db student import students.csv",
+                       'python "$NUMPHOT/tools/nbgrader_source.py" ex01 source/ex01',
+                       "nbgrader generate_assignment ex01"]), course)
     sol = _solution_answers(EX01)
     for student, (answers, edit, _) in STUDENTS.items():
         answers = sol if answers == "all" else {k: sol[k] if v == "sol" else v for k, v in answers.items()}
