@@ -43,7 +43,7 @@ help:
 	@echo "  make bench-widgets    how fast the widgets follow the mouse in Chromium; writes widget.* of benchmarks/results.json"
 	@echo "  make versions         print the versions of the key packages and of Chromium"
 	@echo "  make install-all      install what test, e2e and book need in one step (what CI does)"
-	@echo "  make clean            remove .venv and the test caches"
+	@echo "  make clean            remove .venv, the test caches and the executed notebooks"
 	@echo ""
 	@echo "Variables (make VAR=value target):"
 	@echo "  PYTHON=$(PYTHON)          interpreter that creates .venv (Python >= 3.10)"
@@ -54,7 +54,7 @@ help:
 	@echo "  E2E_ARGS=$(E2E_ARGS)  options of make e2e's pytest"
 	@echo "  E2E_TESTS=$(E2E_TESTS)   what make e2e runs"
 	@echo "  BENCH_WIDGETS_RUNS=$(BENCH_WIDGETS_RUNS)   runs of make bench-widgets (the median is kept)"
-	@echo "  BOOK_BUILD=$(BOOK_BUILD)     where make book writes the site and its execution cache"
+	@echo "  BOOK_BUILD=$(BOOK_BUILD)     where make book writes the site (the executed notebooks: build/executed)"
 
 $(BIN)/python:
 	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info >= (3, 10) else "numphot needs Python >= 3.10; this is " + sys.version.split()[0] + ". Run: make PYTHON=python3.12 ...")'
@@ -94,7 +94,7 @@ clean-notebooks: $(STAMP)
 	$(BIN)/python tools/clean_notebooks.py notebooks solutions exercises
 
 clean:
-	rm -rf $(VENV) .pytest_cache .hypothesis
+	rm -rf $(VENV) .pytest_cache .hypothesis build/executed
 
 APP_STAMP := $(VENV)/.installed-app
 E2E_STAMP := $(VENV)/.installed-e2e

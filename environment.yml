@@ -23,7 +23,7 @@ dependencies:
   - nbval>=0.11
   - hypothesis>=6.80
   - nbformat>=5.9
-  - pytest-xdist>=3.3
+  - pytest-xdist>=3.8
   - nbgrader>=0.9.6,<0.10
   - ruff>=0.5
   - pip

@@ -24,15 +24,14 @@ NUMPHOT_REPOSITORY_URL
 NUMPHOT_REPOSITORY_BRANCH
     Branch Binder starts from (default ``main``).
 NUMPHOT_BOOK_BUILD
-    Folder of everything generated (default ``build/book``, git-ignored): the
-    execution cache, the vendored MathJax, the IPython profile of the kernels.
+    Folder of everything generated (default ``build/book``, git-ignored): the site and
+    the vendored MathJax. The executed notebooks are in ``build/executed`` (shared with
+    ``make test``).
 """
 from __future__ import annotations
 
-import hashlib
 import os
 import re
-import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -84,34 +83,18 @@ myst_enable_extensions = ["dollarmath", "amsmath", "colon_fence", "deflist"]
 myst_heading_anchors = 3
 myst_dmath_double_inline = True
 
-# Execute through jupyter-cache: a notebook whose code is unchanged is not run again.
-# The cache folder carries the hash of the kernel start-up file, so changing how widgets
-# are pictured re-executes everything.
-_KERNEL_STARTUP = DOCS / "_kernel" / "static_widgets.py"
-_startup_hash = hashlib.sha256(_KERNEL_STARTUP.read_bytes()).hexdigest()[:10]
-nb_execution_mode = "cache"
-nb_execution_cache_path = str(BUILD / f"jupyter_cache-{_startup_hash}")
-for _old in BUILD.glob("jupyter_cache-*"):          # caches of an earlier start-up file
-    if _old.name != Path(nb_execution_cache_path).name:
-        shutil.rmtree(_old, ignore_errors=True)
-nb_execution_timeout = 900
-nb_execution_raise_on_error = True      # a failing cell fails the book
-nb_execution_show_tb = True
+# Every notebook runs once, through tools/executed_notebooks.py (the numphot_book extension hands
+# Sphinx the executed notebook in place of the stored one): the run is shared with `make test`,
+# which executes the chapters the same way, and kept in build/executed/ until the notebook, the
+# library or the kernels' start-up file changes. The kernels' start-up file
+# (docs/_kernel/static_widgets.py) adds the static picture to every displayed widget; a failing
+# cell fails the book. MyST-NB itself executes nothing.
+nb_execution_mode = "off"
 nb_merge_streams = True
 # Widgets: no live view on a static page (it would need a kernel and a CDN); the
 # picture made by the kernel start-up file (text/html) is shown instead.
 nb_mime_priority_overrides = [("html", "application/vnd.jupyter.widget-view+json", None)]
 nb_ipywidgets_js = {}
-
-# The kernels run with an IPython profile of the book's own (in BUILD) whose start-up
-# file adds the static picture to every displayed widget; threads as in `make test`.
-_profile = BUILD / "ipython" / "profile_default" / "startup"
-_profile.mkdir(parents=True, exist_ok=True)
-shutil.copyfile(_KERNEL_STARTUP, _profile / "00-static-widgets.py")
-os.environ["IPYTHONDIR"] = str(BUILD / "ipython")
-os.environ.setdefault("MPLCONFIGDIR", str(BUILD / "mplconfig"))
-for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
-    os.environ.setdefault(_var, "1")
 
 # --- math without a CDN: MathJax 3 from the npm package, copied into _static ---------
 if not (MATHJAX / "tex-chtml.js").exists():

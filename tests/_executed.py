@@ -1,74 +1,26 @@
-"""Run a chapter once and share the executed notebook between tests.
+"""Run a chapter once and share the executed notebook between tests (and with the web edition).
 
-``executed(path)`` executes the notebook with nbclient in a fresh kernel (working directory: the
-notebook's folder) and caches the result in ``build/test-cache/`` (untracked), keyed by a hash of
-the notebook and of the library's sources, so a second test, a second pytest-xdist worker or a
-second run reuses it. Workers that want the same notebook at the same time wait on one lock file
-instead of executing it twice; the cached file is written to a temporary name and renamed, so no
-reader ever sees half of it. Nothing tracked is written.
+``executed(path)`` is that of ``tools/executed_notebooks.py``: one run of the notebook in a fresh
+kernel, kept in ``build/executed/`` (untracked) and keyed by the notebook, the library's sources and
+the kernels' start-up file, so a second test, a second pytest-xdist worker, ``make book`` or a
+second run reads it. ``output_text(cell)`` is what a code cell showed, as text.
 """
 from __future__ import annotations
 
-import functools
-import hashlib
-import os
+import importlib.util
 import re
-import tempfile
+import sys
 from pathlib import Path
 
-import nbformat
-
-try:  # POSIX; elsewhere two workers may both execute a chapter, which is slower but still right
-    import fcntl
-except ImportError:  # pragma: no cover
-    fcntl = None
-
 ROOT = Path(__file__).resolve().parent.parent
-CACHE = ROOT / "build" / "test-cache"
-CELL_TIMEOUT = 300  # s, as for nbval in pyproject.toml
-
-
-def _key(path: Path) -> str:
-    digest = hashlib.sha256(path.read_bytes())
-    for source in sorted((ROOT / "lib" / "numphot").rglob("*.py")):
-        digest.update(source.relative_to(ROOT).as_posix().encode())
-        digest.update(source.read_bytes())
-    return digest.hexdigest()[:20]
-
-
-def _execute(path: Path) -> nbformat.NotebookNode:
-    from nbclient import NotebookClient
-
-    nb = nbformat.read(path, as_version=4)
-    client = NotebookClient(nb, timeout=CELL_TIMEOUT, kernel_name="python3",
-                            resources={"metadata": {"path": str(path.parent)}})
-    client.execute()
-    return nb
-
-
-@functools.cache
-def _executed(path: Path, key: str) -> nbformat.NotebookNode:
-    CACHE.mkdir(parents=True, exist_ok=True)
-    target = CACHE / f"{path.stem}-{key}.ipynb"
-    with open(CACHE / f"{path.stem}.lock", "w") as lock:
-        if fcntl is not None:
-            fcntl.flock(lock, fcntl.LOCK_EX)
-        if not target.exists():
-            nb = _execute(path)
-            fd, tmp = tempfile.mkstemp(dir=CACHE, suffix=".tmp")
-            with os.fdopen(fd, "w", encoding="utf-8") as out:
-                nbformat.write(nb, out)
-            os.replace(tmp, target)
-            for old in CACHE.glob(f"{path.stem}-*.ipynb"):  # earlier versions of this chapter
-                if old != target:
-                    old.unlink(missing_ok=True)
-    return nbformat.read(target, as_version=4)
-
-
-def executed(path) -> nbformat.NotebookNode:
-    """The notebook at ``path`` with the outputs of one run from a fresh kernel (cached)."""
-    path = Path(path).resolve()
-    return _executed(path, _key(path))
+_spec = importlib.util.spec_from_file_location("executed_notebooks", ROOT / "tools" / "executed_notebooks.py")
+_mod = sys.modules.get("executed_notebooks") or importlib.util.module_from_spec(_spec)
+if "executed_notebooks" not in sys.modules:
+    sys.modules["executed_notebooks"] = _mod
+    _spec.loader.exec_module(_mod)
+executed = _mod.executed
+CACHE = _mod.CACHE
+CELL_TIMEOUT = _mod.CELL_TIMEOUT
 
 
 def output_text(cell) -> str:

@@ -2,9 +2,8 @@
 
 Each exercise ``NN`` asks for the chapter's method on other data (another seed, layout or
 camera). This test takes every chapter ``notebooks/NN-*.ipynb`` (01 to 16) as executed once
-(``tests/_executed.py``, shared with the prose tests; a module fixture, about 40 s for chapters
-01-15 and as long again for chapter 16, the real pair) and looks for every expected value of the
-tasks ``NN.k`` in
+(``tests/_executed.py``, shared with the prose tests and the web edition; a module fixture) and
+looks for every expected value of the tasks ``NN.k`` in
 
 * the chapter's outputs (streams and ``text/plain``, ``text/markdown``, ``text/html``) and its
   markdown cells, and

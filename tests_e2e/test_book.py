@@ -314,9 +314,11 @@ def test_binder_button_follows_the_repository_setting(site, tmp_path):
     out = tmp_path / "html"
     env = {**os.environ, "NUMPHOT_REPOSITORY_URL": "https://github.com/numphot-course/numphot.git",
            "NUMPHOT_REPOSITORY_BRANCH": "main"}
-    # same execution cache as `make book`, so nothing is executed again; only pages are written
+    # same execution cache as `make book`, so nothing is executed again; only the front page and
+    # the one chapter are written (the links to the other chapters dangle: no -W here)
     env.setdefault("NUMPHOT_BOOK_BUILD", str(REPO / "build" / "book"))
-    proc = subprocess.run([sys.executable, "-m", "sphinx", "-b", "html", "-q", "-c", "docs", ".", str(out)],
+    only = f"include_patterns=docs/index.md,notebooks/{chapter.name}"
+    proc = subprocess.run([sys.executable, "-m", "sphinx", "-b", "html", "-q", "-c", "docs", "-D", only, ".", str(out)],
                           cwd=REPO, env=env, capture_output=True, text=True, timeout=1800)
     assert proc.returncode == 0, proc.stderr[-3000:]
     page = (out / page_of(chapter)).read_text(encoding="utf-8")

@@ -11,15 +11,21 @@
 * makes the papers' equation and table numbers searchable: the search index and the
   search box keep ``1.21``, ``(2.18)``, ``IV.15`` or ``2.2.3.1.2`` as one word
   (Sphinx's English splitter would cut them into ``1`` and ``21``, and drop both);
+* hands Sphinx every notebook as executed once by ``tools/executed_notebooks.py`` (the run that
+  ``make test`` shares; MyST-NB executes nothing itself);
 * leaves the saved widget state out of the pages: with no widget JavaScript on a
   static page it would only add weight (half a megabyte in chapter 02); the widgets
   are shown as the pictures ``docs/_kernel/static_widgets.py`` makes.
 """
 from __future__ import annotations
 
+import importlib.util
 import re
 import shutil
+import sys
 from pathlib import Path
+
+import nbformat
 
 from docutils import nodes
 from sphinx import addnodes
@@ -71,7 +77,23 @@ def _toctree(app):
 HTML_ANCHOR = re.compile(r'^<a id="([A-Za-z0-9_-]+)"></a>[ \t]*$', re.M)
 
 
+def _executed_notebooks():
+    """``tools/executed_notebooks.py`` of the repository, imported once."""
+    if "executed_notebooks" not in sys.modules:
+        path = Path(__file__).resolve().parents[2] / "tools" / "executed_notebooks.py"
+        spec = importlib.util.spec_from_file_location("executed_notebooks", path)
+        module = importlib.util.module_from_spec(spec)
+        sys.modules["executed_notebooks"] = module
+        spec.loader.exec_module(module)
+    return sys.modules["executed_notebooks"]
+
+
 def on_source_read(app, docname, source):
+    path = Path(app.env.doc2path(docname))
+    if path.suffix == ".ipynb":
+        # the notebook as one run from a fresh kernel left it (a failing cell raises: the build fails)
+        source[0] = nbformat.writes(_executed_notebooks().executed(path))
+        return
     if docname == app.config.root_doc and MARKER in source[0]:
         source[0] = source[0].replace(MARKER, _toctree(app))
     if docname.endswith(".md") or app.env.doc2path(docname).suffix == ".md":
