@@ -44,6 +44,7 @@ import warnings
 from dataclasses import dataclass, field
 from functools import cached_property
 from collections.abc import Sequence
+from typing import NamedTuple
 
 import numpy as np
 import scipy.linalg as sla
@@ -540,7 +541,17 @@ def _solve(A, l, kind, Pm, Rw, names, cond_limit=COND_LIMIT, cond_warn=COND_WARN
     """The adjustment proper, for checked input (``kind, Pm, Rw`` from :func:`_weights`).
 
     Callers that have validated their design matrix once (numphot.orientation_lsq) call
-    this directly instead of :func:`adjust`.
+    this directly instead of :func:`adjust`, or its two halves :func:`_factorize` (the
+    condition number, the refusals) and :func:`_finish` (the solution and the result).
+    """
+    return _finish(_factorize(A, l, kind, Pm, Rw, names, cond_limit, cond_warn))
+
+
+def _factorize(A, l, kind, Pm, Rw, names, cond_limit=COND_LIMIT, cond_warn=COND_WARN):
+    """QR of the column-equilibrated, whitened design matrix and its condition number.
+
+    Raises the ValueError of a zero column, a rank-deficient or an ill-conditioned matrix;
+    returns what :func:`_finish` needs, including ``cond``.
     """
     n, u = A.shape
     if kind == "full":
@@ -567,7 +578,6 @@ def _solve(A, l, kind, Pm, Rw, names, cond_limit=COND_LIMIT, cond_warn=COND_WARN
     if mask is None:
         mask = _UPPER.setdefault(u, np.triu(np.ones((u, u))))
     R = qr[:u] * mask
-    Q1, _, info = lapack.dorgqr(qr, tau)
     dr = np.abs(R.diagonal())
     if dr.min() <= max(n, u) * _EPS * 16 * dr.max():
         detail = _inseparable(Aw, names)
@@ -591,8 +601,33 @@ def _solve(A, l, kind, Pm, Rw, names, cond_limit=COND_LIMIT, cond_warn=COND_WARN
             f"the design matrix is ill-conditioned: condition number {cond:.3g} > cond_warn={cond_warn:g}; "
             f"about {int(np.log10(cond))} of 16 digits of the unknowns are lost.",
             IllConditionedWarning,
-            stacklevel=3,
+            stacklevel=4,
         )
+    return _Factored(A, l, kind, Pm, Rw, names, lw, col, qr, tau, Rinv, cond)
+
+
+class _Factored(NamedTuple):
+    """What :func:`_factorize` found (internal)."""
+
+    A: np.ndarray
+    l: np.ndarray
+    kind: str
+    Pm: np.ndarray
+    Rw: np.ndarray | None
+    names: tuple
+    lw: np.ndarray
+    col: np.ndarray
+    qr: np.ndarray
+    tau: np.ndarray
+    Rinv: np.ndarray
+    cond: float
+
+
+def _finish(f, stacklevel=4):
+    """The solution ``x, v, Qxx`` and the :class:`Adjustment` of a :func:`_factorize` result."""
+    A, l, kind, Pm, Rw, names, lw, col, qr, tau, Rinv, cond = f
+    n, u = A.shape
+    Q1, _, info = lapack.dorgqr(qr, tau)
     x = (Rinv @ (Q1.T @ lw)) / col
     Qxx = (Rinv @ Rinv.T) / (col[:, None] * col[None, :])
     Qxx = 0.5 * (Qxx + Qxx.T)
@@ -603,7 +638,7 @@ def _solve(A, l, kind, Pm, Rw, names, cond_limit=COND_LIMIT, cond_warn=COND_WARN
             f"the redundancy is zero ({n} observations for {u} unknowns): the residuals are zero and "
             "nothing is checked. Add observations to detect blunders.",
             NothingCheckedWarning,
-            stacklevel=3,
+            stacklevel=stacklevel,
         )
     Pstore = Pm if kind != "full" else Pm.copy()
     return Adjustment(

@@ -23,7 +23,7 @@ from scipy.linalg import lapack
 
 from ._stereo_checks import _check_tol_iter, _initial_angles, _validate
 from ._validate import positive
-from .adjust import _solve as _adjust_core, adjust
+from .adjust import Adjustment, _factorize, _finish, adjust
 from .essential import _closed_form_rotations
 from .orientation_results import (SIGMA_PRIOR, SIGMA_WARN, TAN_WARN, V_EXACT, Attempt, ConvergenceError,
                                   ImplausibleOrientationWarning, IterationStep, RelativeOrientation,
@@ -405,17 +405,43 @@ def _select(good, n, c, left, right):
 
 
 def _adjust_at(best, P, n):
-    """The linearized adjustment at a stationary point and its condition number (inf: rank deficient)."""
+    """The linearized adjustment at a stationary point and its condition number (inf: rank deficient).
+
+    With unit weights only the condition number is computed here (the QR of the scaled
+    Jacobian); ``x, Qxx``, ``Qvv`` and the rest follow from the same factorization on first
+    use (:class:`_LazyAdjustment`), unless the redundancy is zero (its warning comes now).
+    """
     # v = A x - l at x = (0, 0, 0, tan_tau, tan_nu): l = y' - y''_t for (1.9)
     l = best.J[:, 3] * best.tan_tau + best.J[:, 4] * best.tan_nu - best.v
     try:
         if P is None:                       # checked once above: the core of adjust
-            adj = _adjust_core(best.J, l, "none", np.ones(n), None, UNKNOWNS, np.inf, np.inf)
-        else:
-            adj = adjust(best.J, l, P, names=UNKNOWNS, cond_limit=np.inf, cond_warn=np.inf)
+            f = _factorize(best.J, l, "none", np.ones(n), None, UNKNOWNS, np.inf, np.inf)
+            return (_LazyAdjustment(f) if n > 5 else _finish(f, stacklevel=5)), f.cond
+        adj = adjust(best.J, l, P, names=UNKNOWNS, cond_limit=np.inf, cond_warn=np.inf)
         return adj, adj.cond    # |R|_1 |R^-1|_1 of the QR of the scaled (whitened) Jacobian
     except ValueError:          # rank deficient
         return None, float("inf")
+
+
+class _LazyAdjustment(Adjustment):
+    """An :class:`~numphot.adjust.Adjustment` finished on first use of any of its fields.
+
+    The solver needs only the condition number of the adjustment at its solution; the
+    solution, ``Qxx`` and the residual diagnostics come from the same QR factorization
+    (:func:`numphot.adjust._finish`) when they are first read, with the same values.
+    """
+
+    def __init__(self, factored):           # noqa: D107 - the dataclass's fields come later
+        object.__setattr__(self, "_factored", factored)
+        object.__setattr__(self, "cond", factored.cond)
+
+    def __getattr__(self, name):            # only for attributes not there yet
+        f = self.__dict__.get("_factored")
+        if f is None or name.startswith("__"):
+            raise AttributeError(name)
+        self.__dict__.update(_finish(f).__dict__)
+        del self.__dict__["_factored"]
+        return getattr(self, name)
 
 
 def _attempt(r):
