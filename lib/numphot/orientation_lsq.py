@@ -61,7 +61,7 @@ class _Run:
     reason: str = ""
     cause: str = ""
     first_step_damped: bool = False
-    gn_first: tuple | None = None         # (N, g) of the first iteration
+    gn_first: np.ndarray | None = None    # rows [N | g] of the first iteration
 
 
 def _lm_run(x1, y1, x2, y2, c, w, A, start, *, tol, max_iter, system, gtol, vfloor, vround=None):
@@ -86,7 +86,8 @@ def _lm_run(x1, y1, x2, y2, c, w, A, start, *, tol, max_iter, system, gtol, vflo
             Jw, vw = w @ J, w @ v
         else:
             Jw, vw = J * w[:, None], v * w
-        return J, v, xt, yt, Jw.T @ Jw, Jw.T @ vw, float(vw @ vw), tt, tn
+        NG = Jw.T @ np.column_stack([Jw, vw])                 # rows [N | g]
+        return J, v, xt, yt, NG, NG.tolist(), float(vw @ vw), tt, tn
 
     if separable and w is None:                 # the common case, fused (same formulas)
         U = np.array([x2, y2, np.full(len(x2), -c)])
@@ -133,15 +134,16 @@ def _lm_run(x1, y1, x2, y2, c, w, A, start, *, tol, max_iter, system, gtol, vflo
             KT = k * T
             np.add(KT[0], KT[1], out=E[2])              # k1 x''_t + k2 y''_t
             a += tt * b3 + tn * b4                      # v = (y''_t - y') + tan_tau b3 + tan_nu b4
-            G = E @ E.T
-            return E[:5].T, a, xt, yt, G[:5, :5], G[:5, 5], float(G[5, 5]), tt, tn
+            G = E @ E.T                                 # rows [N | g], then [g^T | v.v]
+            rows = G.tolist()
+            return E[:5].T, a, xt, yt, G, rows, rows[5][5], tt, tn
 
     tt = tn = 0.0
     ev = evaluate(A, tt, tn)
     if ev is None:
         return _Run(start, False, A, tt, tn, np.inf, None, None, None, None, 0, [], np.nan,
                     "a ray of the right photograph points upwards at this start", "divergence")
-    J, v, xt, yt, N, g, S, tt, tn = ev
+    J, v, xt, yt, NG, rows, S, tt, tn = ev
     lam = LAMBDA0
     history = []
     first_damped = False
@@ -156,24 +158,18 @@ def _lm_run(x1, y1, x2, y2, c, w, A, start, *, tol, max_iter, system, gtol, vflo
     sqrt = math.sqrt
     for it in range(1, max_iter + 1):
         # the 5 x 5 bookkeeping in plain floats: numpy calls cost more than the arithmetic
-        dl = N.diagonal().tolist()
-        if not min(dl) > 0:
-            dl = [di if di > 0 else 1e-300 for di in dl]
-        gl = g.tolist()
-        gnorm = max([abs(gi) / sqrt(di) for gi, di in zip(gl, dl, strict=True)]) / max(sqrt(S), floor)
-        Mf = N.ravel()                                    # a copy (N is a view into G)
-        Mf[::6] += [lam * di for di in dl]
-        _, step, info = _posv(Mf.reshape(5, 5), -g)      # Cholesky solve (LAPACK)
-        if info:
-            step = np.full(5, np.inf)
+        d0, d1, d2, d3, d4 = d = [r[i] if r[i] > 0 else 1e-300 for i, r in enumerate(rows[:5])]
+        g0, g1, g2, g3, g4 = [r[5] for r in rows[:5]]
+        gnorm = max(abs(g0) / sqrt(d0), abs(g1) / sqrt(d1), abs(g2) / sqrt(d2), abs(g3) / sqrt(d3),
+                    abs(g4) / sqrt(d4)) / max(sqrt(S), floor)
+        step = _damped_step(rows, d, lam)
         if it == 1:
-            first_system = (N, g)                         # the linearized solution, if needed
-        sl = step.tolist()
-        s0, s1, s2, s3, s4 = sl
+            first_system = NG                             # the linearized solution, if needed
+        s0, s1, s2, s3, s4 = step if step is not None else (math.inf,) * 5
         big = max(abs(s0), abs(s1), abs(s2))
         # = -(2 g.s + s.N.s)
-        pred = -sum([gi * si for gi, si in zip(gl, sl, strict=True)]) + lam * sum(
-            [di * si * si for di, si in zip(dl, sl, strict=True)])
+        pred = (-(g0 * s0 + g1 * s1 + g2 * s2 + g3 * s3 + g4 * s4)
+                + lam * (d0 * s0 * s0 + d1 * s1 * s1 + d2 * s2 * s2 + d3 * s3 * s3 + d4 * s4 * s4))
         stationary = gnorm <= gtol
         biggest = max(big, abs(s3), abs(s4))
         if (stationary and (biggest <= tol or pred <= 1e-15 * max(S, 1e-300))
@@ -195,7 +191,7 @@ def _lm_run(x1, y1, x2, y2, c, w, A, start, *, tol, max_iter, system, gtol, vflo
                     accepted = True
         if accepted:
             A = An
-            J, v, xt, yt, N, g, S, tt, tn = evn
+            J, v, xt, yt, NG, rows, S, tt, tn = evn
             lam = lam * max(1.0 / 3.0, 1.0 - (2.0 * rho - 1.0) ** 3) if rho < 0.75 else lam / 10.0
             lam = max(lam, 1e-14)
             history.append(_step(it, s0, s1, s2, A, tt, tn, S, n, lam, gnorm, True))
@@ -212,6 +208,59 @@ def _lm_run(x1, y1, x2, y2, c, w, A, start, *, tol, max_iter, system, gtol, vflo
     return _Run(start, False, A, tt, tn, S, J, v, xt, yt, max_iter, history, gnorm,
                 f"no stationary point within max_iter={max_iter} iterations", "iterations",
                 first_damped, first_system)
+
+
+def _damped_step(rows, d, lam):
+    """The step ``s`` of ``(N + lam D) s = -g`` (5 x 5) by Cholesky, in plain floats; None if not definite.
+
+    ``rows``: the rows ``[N_j0 ... N_j4, g_j]`` of the normal equations (the upper triangle
+    of N is read); ``d``: the diagonal D of N. The operations and their order are those of
+    the batch solver's :func:`numphot.orientation_batch._chol` and ``_chol_solve``, so one
+    pair gets the same steps alone and in a batch; unrolled, because a LAPACK call for a
+    5 x 5 system costs more than its arithmetic.
+    """
+    sqrt = math.sqrt
+    (n00, n01, n02, n03, n04, g0), (_, n11, n12, n13, n14, g1), (_, _, n22, n23, n24, g2), \
+        (_, _, _, n33, n34, g3), (_, _, _, _, n44, g4) = rows[:5]
+    d0, d1, d2, d3, d4 = d
+    s = n00 + lam * d0
+    if not s > 0:
+        return None
+    l00 = sqrt(s)
+    l10, l20, l30, l40 = n01 / l00, n02 / l00, n03 / l00, n04 / l00
+    s = n11 + lam * d1 - l10 * l10
+    if not s > 0:
+        return None
+    l11 = sqrt(s)
+    l21 = (n12 - l20 * l10) / l11
+    l31 = (n13 - l30 * l10) / l11
+    l41 = (n14 - l40 * l10) / l11
+    s = n22 + lam * d2 - l20 * l20 - l21 * l21
+    if not s > 0:
+        return None
+    l22 = sqrt(s)
+    l32 = (n23 - l30 * l20 - l31 * l21) / l22
+    l42 = (n24 - l40 * l20 - l41 * l21) / l22
+    s = n33 + lam * d3 - l30 * l30 - l31 * l31 - l32 * l32
+    if not s > 0:
+        return None
+    l33 = sqrt(s)
+    l43 = (n34 - l40 * l30 - l41 * l31 - l42 * l32) / l33
+    s = n44 + lam * d4 - l40 * l40 - l41 * l41 - l42 * l42 - l43 * l43
+    if not s > 0:
+        return None
+    l44 = sqrt(s)
+    y0 = -g0 / l00                                  # forward: L y = -g
+    y1 = (-g1 - l10 * y0) / l11
+    y2 = (-g2 - l20 * y0 - l21 * y1) / l22
+    y3 = (-g3 - l30 * y0 - l31 * y1 - l32 * y2) / l33
+    y4 = (-g4 - l40 * y0 - l41 * y1 - l42 * y2 - l43 * y3) / l44
+    x4 = y4 / l44                                   # back: L^T s = y
+    x3 = (y3 - l43 * x4) / l33
+    x2 = (y2 - l32 * x3 - l42 * x4) / l22
+    x1 = (y1 - l21 * x2 - l31 * x3 - l41 * x4) / l11
+    x0 = (y0 - l10 * x1 - l20 * x2 - l30 * x3 - l40 * x4) / l00
+    return x0, x1, x2, x3, x4
 
 
 def _angles(A):
@@ -272,8 +321,8 @@ def _linear_start(run, A0):
     """Second start: the undamped Gauss-Newton (linearized) solution from the first start."""
     if run.gn_first is None:
         return None
-    N, g = run.gn_first
-    _, step, info = _posv(N, -g)
+    NG = run.gn_first
+    _, step, info = _posv(NG[:5, :5], -NG[:5, 5])
     if info or not np.all(np.isfinite(step)):
         return None
     dq = np.clip(step[:3], -MAX_STEP, MAX_STEP)
