@@ -262,6 +262,17 @@ def _initial_angles(initial, name="initial"):
     return arr[:3].copy()
 
 
+def _dist2(pts):
+    """Squared distances (k, n, n) between the points of each of k point sets (k, n, 2)."""
+    x, y = pts[..., 0], pts[..., 1]
+    dx = x[:, :, None] - x[:, None]
+    dy = y[:, :, None] - y[:, None]
+    dx *= dx
+    dy *= dy
+    dx += dy
+    return dx
+
+
 def _validate_batch(left, right, c, initial, tol, max_iter, on_failure, cond_limit):
     for arr, side in ((left, "left"), (right, "right")):
         if _not_a_number(arr):
@@ -321,8 +332,7 @@ def _validate_batch(left, right, c, initial, tol, max_iter, on_failure, cond_lim
     cand = np.flatnonzero(cand)
     for s0 in range(0, cand.size, 2048):
         sl = cand[s0:s0 + 2048]
-        dl = np.sum((left[sl, :, None] - left[sl, None]) ** 2, axis=-1)
-        dr = np.sum((right[sl, :, None] - right[sl, None]) ** 2, axis=-1)
+        dl, dr = (_dist2(arr[sl]) for arr in (left, right))
         same_l, same_r = (dl < tol2) & tri, (dr < tol2) & tri
         if not (same_l.any() or same_r.any()):
             continue

@@ -128,14 +128,18 @@ def _pair_data(x1, y1, x2, y2, c):
 def _eval_batch(A, Wl, U, c, tt, tn):
     """(1.9) for a stack of rotations, as the single solver's fused evaluation.
 
-    ``Wl, U`` from :func:`_pair_data`. Returns ``E`` (6, k, n): the five Jacobian
+    ``Wl, U`` from :func:`_pair_data`; ``A`` None for the unit matrix (every pair at the
+    zero start: the rays are the image vectors). Returns ``E`` (6, k, n): the five Jacobian
     columns and ``v``; ``G`` (k, 6, 6) with ``G[k] = E[:, k] E[:, k]^T`` (its upper
-    triangle only), which holds ``N = J^T J``, ``g = J^T v`` and ``v^T v``; the mask of valid rotations (every ray
+    triangle; zeros below), which holds ``N = J^T J``, ``g = J^T v`` and ``v^T v``; the mask of valid rotations (every ray
     downwards) and the best ``tan_tau, tan_nu``.
     """
     x1, y1, x1c, y1c = Wl
     k = x1.shape[0]
-    P = np.ascontiguousarray((A @ U).transpose(1, 0, 2))   # (3, k, n): the rays X, Y, Z (1.2)
+    if A is None:
+        P = U.transpose(1, 0, 2)                    # (3, k, n): the rays X, Y, Z (1.2)
+    else:
+        P = np.ascontiguousarray((A @ U).transpose(1, 0, 2))
     Z = P[2]
     if Z.max() < 0:                                 # the common case: every ray of every pair downwards
         valid = np.ones(k, bool)
@@ -172,7 +176,7 @@ def _eval_batch(A, Wl, U, c, tt, tn):
     KT = kk * T
     np.add(KT[0], KT[1], out=E[2])                  # k1 x''_t + k2 y''_t
     a_ += tt[:, None] * b3 + tn[:, None] * b4       # v = (y''_t - y') + tan_tau b3 + tan_nu b4
-    G = np.empty((k, 6, 6))
+    G = np.zeros((k, 6, 6))
     for i in range(3):                              # row i against rows i..5: one product per row
         G[:, i, i:] = np.einsum("kn,jkn->kj", E[i], E[i:])
     G[:, 3, 3], G[:, 3, 4], G[:, 4, 4] = g3[:, 0], g3[:, 1], g4[:, 0]   # b3, b4 did not change
@@ -185,7 +189,7 @@ def _eval_batch(A, Wl, U, c, tt, tn):
 def _lm_out(m, n, A):
     """The result arrays of :func:`_lm_batch` for ``m`` pairs of ``n`` points."""
     return dict(ok=np.zeros(m, bool), A=A.copy(), tt=np.zeros(m), tn=np.zeros(m), S=np.full(m, np.inf),
-                J=np.full((m, 5, n), np.nan), v=np.full((m, n), np.nan),
+                J=np.full((m, 5, n), np.nan), N=np.full((m, 5, 5), np.nan), v=np.full((m, n), np.nan),
                 iterations=np.zeros(m, int), first_damped=np.zeros(m, bool), G_first=np.full((m, 6, 6), np.nan),
                 cause=np.full(m, "", dtype=object), gradient=np.full(m, np.nan))
 
@@ -194,6 +198,7 @@ def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor, out=None):
     """The damped least squares of :func:`_lm_run` for a stack of pairs (unit weights).
 
     ``out``: result arrays to fill (views into larger ones, :func:`_lm_chunks`); default new ones.
+    ``out["N"]`` gets the normal equations ``J^T J`` at the solution (their upper triangle).
     """
     m, n = x1.shape
     if out is None:
@@ -202,7 +207,8 @@ def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor, out=None):
     idx = np.arange(m)
     tt, tn = np.zeros(m), np.zeros(m)
     Wl, U = _pair_data(x1, y1, x2, y2, c)
-    E, G, valid, tt, tn = _eval_batch(A, Wl, U, c, tt, tn)
+    unit = bool((A == np.eye(3)).all())             # the zero start: no rotation to apply
+    E, G, valid, tt, tn = _eval_batch(None if unit else A, Wl, U, c, tt, tn)
     if not valid.all():
         out["cause"][~valid] = "divergence"
         keep = valid
@@ -241,6 +247,7 @@ def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor, out=None):
             for key, val in (("A", A), ("tt", tt), ("tn", tn), ("S", S)):
                 out[key][j] = val[done]
             out["J"][j] = E[:5, done].transpose(1, 0, 2)
+            out["N"][j] = G[done, :5, :5]
             out["v"][j] = E[5, done]
         trial = ~done & np.isfinite(big) & (big <= MAX_STEP)
         accept = np.zeros(idx.size, bool)
@@ -308,8 +315,11 @@ def _lm_chunks(x1, y1, x2, y2, c, A, *, vfloor, **kw):
     return out
 
 
-def _finalize(J_all, ok_all, cond_limit, compute_Qvv):
-    """Condition numbers, Qxx and Qvv at the solutions, block by block; clears ``ok_all`` of weak pairs."""
+def _finalize(J_all, N_all, ok_all, cond_limit, compute_Qvv):
+    """Condition numbers, Qxx and Qvv at the solutions, block by block; clears ``ok_all`` of weak pairs.
+
+    ``J_all`` (m, 5, n): the Jacobians; ``N_all`` (m, 5, 5): ``J J^T`` (the upper triangle is read).
+    """
     m, _, n = J_all.shape
     Qxx = np.full((m, 5, 5), np.nan)
     cond = np.full(m, np.nan)
@@ -317,13 +327,13 @@ def _finalize(J_all, ok_all, cond_limit, compute_Qvv):
     eye5 = np.eye(5)
     for s0 in range(0, m, BATCH_CHUNK):
         sl = slice(s0, s0 + BATCH_CHUNK)
-        J, ok = J_all[sl], ok_all[sl]                    # ok is a view: updated in place
-        col = np.sqrt(np.einsum("kin,kin->ki", J, J))
+        J, N, ok = J_all[sl], N_all[sl], ok_all[sl]      # ok is a view: updated in place
+        col = np.sqrt(np.einsum("kii->ki", N))           # the lengths of the Jacobian's columns
         col[~ok] = 1.0
         col[col == 0] = 1.0
         Js = J / col[:, :, None]
         Js[~ok] = 0.0
-        Ns = Js @ Js.transpose(0, 2, 1)
+        Ns = N / (col[:, :, None] * col[:, None, :])     # the normal equations of the scaled Jacobian
         Ns[~ok] = eye5
         L, okc = _chol(Ns)
         Linv = _chol_inv_lower(L)
@@ -447,7 +457,7 @@ def relative_orientation_batch(left, right, c, *, initial=None, tol=1e-12, max_i
             r[key][b] = r2[key][better]
         start[b] = 1
     ok = r["ok"].copy()
-    Qxx, cond, Qvv = _finalize(r["J"], ok, cond_limit, compute_Qvv)      # ok: weak geometry removed
+    Qxx, cond, Qvv = _finalize(r["J"], r["N"], ok, cond_limit, compute_Qvv)      # ok: weak geometry removed
     # the pairs the single solver would give its closed-form starts: the same answer, from it
     redo = ~(_clear(r, n) & (cond <= COND_CLEAR)) & closed_form
     if redo.any():
@@ -455,7 +465,7 @@ def relative_orientation_batch(left, right, c, *, initial=None, tol=1e-12, max_i
                            cond_limit=cond_limit, gtol=gtol)
         s = np.flatnonzero(redo)
         ok_s = r["ok"][s].copy()
-        Qxx_s, cond_s, Qvv_s = _finalize(r["J"][s], ok_s, cond_limit, compute_Qvv)
+        Qxx_s, cond_s, Qvv_s = _finalize(r["J"][s], r["N"][s], ok_s, cond_limit, compute_Qvv)
         Qxx[s], cond[s], ok[s] = Qxx_s, cond_s, ok_s
         if compute_Qvv:
             Qvv[s] = Qvv_s
@@ -539,6 +549,7 @@ def _closed_form_pairs(left, right, c, q0, initial, r, clear, start, **kw):
         r["ok"][k], r["cause"][k] = True, ""
         r["A"][k], r["tt"][k], r["tn"][k] = res.A, res.tan_tau, res.tan_nu
         r["S"][k], r["J"][k], r["v"][k] = float(res.v @ res.v), res.adjustment.A.T, res.v
+        r["N"][k] = res.adjustment.A.T @ res.adjustment.A
         r["iterations"][k] = res.iterations
         start[k] = codes.get(res.start, 0)
 
