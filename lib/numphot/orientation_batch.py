@@ -136,22 +136,31 @@ def _eval_batch(A, Wl, U, c, tt, tn):
     """
     x1, y1, x1c, y1c = Wl
     k = x1.shape[0]
-    if A is None:
-        P = U.transpose(1, 0, 2)                    # (3, k, n): the rays X, Y, Z (1.2)
-    else:
+    own = A is not None                             # P is a private array (not a view of U)
+    if own:
         P = np.ascontiguousarray((A @ U).transpose(1, 0, 2))
+    else:
+        P = U.transpose(1, 0, 2)                    # (3, k, n): the rays X, Y, Z (1.2)
     Z = P[2]
     if Z.max() < 0:                                 # the common case: every ray of every pair downwards
         valid = np.ones(k, bool)
     else:
         valid = _rowmax(Z) < 0
         Z = np.where(valid[:, None], Z, -1.0)
-    T = P[:2] * (-c / Z)                            # rows x''_t, y''_t
+        own = False
+    # the elementwise passes write into private arrays where they can: fewer temporaries
+    if own:
+        sc = np.divide(-c, Z, out=Z)                # Z is not needed again
+        T = np.multiply(P[:2], sc, out=P[:2])       # rows x''_t, y''_t
+    else:
+        T = P[:2] * (-c / Z)
     xt, yt = T
     ic = 1.0 / c
     E = np.empty((6,) + x1.shape)                   # rows contiguous: E[i] is (k, n)
+    W = np.empty((3,) + x1.shape)                   # scratch rows
     b3, b4, a_ = E[3], E[4], E[5]
-    np.subtract(x1c * yt, y1c * xt, out=b3)         # (x' y''_t - x''_t y') / c
+    np.multiply(x1c, yt, out=b3)
+    b3 -= np.multiply(y1c, xt, out=W[0])            # (x' y''_t - x''_t y') / c
     np.subtract(x1, xt, out=b4)
     np.subtract(yt, y1, out=a_)
     # best tan_tau, tan_nu for this rotation (variable projection, as for one pair)
@@ -166,16 +175,18 @@ def _eval_batch(A, Wl, U, c, tt, tn):
     kk = Wl[2:] * tt[:, None]                       # rows k1 = 1 + x' tan_tau / c, k2 = y' tan_tau / c + tan_nu
     kk[0] += 1.0
     kk[1] += tn[:, None]
-    TC = T * ic
-    xy = xt * TC[1]
-    SQ = T * TC
-    SQ += c                                         # rows x''_t^2 / c + c, y''_t^2 / c + c
+    SQ = T * ic                                     # rows x''_t / c, y''_t / c ...
+    xy = np.multiply(xt, SQ[1], out=W[0])
+    SQ *= T
+    SQ += c                                         # ... then x''_t^2 / c + c, y''_t^2 / c + c
     E01 = E[:2]
     np.multiply(kk, SQ[::-1], out=E01)              # k1 (c + y''^2/c), k2 (c + x''^2/c)
-    E01 -= kk[::-1] * xy                            # ... - k2 x''y''/c, - k1 x''y''/c
-    KT = kk * T
+    E01 -= np.multiply(kk[::-1], xy, out=W[1:])     # ... - k2 x''y''/c, - k1 x''y''/c
+    KT = np.multiply(kk, T, out=W[1:])
     np.add(KT[0], KT[1], out=E[2])                  # k1 x''_t + k2 y''_t
-    a_ += tt[:, None] * b3 + tn[:, None] * b4       # v = (y''_t - y') + tan_tau b3 + tan_nu b4
+    tb = np.multiply(b3, tt[:, None], out=W[1])
+    tb += np.multiply(b4, tn[:, None], out=W[2])
+    a_ += tb                                        # v = (y''_t - y') + tan_tau b3 + tan_nu b4
     G = np.zeros((k, 6, 6))
     for i in range(3):                              # row i against rows i..5: one product per row
         G[:, i, i:] = np.einsum("kn,jkn->kj", E[i], E[i:])
