@@ -164,9 +164,12 @@ def _eval_batch(A, Wl, U, c, tt, tn):
     np.subtract(x1, xt, out=b4)
     np.subtract(yt, y1, out=a_)
     # best tan_tau, tan_nu for this rotation (variable projection, as for one pair)
-    g3 = np.einsum("kn,jkn->kj", b3, E[3:])
-    g4 = np.einsum("kn,jkn->kj", b4, E[4:])
-    n11, n12, n22, r1, r2 = g3[:, 0], g3[:, 1], g4[:, 0], -g3[:, 2], -g4[:, 1]
+    n = x1.shape[1]
+    ones = np.ones(n)
+    prod = np.empty((6,) + x1.shape)                # products of rows, summed over the points by gemv
+    g3 = (np.multiply(E[3:], b3, out=prod[3:]).reshape(-1, n) @ ones).reshape(3, k)
+    g4 = (np.multiply(E[4:], b4, out=prod[4:]).reshape(-1, n) @ ones).reshape(2, k)
+    n11, n12, n22, r1, r2 = g3[0], g3[1], g4[0], -g3[2], -g4[1]
     det = n11 * n22 - n12 * n12
     good = det > 1e-12 * n11 * n22
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -189,10 +192,10 @@ def _eval_batch(A, Wl, U, c, tt, tn):
     a_ += tb                                        # v = (y''_t - y') + tan_tau b3 + tan_nu b4
     G = np.zeros((k, 6, 6))
     for i in range(3):                              # row i against rows i..5: one product per row
-        G[:, i, i:] = np.einsum("kn,jkn->kj", E[i], E[i:])
-    G[:, 3, 3], G[:, 3, 4], G[:, 4, 4] = g3[:, 0], g3[:, 1], g4[:, 0]   # b3, b4 did not change
-    gv = np.einsum("kn,jkn->kj", a_, E[3:])         # v against b3, b4, v
-    G[:, 3, 5], G[:, 4, 5], G[:, 5, 5] = gv[:, 0], gv[:, 1], gv[:, 2]
+        G[:, i, i:] = (np.multiply(E[i:], E[i], out=prod[i:]).reshape(-1, n) @ ones).reshape(6 - i, k).T
+    G[:, 3, 3], G[:, 3, 4], G[:, 4, 4] = n11, n12, n22  # b3, b4 did not change
+    gv = (np.multiply(E[3:], a_, out=prod[3:]).reshape(-1, n) @ ones).reshape(3, k)   # v against b3, b4, v
+    G[:, 3, 5], G[:, 4, 5], G[:, 5, 5] = gv
     G[~valid, 5, 5] = np.inf
     return E, G, valid, tt, tn
 
