@@ -124,11 +124,12 @@ def _spread_xy(x, y):
     the centred points; the smallest is (nearly) zero for collinear points.
     """
     inv_n = 1.0 / x.shape[1]
-    dx = x - (np.einsum("kn->k", x) * inv_n)[:, None]
-    dy = y - (np.einsum("kn->k", y) * inv_n)[:, None]
-    sxx = np.einsum("kn,kn->k", dx, dx)
-    syy = np.einsum("kn,kn->k", dy, dy)
-    sxy = np.einsum("kn,kn->k", dx, dy)
+    ones = np.ones(x.shape[1])                      # sums over the points as matrix-vector products
+    dx = x - ((x @ ones) * inv_n)[:, None]
+    dy = y - ((y @ ones) * inv_n)[:, None]
+    sxx = (dx * dx) @ ones
+    syy = (dy * dy) @ ones
+    sxy = (dx * dy) @ ones
     half = 0.5 * (sxx + syy)
     rad = np.sqrt(0.25 * (sxx - syy) ** 2 + sxy ** 2)
     return half - rad, half + rad

@@ -40,6 +40,9 @@ def _rowmax(a):
     return functools.reduce(np.maximum, a.T)
 
 
+_ONES5 = np.ones(5)         # sums over the five unknowns as matrix-vector products
+
+
 def _minus(a, terms):
     """``a - sum(x * y for x, y in terms)`` for arrays, one subtraction per term (no ``0 + ...``)."""
     it = iter(terms)
@@ -249,7 +252,7 @@ def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor, out=None):
             abs_step = np.abs(step)
             big = _rowmax(abs_step[:, :3])
             # predicted drop of the sum of squares: -(2 g.s + s.N.s) = -g.s + lam s.D.s
-            pred = -np.einsum("ki,ki->k", g, step) + lam * np.einsum("ki,ki,ki->k", d, step, step)
+            pred = -((g * step) @ _ONES5) + lam * ((d * step * step) @ _ONES5)
             biggest = np.maximum(big, np.maximum(abs_step[:, 3], abs_step[:, 4]))
             done = ((gnorm <= gtol) & ((biggest <= tol) | (pred <= 1e-15 * np.maximum(S, 1e-300)))
                     | (S <= n * vr ** 2) & (biggest <= max(tol, 1e-10)))
@@ -263,7 +266,14 @@ def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor, out=None):
             out["J"][j] = E[:5, done].transpose(1, 0, 2)
             out["N"][j] = G[done, :5, :5]
             out["v"][j] = E[5, done]
-        trial = ~done & np.isfinite(big) & (big <= MAX_STEP)
+            # the converged pairs leave now, before the trial evaluation (one copy of the rest)
+            keep = ~done
+            idx, A, tt, tn, G, lam, vf, vr, step, big, pred, S = (
+                q[keep] for q in (idx, A, tt, tn, G, lam, vf, vr, step, big, pred, S))
+            E, Wl, U = E[:, keep], Wl[:, keep], U[keep]
+            if idx.size == 0:
+                break
+        trial = np.isfinite(big) & (big <= MAX_STEP)
         accept = np.zeros(idx.size, bool)
         rho = np.zeros(idx.size)
         if trial.any():
@@ -293,18 +303,17 @@ def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor, out=None):
                 E[:, a], G[a] = En[:, acc], Gn[acc]
         fac = np.where(rho < 0.75, np.maximum(1.0 / 3.0, 1.0 - (2.0 * rho - 1.0) ** 3), 0.1)
         lam = np.where(accept, np.maximum(lam * fac, 1e-14), lam)
-        rej = ~done & ~accept
+        rej = ~accept
         if it == 1:
             out["first_damped"][idx[rej]] = True
         lam = np.where(rej, np.maximum(lam * 10.0, 1e-8), lam)
         stall = rej & (lam > _LAMBDA_MAX)
         if stall.any():
             out["cause"][idx[stall]] = "stall"
-        drop = done | stall
         if it == max_iter:
-            out["cause"][idx[~drop]] = "iterations"
-        if drop.any():
-            keep = ~drop
+            out["cause"][idx[~stall]] = "iterations"
+        if stall.any():
+            keep = ~stall
             idx, A, tt, tn, G, lam, vf, vr = (q[keep] for q in (idx, A, tt, tn, G, lam, vf, vr))
             E, Wl, U = E[:, keep], Wl[:, keep], U[keep]
     return out
