@@ -106,8 +106,12 @@ def _chol_inv_lower(L):
 
 def _rot_stack(q):
     """Rotation matrices (k, 3, 3) of (1.1) for angles q (k, 3), without checks."""
-    a = _rotation_entries(q[:, 0], q[:, 1], q[:, 2])
-    return np.stack(a, -1).reshape(-1, 3, 3)
+    sn, cs = np.sin(q).T, np.cos(q).T               # one call each for the three angles
+    a = _rotation_entries(None, None, None, sc=(*sn, *cs))
+    R = np.empty((q.shape[0], 9))
+    for i, ai in enumerate(a):
+        R[:, i] = ai
+    return R.reshape(-1, 3, 3)
 
 
 def _pair_data(x1, y1, x2, y2, c):
@@ -602,11 +606,14 @@ def _batch_by_single(left, right, c, q0, tol, max_iter, compute_Qvv, on_failure)
     return BatchRelativeOrientation(*el.T, v, Qvv, Qxx, its, ok, cause=cause)
 
 
-def _rotation_entries(omega, phi, kappa):
-    """The nine entries a11, a12, ..., a33 of (1.1) as arrays (fast path of the batch solver)."""
-    so, co = np.sin(omega), np.cos(omega)
-    sp_, cp = np.sin(phi), np.cos(phi)
-    sk, ck = np.sin(kappa), np.cos(kappa)
+def _rotation_entries(omega, phi, kappa, *, sc=None):
+    """The nine entries a11, a12, ..., a33 of (1.1) as arrays (fast path of the batch solver).
+
+    ``sc``: the sines and cosines ``(so, sp, sk, co, cp, ck)`` if they are known already.
+    """
+    if sc is None:
+        sc = (np.sin(omega), np.sin(phi), np.sin(kappa), np.cos(omega), np.cos(phi), np.cos(kappa))
+    so, sp_, sk, co, cp, ck = sc
     return (cp * ck, -cp * sk, sp_,
             co * sk + so * sp_ * ck, co * ck - so * sp_ * sk, -so * cp,
             so * sk - co * sp_ * ck, so * ck + co * sp_ * sk, co * cp)
