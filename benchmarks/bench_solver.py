@@ -4,7 +4,10 @@ Everything is measured in one process, one after another, on the same pairs, so 
 ratios are meaningful on a busy machine even when the absolute times are not:
 
 * ``solver.single_ms``: one 15-point :func:`numphot.orientation.relative_orientation`
-  (input checks, damped least squares, the final :func:`numphot.adjust.adjust`, result);
+  (input checks, damped least squares, the condition number of the adjustment at the
+  solution, result); the adjustment itself (``x``, ``Qxx``, ``Qvv``) is finished on first use;
+* ``solver.single_qxx_ms``: the same and then ``result.adjustment.Qxx`` read, the work the
+  hand-written Gauss-Newton below does too (it forms ``Qxx``);
 * ``solver.numpy_gn_ms``: a hand-written numpy Gauss-Newton of the same model (1.9) with
   the same analytic Jacobian and ``numpy.linalg.lstsq`` per step, stopped at the same
   tolerance, ``Qxx`` at the end -- what one would write without numphot (:func:`numpy_gauss_newton`);
@@ -119,6 +122,7 @@ def measure(*, k=100, repeat=15, batch=20000, opencv=True):
     L, R, c = pairs(k)
     items = list(zip(L, R, [c] * k, strict=True))
     fns = {"solver.single_ms": lambda lft, rgt, cc: relative_orientation(lft, rgt, cc),
+           "solver.single_qxx_ms": lambda lft, rgt, cc: relative_orientation(lft, rgt, cc).adjustment.Qxx,
            "solver.numpy_gn_ms": numpy_gauss_newton}
     if opencv:
         try:
@@ -180,6 +184,7 @@ def measure(*, k=100, repeat=15, batch=20000, opencv=True):
     out["solver.batch_vs_loop"] = out["solver.batch_per_s"] / out["solver.loop_per_s"]
     out["solver.loadavg_1min"] = os.getloadavg()[0]
     out["solver.single_vs_numpy_gn"] = out["solver.single_ms"] / out["solver.numpy_gn_ms"]
+    out["solver.single_qxx_vs_numpy_gn"] = out["solver.single_qxx_ms"] / out["solver.numpy_gn_ms"]
     out["adjust.vs_bare_qr"] = out["adjust.ms"] / out["adjust.bare_qr_ms"]
     return out
 
@@ -257,6 +262,11 @@ def markdown(figures):
         ("hand-written numpy Gauss-Newton, same model", f"{f['solver.numpy_gn_ms']:.3f} ms", "solver.numpy_gn_ms"),
         ("ratio (target <= 1.2)", f"{f['solver.single_vs_numpy_gn']:.2f}", "solver.single_vs_numpy_gn"),
     ]
+    if "solver.single_qxx_ms" in f:
+        rows += [("the same, then result.adjustment.Qxx read", f"{f['solver.single_qxx_ms']:.3f} ms",
+                  "solver.single_qxx_ms"),
+                 ("ratio of that to the Gauss-Newton", f"{f['solver.single_qxx_vs_numpy_gn']:.2f}",
+                  "solver.single_qxx_vs_numpy_gn")]
     if "solver.opencv_ms" in f:
         rows.append(("cv2.findEssentialMat + recoverPose", f"{f['solver.opencv_ms']:.3f} ms", "solver.opencv_ms"))
     if "solver.opencv_ms" in f:
