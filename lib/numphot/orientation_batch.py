@@ -145,7 +145,8 @@ def _eval_batch(A, Wl, U, c, tt, tn):
     k = x1.shape[0]
     own = A is not None                             # P is a private array (not a view of U)
     if own:
-        P = np.ascontiguousarray((A @ U).transpose(1, 0, 2))
+        P = np.empty((3,) + x1.shape)
+        np.matmul(A, U, out=P.transpose(1, 0, 2))   # the rays written as contiguous rows
     else:
         P = U.transpose(1, 0, 2)                    # (3, k, n): the rays X, Y, Z (1.2)
     Z = P[2]
