@@ -211,7 +211,7 @@ def _eval_batch(A, Wl, U, c, tt, tn):
 def _lm_out(m, n, A):
     """The result arrays of :func:`_lm_batch` for ``m`` pairs of ``n`` points."""
     return dict(ok=np.zeros(m, bool), A=A.copy(), tt=np.zeros(m), tn=np.zeros(m), S=np.full(m, np.inf),
-                J=np.full((m, 5, n), np.nan), N=np.full((m, 5, 5), np.nan), v=np.full((m, n), np.nan),
+                J=np.empty((m, 5, n)), N=np.empty((m, 5, 5)), v=np.empty((m, n)),     # NaN unless solved
                 iterations=np.zeros(m, int), first_damped=np.zeros(m, bool), G_first=np.full((m, 6, 6), np.nan),
                 cause=np.full(m, "", dtype=object), gradient=np.full(m, np.nan))
 
@@ -264,13 +264,14 @@ def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor, out=None):
         out["iterations"][idx] = it
         out["gradient"][idx] = gnorm
         if done.any():
-            j = idx[done]
+            sel = slice(None) if done.all() else done     # all: views, not copies
+            j = idx[sel]
             out["ok"][j] = True
             for key, val in (("A", A), ("tt", tt), ("tn", tn), ("S", S)):
-                out[key][j] = val[done]
-            out["J"][j] = E[:5, done].transpose(1, 0, 2)
-            out["N"][j] = G[done, :5, :5]
-            out["v"][j] = E[5, done]
+                out[key][j] = val[sel]
+            out["J"][j] = E[:5, sel].transpose(1, 0, 2)
+            out["N"][j] = G[sel, :5, :5]
+            out["v"][j] = E[5, sel]
             # the converged pairs leave now, before the trial evaluation (one copy of the rest)
             keep = ~done
             idx, A, tt, tn, G, lam, vf, vr, step, big, pred, S = (
@@ -321,6 +322,9 @@ def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor, out=None):
             keep = ~stall
             idx, A, tt, tn, G, lam, vf, vr = (q[keep] for q in (idx, A, tt, tn, G, lam, vf, vr))
             E, Wl, U = E[:, keep], Wl[:, keep], U[keep]
+    bad = ~out["ok"]                    # J, N, v were written for the solved pairs only
+    if bad.any():
+        out["J"][bad], out["N"][bad], out["v"][bad] = np.nan, np.nan, np.nan
     return out
 
 
