@@ -40,6 +40,9 @@ def _rowmax(a):
     return functools.reduce(np.maximum, a.T)
 
 
+_ONES5 = np.ones(5)         # sums over the five unknowns as matrix-vector products
+
+
 def _minus(a, terms):
     """``a - sum(x * y for x, y in terms)`` for arrays, one subtraction per term (no ``0 + ...``)."""
     it = iter(terms)
@@ -103,8 +106,12 @@ def _chol_inv_lower(L):
 
 def _rot_stack(q):
     """Rotation matrices (k, 3, 3) of (1.1) for angles q (k, 3), without checks."""
-    a = _rotation_entries(q[:, 0], q[:, 1], q[:, 2])
-    return np.stack(a, -1).reshape(-1, 3, 3)
+    sn, cs = np.sin(q).T, np.cos(q).T               # one call each for the three angles
+    a = _rotation_entries(None, None, None, sc=(*sn, *cs))
+    R = np.empty((q.shape[0], 9))
+    for i, ai in enumerate(a):
+        R[:, i] = ai
+    return R.reshape(-1, 3, 3)
 
 
 def _pair_data(x1, y1, x2, y2, c):
@@ -128,32 +135,49 @@ def _pair_data(x1, y1, x2, y2, c):
 def _eval_batch(A, Wl, U, c, tt, tn):
     """(1.9) for a stack of rotations, as the single solver's fused evaluation.
 
-    ``Wl, U`` from :func:`_pair_data`. Returns ``E`` (6, k, n): the five Jacobian
+    ``Wl, U`` from :func:`_pair_data`; ``A`` None for the unit matrix (every pair at the
+    zero start: the rays are the image vectors). Returns ``E`` (6, k, n): the five Jacobian
     columns and ``v``; ``G`` (k, 6, 6) with ``G[k] = E[:, k] E[:, k]^T`` (its upper
-    triangle only), which holds ``N = J^T J``, ``g = J^T v`` and ``v^T v``; the mask of valid rotations (every ray
+    triangle; zeros below), which holds ``N = J^T J``, ``g = J^T v`` and ``v^T v``; the mask of valid rotations (every ray
     downwards) and the best ``tan_tau, tan_nu``.
     """
     x1, y1, x1c, y1c = Wl
     k = x1.shape[0]
-    P = np.ascontiguousarray((A @ U).transpose(1, 0, 2))   # (3, k, n): the rays X, Y, Z (1.2)
+    own = A is not None                             # P is a private array (not a view of U)
+    if own:
+        P = np.empty((3,) + x1.shape)
+        np.matmul(A, U, out=P.transpose(1, 0, 2))   # the rays written as contiguous rows
+    else:
+        P = U.transpose(1, 0, 2)                    # (3, k, n): the rays X, Y, Z (1.2)
     Z = P[2]
     if Z.max() < 0:                                 # the common case: every ray of every pair downwards
         valid = np.ones(k, bool)
     else:
         valid = _rowmax(Z) < 0
         Z = np.where(valid[:, None], Z, -1.0)
-    T = P[:2] * (-c / Z)                            # rows x''_t, y''_t
+        own = False
+    # the elementwise passes write into private arrays where they can: fewer temporaries
+    if own:
+        sc = np.divide(-c, Z, out=Z)                # Z is not needed again
+        T = np.multiply(P[:2], sc, out=P[:2])       # rows x''_t, y''_t
+    else:
+        T = P[:2] * (-c / Z)
     xt, yt = T
     ic = 1.0 / c
     E = np.empty((6,) + x1.shape)                   # rows contiguous: E[i] is (k, n)
+    W = np.empty((3,) + x1.shape)                   # scratch rows
     b3, b4, a_ = E[3], E[4], E[5]
-    np.subtract(x1c * yt, y1c * xt, out=b3)         # (x' y''_t - x''_t y') / c
+    np.multiply(x1c, yt, out=b3)
+    b3 -= np.multiply(y1c, xt, out=W[0])            # (x' y''_t - x''_t y') / c
     np.subtract(x1, xt, out=b4)
     np.subtract(yt, y1, out=a_)
     # best tan_tau, tan_nu for this rotation (variable projection, as for one pair)
-    g3 = np.einsum("kn,jkn->kj", b3, E[3:])
-    g4 = np.einsum("kn,jkn->kj", b4, E[4:])
-    n11, n12, n22, r1, r2 = g3[:, 0], g3[:, 1], g4[:, 0], -g3[:, 2], -g4[:, 1]
+    n = x1.shape[1]
+    ones = np.ones(n)
+    prod = np.empty((6,) + x1.shape)                # products of rows, summed over the points by gemv
+    g3 = (np.multiply(E[3:], b3, out=prod[3:]).reshape(-1, n) @ ones).reshape(3, k)
+    g4 = (np.multiply(E[4:], b4, out=prod[4:]).reshape(-1, n) @ ones).reshape(2, k)
+    n11, n12, n22, r1, r2 = g3[0], g3[1], g4[0], -g3[2], -g4[1]
     det = n11 * n22 - n12 * n12
     good = det > 1e-12 * n11 * n22
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -162,22 +186,24 @@ def _eval_batch(A, Wl, U, c, tt, tn):
     kk = Wl[2:] * tt[:, None]                       # rows k1 = 1 + x' tan_tau / c, k2 = y' tan_tau / c + tan_nu
     kk[0] += 1.0
     kk[1] += tn[:, None]
-    TC = T * ic
-    xy = xt * TC[1]
-    SQ = T * TC
-    SQ += c                                         # rows x''_t^2 / c + c, y''_t^2 / c + c
+    SQ = T * ic                                     # rows x''_t / c, y''_t / c ...
+    xy = np.multiply(xt, SQ[1], out=W[0])
+    SQ *= T
+    SQ += c                                         # ... then x''_t^2 / c + c, y''_t^2 / c + c
     E01 = E[:2]
     np.multiply(kk, SQ[::-1], out=E01)              # k1 (c + y''^2/c), k2 (c + x''^2/c)
-    E01 -= kk[::-1] * xy                            # ... - k2 x''y''/c, - k1 x''y''/c
-    KT = kk * T
+    E01 -= np.multiply(kk[::-1], xy, out=W[1:])     # ... - k2 x''y''/c, - k1 x''y''/c
+    KT = np.multiply(kk, T, out=W[1:])
     np.add(KT[0], KT[1], out=E[2])                  # k1 x''_t + k2 y''_t
-    a_ += tt[:, None] * b3 + tn[:, None] * b4       # v = (y''_t - y') + tan_tau b3 + tan_nu b4
-    G = np.empty((k, 6, 6))
+    tb = np.multiply(b3, tt[:, None], out=W[1])
+    tb += np.multiply(b4, tn[:, None], out=W[2])
+    a_ += tb                                        # v = (y''_t - y') + tan_tau b3 + tan_nu b4
+    G = np.zeros((k, 6, 6))
     for i in range(3):                              # row i against rows i..5: one product per row
-        G[:, i, i:] = np.einsum("kn,jkn->kj", E[i], E[i:])
-    G[:, 3, 3], G[:, 3, 4], G[:, 4, 4] = g3[:, 0], g3[:, 1], g4[:, 0]   # b3, b4 did not change
-    gv = np.einsum("kn,jkn->kj", a_, E[3:])         # v against b3, b4, v
-    G[:, 3, 5], G[:, 4, 5], G[:, 5, 5] = gv[:, 0], gv[:, 1], gv[:, 2]
+        G[:, i, i:] = (np.multiply(E[i:], E[i], out=prod[i:]).reshape(-1, n) @ ones).reshape(6 - i, k).T
+    G[:, 3, 3], G[:, 3, 4], G[:, 4, 4] = n11, n12, n22  # b3, b4 did not change
+    gv = (np.multiply(E[3:], a_, out=prod[3:]).reshape(-1, n) @ ones).reshape(3, k)   # v against b3, b4, v
+    G[:, 3, 5], G[:, 4, 5], G[:, 5, 5] = gv
     G[~valid, 5, 5] = np.inf
     return E, G, valid, tt, tn
 
@@ -185,7 +211,7 @@ def _eval_batch(A, Wl, U, c, tt, tn):
 def _lm_out(m, n, A):
     """The result arrays of :func:`_lm_batch` for ``m`` pairs of ``n`` points."""
     return dict(ok=np.zeros(m, bool), A=A.copy(), tt=np.zeros(m), tn=np.zeros(m), S=np.full(m, np.inf),
-                J=np.full((m, 5, n), np.nan), v=np.full((m, n), np.nan),
+                J=np.empty((m, 5, n)), N=np.empty((m, 5, 5)), v=np.empty((m, n)),     # NaN unless solved
                 iterations=np.zeros(m, int), first_damped=np.zeros(m, bool), G_first=np.full((m, 6, 6), np.nan),
                 cause=np.full(m, "", dtype=object), gradient=np.full(m, np.nan))
 
@@ -194,6 +220,7 @@ def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor, out=None):
     """The damped least squares of :func:`_lm_run` for a stack of pairs (unit weights).
 
     ``out``: result arrays to fill (views into larger ones, :func:`_lm_chunks`); default new ones.
+    ``out["N"]`` gets the normal equations ``J^T J`` at the solution (their upper triangle).
     """
     m, n = x1.shape
     if out is None:
@@ -202,7 +229,8 @@ def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor, out=None):
     idx = np.arange(m)
     tt, tn = np.zeros(m), np.zeros(m)
     Wl, U = _pair_data(x1, y1, x2, y2, c)
-    E, G, valid, tt, tn = _eval_batch(A, Wl, U, c, tt, tn)
+    unit = bool((A == np.eye(3)).all())             # the zero start: no rotation to apply
+    E, G, valid, tt, tn = _eval_batch(None if unit else A, Wl, U, c, tt, tn)
     if not valid.all():
         out["cause"][~valid] = "divergence"
         keep = valid
@@ -229,20 +257,29 @@ def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor, out=None):
             abs_step = np.abs(step)
             big = _rowmax(abs_step[:, :3])
             # predicted drop of the sum of squares: -(2 g.s + s.N.s) = -g.s + lam s.D.s
-            pred = -np.einsum("ki,ki->k", g, step) + lam * np.einsum("ki,ki,ki->k", d, step, step)
+            pred = -((g * step) @ _ONES5) + lam * ((d * step * step) @ _ONES5)
             biggest = np.maximum(big, np.maximum(abs_step[:, 3], abs_step[:, 4]))
             done = ((gnorm <= gtol) & ((biggest <= tol) | (pred <= 1e-15 * np.maximum(S, 1e-300)))
                     | (S <= n * vr ** 2) & (biggest <= max(tol, 1e-10)))
         out["iterations"][idx] = it
         out["gradient"][idx] = gnorm
         if done.any():
-            j = idx[done]
+            sel = slice(None) if done.all() else done     # all: views, not copies
+            j = idx[sel]
             out["ok"][j] = True
             for key, val in (("A", A), ("tt", tt), ("tn", tn), ("S", S)):
-                out[key][j] = val[done]
-            out["J"][j] = E[:5, done].transpose(1, 0, 2)
-            out["v"][j] = E[5, done]
-        trial = ~done & np.isfinite(big) & (big <= MAX_STEP)
+                out[key][j] = val[sel]
+            out["J"][j] = E[:5, sel].transpose(1, 0, 2)
+            out["N"][j] = G[sel, :5, :5]
+            out["v"][j] = E[5, sel]
+            # the converged pairs leave now, before the trial evaluation (one copy of the rest)
+            keep = ~done
+            idx, A, tt, tn, G, lam, vf, vr, step, big, pred, S = (
+                q[keep] for q in (idx, A, tt, tn, G, lam, vf, vr, step, big, pred, S))
+            E, Wl, U = E[:, keep], Wl[:, keep], U[keep]
+            if idx.size == 0:
+                break
+        trial = np.isfinite(big) & (big <= MAX_STEP)
         accept = np.zeros(idx.size, bool)
         rho = np.zeros(idx.size)
         if trial.any():
@@ -272,20 +309,22 @@ def _lm_batch(x1, y1, x2, y2, c, A, *, tol, max_iter, gtol, vfloor, out=None):
                 E[:, a], G[a] = En[:, acc], Gn[acc]
         fac = np.where(rho < 0.75, np.maximum(1.0 / 3.0, 1.0 - (2.0 * rho - 1.0) ** 3), 0.1)
         lam = np.where(accept, np.maximum(lam * fac, 1e-14), lam)
-        rej = ~done & ~accept
+        rej = ~accept
         if it == 1:
             out["first_damped"][idx[rej]] = True
         lam = np.where(rej, np.maximum(lam * 10.0, 1e-8), lam)
         stall = rej & (lam > _LAMBDA_MAX)
         if stall.any():
             out["cause"][idx[stall]] = "stall"
-        drop = done | stall
         if it == max_iter:
-            out["cause"][idx[~drop]] = "iterations"
-        if drop.any():
-            keep = ~drop
+            out["cause"][idx[~stall]] = "iterations"
+        if stall.any():
+            keep = ~stall
             idx, A, tt, tn, G, lam, vf, vr = (q[keep] for q in (idx, A, tt, tn, G, lam, vf, vr))
             E, Wl, U = E[:, keep], Wl[:, keep], U[keep]
+    bad = ~out["ok"]                    # J, N, v were written for the solved pairs only
+    if bad.any():
+        out["J"][bad], out["N"][bad], out["v"][bad] = np.nan, np.nan, np.nan
     return out
 
 
@@ -308,8 +347,11 @@ def _lm_chunks(x1, y1, x2, y2, c, A, *, vfloor, **kw):
     return out
 
 
-def _finalize(J_all, ok_all, cond_limit, compute_Qvv):
-    """Condition numbers, Qxx and Qvv at the solutions, block by block; clears ``ok_all`` of weak pairs."""
+def _finalize(J_all, N_all, ok_all, cond_limit, compute_Qvv):
+    """Condition numbers, Qxx and Qvv at the solutions, block by block; clears ``ok_all`` of weak pairs.
+
+    ``J_all`` (m, 5, n): the Jacobians; ``N_all`` (m, 5, 5): ``J J^T`` (the upper triangle is read).
+    """
     m, _, n = J_all.shape
     Qxx = np.full((m, 5, 5), np.nan)
     cond = np.full(m, np.nan)
@@ -317,13 +359,13 @@ def _finalize(J_all, ok_all, cond_limit, compute_Qvv):
     eye5 = np.eye(5)
     for s0 in range(0, m, BATCH_CHUNK):
         sl = slice(s0, s0 + BATCH_CHUNK)
-        J, ok = J_all[sl], ok_all[sl]                    # ok is a view: updated in place
-        col = np.sqrt(np.einsum("kin,kin->ki", J, J))
+        J, N, ok = J_all[sl], N_all[sl], ok_all[sl]      # ok is a view: updated in place
+        col = np.sqrt(np.einsum("kii->ki", N))           # the lengths of the Jacobian's columns
         col[~ok] = 1.0
         col[col == 0] = 1.0
         Js = J / col[:, :, None]
         Js[~ok] = 0.0
-        Ns = Js @ Js.transpose(0, 2, 1)
+        Ns = N / (col[:, :, None] * col[:, None, :])     # the normal equations of the scaled Jacobian
         Ns[~ok] = eye5
         L, okc = _chol(Ns)
         Linv = _chol_inv_lower(L)
@@ -447,7 +489,7 @@ def relative_orientation_batch(left, right, c, *, initial=None, tol=1e-12, max_i
             r[key][b] = r2[key][better]
         start[b] = 1
     ok = r["ok"].copy()
-    Qxx, cond, Qvv = _finalize(r["J"], ok, cond_limit, compute_Qvv)      # ok: weak geometry removed
+    Qxx, cond, Qvv = _finalize(r["J"], r["N"], ok, cond_limit, compute_Qvv)      # ok: weak geometry removed
     # the pairs the single solver would give its closed-form starts: the same answer, from it
     redo = ~(_clear(r, n) & (cond <= COND_CLEAR)) & closed_form
     if redo.any():
@@ -455,7 +497,7 @@ def relative_orientation_batch(left, right, c, *, initial=None, tol=1e-12, max_i
                            cond_limit=cond_limit, gtol=gtol)
         s = np.flatnonzero(redo)
         ok_s = r["ok"][s].copy()
-        Qxx_s, cond_s, Qvv_s = _finalize(r["J"][s], ok_s, cond_limit, compute_Qvv)
+        Qxx_s, cond_s, Qvv_s = _finalize(r["J"][s], r["N"][s], ok_s, cond_limit, compute_Qvv)
         Qxx[s], cond[s], ok[s] = Qxx_s, cond_s, ok_s
         if compute_Qvv:
             Qvv[s] = Qvv_s
@@ -539,6 +581,7 @@ def _closed_form_pairs(left, right, c, q0, initial, r, clear, start, **kw):
         r["ok"][k], r["cause"][k] = True, ""
         r["A"][k], r["tt"][k], r["tn"][k] = res.A, res.tan_tau, res.tan_nu
         r["S"][k], r["J"][k], r["v"][k] = float(res.v @ res.v), res.adjustment.A.T, res.v
+        r["N"][k] = res.adjustment.A.T @ res.adjustment.A
         r["iterations"][k] = res.iterations
         start[k] = codes.get(res.start, 0)
 
@@ -568,11 +611,14 @@ def _batch_by_single(left, right, c, q0, tol, max_iter, compute_Qvv, on_failure)
     return BatchRelativeOrientation(*el.T, v, Qvv, Qxx, its, ok, cause=cause)
 
 
-def _rotation_entries(omega, phi, kappa):
-    """The nine entries a11, a12, ..., a33 of (1.1) as arrays (fast path of the batch solver)."""
-    so, co = np.sin(omega), np.cos(omega)
-    sp_, cp = np.sin(phi), np.cos(phi)
-    sk, ck = np.sin(kappa), np.cos(kappa)
+def _rotation_entries(omega, phi, kappa, *, sc=None):
+    """The nine entries a11, a12, ..., a33 of (1.1) as arrays (fast path of the batch solver).
+
+    ``sc``: the sines and cosines ``(so, sp, sk, co, cp, ck)`` if they are known already.
+    """
+    if sc is None:
+        sc = (np.sin(omega), np.sin(phi), np.sin(kappa), np.cos(omega), np.cos(phi), np.cos(kappa))
+    so, sp_, sk, co, cp, ck = sc
     return (cp * ck, -cp * sk, sp_,
             co * sk + so * sp_ * ck, co * ck - so * sp_ * sk, -so * cp,
             so * sk - co * sp_ * ck, so * ck + co * sp_ * sk, co * cp)
