@@ -246,6 +246,14 @@ def _r_01_3():
     return {"z_minus": adjust(A, z).leave_one_out_residuals()[2]}
 
 
+def _r_01_5():
+    adjust, A, z = _plane()
+    res = adjust(A, z)
+    mdb = res.minimal_detectable_blunder(0.01)
+    names = [f"P{i:02d}" for i in range(1, len(z) + 1)]
+    return {"least_checked": names[int(np.argmin(res.redundancy_numbers))], "mdb_ratio": mdb.max() / mdb.min()}
+
+
 def _r_15_1():
     from numphot.tolerances import mu_xy, mu_z
 
@@ -427,6 +435,8 @@ def _r_09_3():
 REWORKED = {
     "01.2": ("adjust(A, z).redundancy_numbers, .r of the ten single readings", _r_01_2),
     "01.3": ("adjust(A, z).leave_one_out_residuals()[2], the left-out residual instead of the height", _r_01_3),
+    "01.5": ("the argmin of adjust(A, z).redundancy_numbers and the largest over the smallest of its "
+             ".minimal_detectable_blunder(sigma): the ten single readings, not the point read again", _r_01_5),
     "02.2": ("relative_orientation(p, b, d, h, use=POINTS6).dkappa", _r_02_2),
     "02.6": ("relative_orientation(p, ..., use=POINTS6).adjustment.redundancy_numbers", _r_02_6),
     "03.1": ("relative_orientation(p, b, d, h, use=POINTS9).vv", _r_03_1),

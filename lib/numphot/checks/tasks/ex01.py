@@ -83,17 +83,39 @@ def _t4():
     }
 
 
+def _second_reading(A, k):
+    """Redundancy numbers of the ten readings with point ``k`` read a second time (its row again, last)."""
+    A2 = np.vstack([A, A[k]])
+    return np.diag(np.eye(len(A2)) - A2 @ np.linalg.solve(A2.T @ A2, A2.T))
+
+
 @register("01.5")
 def _t5():
     d, A, res = data()
     q = res.redundancy_numbers
     names = list(d.names)
+    k = int(np.argmin(q))                      # the least checked of the ten single readings is read again
+    q2 = _second_reading(A, k)
+    names2 = [*names, names[k]]
+    # (2.14) 3 sigma / sqrt(q): sigma and the factor 3 (or delta0) cancel in the ratio after / before
+    ratio = float(np.sqrt(q[k] / q2[k]))
+    p03 = 2                                    # the point of Task 2
+    two_points = ("that compares the least and the best checked point of the ten single readings; the task "
+                  "compares one point with itself, after and before its second reading.")
     return {
-        "least_checked": Expect(names[int(np.argmin(q))], "name", mistakes=(
-            Mistake(names[int(np.argmax(q))], "that point has the largest redundancy number: it is the best checked."),
+        "least_checked": Expect(names2[int(np.argmin(q2))], "name", mistakes=(
+            Mistake(names[k], "that point was the least checked of the ten single readings; with its second "
+                              "reading it is checked better. Look at the redundancy numbers of the eleven readings."),
+            Mistake(names2[int(np.argmax(q2))], "that point has the largest redundancy number: it is the best checked."),
         )),
-        "mdb_ratio": Expect(float(np.max(1 / np.sqrt(q)) / np.min(1 / np.sqrt(q))), rtol=1e-6, mistakes=(
-            Mistake(float(np.max(1 / q) / np.min(1 / q)), "(2.14) divides by sqrt(q_ii), not by q_ii."),
-            Mistake(float(np.min(1 / np.sqrt(q)) / np.max(1 / np.sqrt(q))), "that is the ratio upside down (smallest over largest)."),
+        "mdb_ratio": Expect(ratio, rtol=1e-6, mistakes=(
+            Mistake(float(np.sqrt(q.max() / q.min())), two_points),
+            Mistake(float(np.sqrt(q.min() / q.max())), two_points),
+            Mistake(1 / ratio, "that is the ratio upside down (before over after)."),
+            Mistake(float(q[k] / q2[k]), "(2.14) divides by sqrt(q_ii), not by q_ii."),
+            Mistake(float(np.sqrt((1 - q[k]) / (1 - q2[k]))),
+                    "these come from the diagonal of the hat matrix H = A (A^T A)^-1 A^T; Qvv is I - H."),
+            Mistake(float(np.sqrt(q[p03] / _second_reading(A, p03)[p03])),
+                    "that is what the second reading of P03 (Task 2) gives P03; here the least checked point is read again."),
         )),
     }
