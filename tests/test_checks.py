@@ -200,7 +200,7 @@ def test_a_failed_check_shows_its_report_without_a_library_traceback():
 
 def test_unknown_task_loads_every_exercise_and_a_known_one_only_its_own():
     code = ("import sys; from numphot.checks import check\n"
-            "try:\n    check('08.1', A1=..., l1=..., x1=...)\nexcept AssertionError:\n    pass\n"
+            "try:\n    check('08.1', A1=..., l1=..., v1=...)\nexcept AssertionError:\n    pass\n"
             "print(sorted(m.rsplit('.', 1)[1] for m in sys.modules if m.startswith('numphot.checks.tasks.')))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "['ex08']"

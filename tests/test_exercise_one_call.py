@@ -349,7 +349,7 @@ def _r_08_1():
 
     names, left, right, c, _ = _relor()
     A, l = st.observation_equations(left, right, c)
-    return {"A1": A, "l1": l, "x1": adjust(A, l).x}
+    return {"A1": A, "l1": l, "v1": adjust(A, l).v}
 
 
 def _r_10_1():
@@ -447,6 +447,8 @@ REWORKED = {
     "05.4": ("corrections.mean_square_h_printed / worked_figures", _r_05_4),
     "06.3": ("accumulation.weight_numbers(10, b, d, h)['dX']", _r_06_3),
     "07.1": ("stereogram.normal_stereogram(ro, left, right)", _r_07_1),
+    # the first step's increments x1 were the answer too, but Molnar's iteration from the start holds them
+    # (relative_orientation(..., initial=start, method="molnar").history[0]); its residuals v1 it does not
     "08.1": ("stereogram.observation_equations(left, right, c) and adjust", _r_08_1),
     "09.2": ("strip.connect_model(P_strip, P_model).m", _r_09_2),
     "09.3": ("strip.connect_model(P_strip, P_model).rms", _r_09_3),

@@ -24,9 +24,14 @@ START = (0.005, -0.005, 0.010)
 @register("08.1")
 def _t1():
     names, left, right, c, ro = data()
-    A, l = st.observation_equations(left, project(rotation_matrix(*START), right, c), c)
+    rt1 = project(rotation_matrix(*START), right, c)
+    A, l = st.observation_equations(left, rt1, c)
     A0, l0 = st.observation_equations(left, right, c)
     x1 = np.linalg.lstsq(A, l, rcond=None)[0]
+    v1 = A @ x1 - l
+    # (1.9) itself after the increments are added: the nonlinear misfit, not the step's residuals
+    rt2 = project(rotation_matrix(*(np.asarray(START) + x1[:3])), right, c)
+    after = st.residuals_1_9(left, rt2, c, x1[3], x1[4])
     return {
         "A1": Expect(A, "array", rtol=1e-9, atol=1e-12, mistakes=(
             Mistake(A0, "that is (1.21) for the untransformed right photograph; transform it by the start angles first."),
@@ -35,9 +40,13 @@ def _t1():
             Mistake(-l, "the absolute term of (1.21) is y' - y''_t (left minus right)."),
             Mistake(l0, "that is y' - y'' of the untransformed right photograph; transform it by the start angles first."),
         )),
-        "x1": Expect(x1, "array", rtol=1e-9, atol=1e-13, mistakes=(
-            Mistake(np.linalg.lstsq(A0, l0, rcond=None)[0],
-                    "that is the first step from zero angles; start from the operator's setting."),
+        "v1": Expect(v1, "array", rtol=1e-9, atol=1e-13, unit="mm", mistakes=(
+            Mistake(A0 @ np.linalg.lstsq(A0, l0, rcond=None)[0] - l0,
+                    "those are the residuals of the first step from zero angles; start from the operator's setting."),
+            Mistake(after, "those are the y-parallaxes (1.9) left once the increments are added to the start; the "
+                           "task asks for the residuals v1 = A1 x1 - l1 of the linear step itself."),
+            Mistake(np.asarray(ro.v, float), "those are the residuals at the end of the iteration; the task asks for "
+                                             "those of its first step."),
         )),
     }
 
