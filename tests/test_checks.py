@@ -105,7 +105,7 @@ def test_placeholder_says_no_value_yet():
         ("14.2", "n_needed", lambda e: e["n_needed"].mistakes[0].value, "half-width"),
         ("02.6", "r_corner", lambda e: e["r_corner"].mistakes[1].value, "hat matrix"),
         ("02.6", "r_31", lambda e: e["r_31"].mistakes[0].value, "equal weights"),
-        ("08.3", "X_model", lambda e: e["X_model"].value[:, ::-1].copy()[:, ::-1] * 1000, "1000"),  # units
+        ("08.3", "px0", lambda e: e["px0"].value[::-1].copy()[::-1] * 1000, "1000"),   # units
         ("08.1", "A1", lambda e: e["A1"].value.T, "transposed"),
         ("07.1", "dyt", lambda e: e["dyt"].mistakes[0].value, "that is p_y0 itself"),          # no derivative
         ("07.1", "dyt", lambda e: -e["dyt"].value, "y''_0 must grow by p_y0 = y' - y''_0"),       # v for p_y0

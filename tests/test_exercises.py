@@ -299,5 +299,7 @@ def test_a_rank_with_the_default_tolerance_is_named():
     from numphot.checks import judge
 
     e = _specs("08.4")["rank_Qvv"]
-    for m in e.mistakes:
-        assert "tolerance" in judge(m.value, e, "rank_Qvv")
+    said = [judge(m.value, e, "rank_Qvv") for m in e.mistakes]
+    # numpy's default tolerance counts a rounding error as rank; the six single readings' r is named as such
+    assert any("tolerance" in msg for msg in said)
+    assert all("tolerance" in msg or "ro.adjustment.r" in msg for msg in said)

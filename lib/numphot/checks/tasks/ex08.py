@@ -65,17 +65,11 @@ def _t3():
     names, left, right, c, ro = data()
     xy0, rt = st.normal_stereogram(ro, left, right)
     px0 = left[:, 0] - xy0[:, 0]
-    X = st.model_coordinates(ro, left, right)
     m = st.default_Bx(px0) / px0
     py0 = left[:, 1] - xy0[:, 1]
     return {
         "px0": Expect(px0, "array", rtol=1e-9, mistakes=(
             Mistake(left[:, 0] - rt[:, 0], "that is x' - x''_t; the horizontal parallax of the normal stereogram uses x''_0 (1.14)."),
-        )),
-        "X_model": Expect(X, "array", rtol=1e-8, mistakes=(
-            Mistake(np.column_stack([m * left[:, 0], m * left[:, 1], -m * c]), "Y of (1.22) is the mean of y' and y''_0."),
-            Mistake(np.column_stack([m * left[:, 0], m * (left[:, 1] + xy0[:, 1]) / 2, m * c]), "Z is -c times the scale: the model lies below the projection centre."),
-            Mistake(X * (np.mean(px0) / st.default_Bx(px0)), "the scale uses the base of program MODEL (st.default_Bx), not the plain mean parallax."),
         )),
         "gap": Expect(m * py0, "array", rtol=1e-6, atol=1e-12, unit="mm", mistakes=(
             Mistake(py0, "that is y' - y''_0 in the photograph; in the model it is scaled by m = Bx / px0."),
@@ -84,23 +78,47 @@ def _t3():
     }
 
 
+#: Task 4: the point read a second time; the new reading joins as a seventh row of (1.21)
+READ_AGAIN = "a"
+
+
+def _qvv(A):
+    """Cofactors of the residuals, Q_vv = I - A (A^T A)^-1 A^T (unit weights, Molnar 2.1)."""
+    return np.eye(len(A)) - A @ np.linalg.solve(A.T @ A, A.T)
+
+
 @register("08.4")
 def _t4():
     names, left, right, c, ro = data()
     A, _ = st.observation_equations(left, ro.right_t, c)
-    Q = np.eye(len(names)) - A @ np.linalg.solve(A.T @ A, A.T)
-    n, u = A.shape
+    k = names.index(READ_AGAIN)
+    A7 = np.vstack([A, A[k]])
+    n, u = A7.shape
+    Q, Q6 = _qvv(A7), _qvv(A)                      # Q6: the library's ro.adjustment.Qvv of the six readings
     rank = int(np.linalg.matrix_rank(Q, tol=1e-10))
+    six = (f"that is the redundancy of the six single readings (ro.adjustment.r); the second reading of "
+           f"{READ_AGAIN} adds a seventh row.")
     return {
         "predict_rank": Expect(n - u, "int", mistakes=(
             Mistake(n, "Qvv is n x n, but its rank is the redundancy r = n - u."),
             Mistake(u, "that is the number of unknowns u; the rank of Qvv is r = n - u."),
+            Mistake(n - 1 - u, six),
         )),
         "q_diag": Expect(np.diag(Q), "array", rtol=1e-6, atol=1e-10, mistakes=(
             Mistake(1 - np.diag(Q), "these are the diagonal elements of the hat matrix H; Qvv = I - H."),
+            Mistake(np.append(np.diag(Q6), np.diag(Q6)[k]),
+                    "those are the cofactors of the six single readings (ro.adjustment.Qvv) with a's repeated; build "
+                    "Qvv from the seven rows."),
         )),
-        "rank_Qvv": Expect(rank, "int", mistakes=tuple(
-            Mistake(r, "with numpy's default tolerance rounding errors count as rank: use tol=1e-10 as the task says.")
-            for r in {int(np.linalg.matrix_rank(Q))} - {rank})),
-        "ratio": Expect(Q[0] / Q[0, 0], "array", rtol=1e-6, atol=1e-9),
+        "rank_Qvv": Expect(rank, "int", mistakes=(
+            *(Mistake(r, "with numpy's default tolerance rounding errors count as rank: use tol=1e-10 as the task says.")
+              for r in {int(np.linalg.matrix_rank(Q))} - {rank}),
+            Mistake(n - 1 - u, six),
+        )),
+        # the residuals a blunder in the second reading alone leaves, v = nabla Q[:, j] (Molnar 2.2), over its own
+        "ratio": Expect(Q[:, -1] / Q[-1, -1], "array", rtol=1e-6, atol=1e-9, mistakes=(
+            Mistake(Q[:, k] / Q[k, k], f"that is the column of the first reading of {READ_AGAIN}; the blunder is in "
+                                       "the second one, the seventh row."),
+            Mistake(-Q[:, -1] / Q[-1, -1], "the residuals of a positive blunder keep the sign of Qvv: v = nabla Q[:, j]."),
+        )),
     }
