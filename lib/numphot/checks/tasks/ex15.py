@@ -79,21 +79,40 @@ def _t3():
     }
 
 
+#: Task 4: the point of model 4 that was not read on photograph 5 (its row leaves A)
+LEFT_OUT = "4010"
+
+
+def _redundancy_numbers(A):
+    """Diagonal of Q_vv = I - A (A^T A)^-1 A^T (unit weights, Molnar 2.1)."""
+    return np.diag(np.eye(len(A)) - A @ np.linalg.solve(A.T @ A, A.T))
+
+
 @register("15.4")
 def _t4():
     _, res_0 = _run(())
     m4 = res_0.models[3]
+    names = list(m4.names)
     A = np.asarray(m4.orientation.adjustment.A, float)
-    Q = np.eye(len(A)) - A @ np.linalg.solve(A.T @ A, A.T)
-    i = list(m4.names).index("4020")
-    q = float(Q[i, i])
+    keep = [j for j, n in enumerate(names) if n != LEFT_OUT]
+    i, i_kept = names.index("4020"), [names[j] for j in keep].index("4020")
+    q = float(_redundancy_numbers(A[keep])[i_kept])
+    q_all = float(_redundancy_numbers(A)[i])                     # the library's .redundancy_numbers[i]
+    q_shifted = float(_redundancy_numbers(A[keep])[i])          # the row of 4020 read before the deletion
+    H_kept = 1 - q
     _, res_y = _run((((5, "4020"), (0.0, 0.05)),))
     caught = (4, "4020") in flagged(res_y.photos, res_y)["relative orientation"]
+    all_rows = (f"that is the redundancy number of 4020 with all {len(names)} rows of model 4 (the library's "
+                f".redundancy_numbers); the task leaves the row of {LEFT_OUT} out first.")
     return {
         "q_4020": Expect(q, rtol=1e-6, mistakes=(
-            Mistake(1 - q, "that is the diagonal of the hat matrix A (A^T A)^-1 A^T; Qvv is I - H."),
+            Mistake(q_all, all_rows),
+            Mistake(H_kept, "that is the diagonal of the hat matrix A (A^T A)^-1 A^T; Qvv is I - H."),
+            Mistake(q_shifted, f"that is the row after 4020's: once the row of {LEFT_OUT} is deleted, the rows "
+                               "below it move up by one."),
         )),
         "dy_catch": Expect(3 * t / np.sqrt(q), rtol=1e-6, mistakes=(
+            Mistake(3 * t / np.sqrt(q_all), all_rows.replace("that is", "that comes from")),
             Mistake(3 * t / q, "(2.13) tests v / sqrt(q): divide 3t by sqrt(q), not by q."),
             Mistake(3 * t * np.sqrt(q), "the blunder's part of the scaled residual is sqrt(q) times the blunder: divide by sqrt(q)."),
         )),
