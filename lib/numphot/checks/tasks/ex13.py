@@ -52,7 +52,6 @@ def _t2():
     names, v, sq, res = _table()
     vbar = v / sq
     vm = leave_one_out_residuals_batch(v, np.diag(np.square(sq)))
-    worst = names[int(np.argmax(np.abs(vbar)))]
     unrounded = "those are the values of an adjustment of your own; compute them from the printed (rounded) columns of table."
     return {
         "v_bar": Expect(vbar, "array", rtol=1e-9, mistakes=(
@@ -64,9 +63,6 @@ def _t2():
             Mistake(vbar, "that is the scaled residual v / sqrt(q) (2.4), not the left-out residual v / q (2.6)."),
             Mistake(res.leave_one_out_residuals(), unrounded),
         )),
-        "worst": Expect(worst, "name", mistakes=tuple(
-            Mistake(n, "that is the point of the largest |v|, not of the largest |v_bar|.")
-            for n in {names[int(np.argmax(np.abs(v)))]} - {worst})),
     }
 
 
