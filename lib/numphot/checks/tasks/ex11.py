@@ -70,8 +70,7 @@ PAIR = (92.0, 92.0, 210.0)
 LENS = {"c3": -2e-9}
 
 
-def _hallert_dbz_dphi():
-    b, d, h = PAIR
+def _hallert_dbz_dphi(b, d, h):
     p = distortion_y_parallaxes(b, d, h, **LENS)
     return (h / (2 * d) * (p["53"] - p["13"]), h / (2 * d * b) * (p["51"] - p["53"] - p["11"] + p["13"]))
 
@@ -98,10 +97,17 @@ def _t4():
     ))}
 
 
+#: Task 5: the pair whose ratio dbz / dphi is asked (b, d, h in mm): a narrower base than PAIR
+NARROW = (83.0, 92.0, 210.0)
+
+
 @register("11.5")
 def _t5():
-    dbz, dphi = _hallert_dbz_dphi()
+    dbz, dphi = _hallert_dbz_dphi(*NARROW)
     ratio = dbz / dphi
+    here = _hallert_dbz_dphi(*PAIR)
     return {"ratio": Expect(ratio, rtol=1e-6, mistakes=(
         Mistake(1 / ratio, "that is dphi / dbz, the ratio upside down."),
+        Mistake(here[0] / here[1], f"that is the ratio of the pair of Task 4 (b = d = {PAIR[0]:g} mm); the task asks for "
+                                   f"the pair with b = {NARROW[0]:g} mm. Which of b and d does your formula hold?"),
     ))}
