@@ -89,17 +89,25 @@ def _t4():
     ))}
 
 
+#: Task 5: the point of layout D moved off the curve y^2 = d^2, to half its y (on its own column)
+MOVED_12_5 = "2020"
+
+
 @register("12.5")
 def _t5():
-    def rho(layout):
+    def rho(layout, moved=None):
         names, xy = molnar(layout, b, d)
+        xy = np.array(xy, float)
+        if moved is not None:
+            xy[names.index(moved), 1] /= 2
         A = normal_case_design_matrix(xy, b, c)
         Q = np.eye(len(names)) - A @ np.linalg.solve(A.T @ A, A.T)
         i, j = names.index("1030"), names.index("2030")
         return float(Q[i, j] / np.sqrt(Q[i, i] * Q[j, j])), float(Q[i, j])
 
-    r, q = rho("C")
+    r, q = rho("D", MOVED_12_5)
     return {"rho_pair": Expect(r, rtol=1e-6, mistakes=(
         Mistake(q, "that is q_ij itself; the correlation divides by sqrt(q_ii q_jj)."),
-        Mistake(rho("D")[0], "that is the pair in layout D; the task asks for layout C."),
+        Mistake(rho("D")[0], f"that is the pair in layout D as it stands; move {MOVED_12_5} to half its y first."),
+        Mistake(rho("C")[0], f"that is the pair in layout C; the task asks for layout D with {MOVED_12_5} moved."),
     ))}
