@@ -4,7 +4,7 @@ import math
 import numpy as np
 
 from numphot.distributions import norm_ppf
-from numphot.experiments import asymptotic_mistake_rates, layout_qvv, table_2_6, table_2_6_intervals, wilson_interval
+from numphot.experiments import layout_qvv, table_2_6, table_2_6_intervals, wilson_interval
 from numphot.significance import baarda_delta0, minimal_detectable_blunder
 from numphot.checks._core import Expect, Mistake, register
 
@@ -46,13 +46,11 @@ def _t3():
     top = np.argmax(np.abs(Q), axis=0)
     blamed = {names[j]: names[i] for j, i in enumerate(top) if i != j}
     top_signed = np.argmax(Q, axis=0)
-    plateau = float(asymptotic_mistake_rates(Q)["max_abs_v"])
     return {
-        "plateau_v": Expect(plateau, rtol=1e-9, mistakes=tuple(
-            Mistake(r, "take the absolute values of the column before looking for its largest entry.")
-            for r in {float(np.mean(top_signed != np.arange(len(names))))} - {plateau})),
         "blamed": Expect(blamed, "mapping", mistakes=(
             Mistake({v: k for k, v in blamed.items()}, "keys and values are swapped: map the blundered point to the point blamed."),
+            Mistake({names[j]: names[i] for j, i in enumerate(top_signed) if i != j},
+                    "take the absolute values of the column before looking for its largest entry."),
         )),
     }
 
