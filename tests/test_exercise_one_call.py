@@ -1,17 +1,25 @@
 """At most one task per exercise that one library call answers, and the reworked tasks refuse that call.
 
-A task is *one-call* when a student gets full marks with one ``numphot`` call per answer, using the
-exercise's own setup: the call's result read off (an entry, an attribute, an argmax, the ratio of two
-of its entries) or times a constant the task gives -- the call a student who wants the answer would
-try. Each exercise may keep one such task; the others ask to derive, build (a propagation, a plane, a
-search), predict or invert a formula, so that the library is a tool, not the answer.
+An answer is *one-call* when a student gets its mark with one ``numphot`` call, using the exercise's own
+setup: the call's result read off (an entry, an attribute, an argmax, the ratio of two of its entries)
+or times a constant the task gives -- the call a student who wants the answer would try. A task is
+one-call when one of its answers is. Each exercise may keep one such task; the others ask to derive,
+build (a propagation, a plane, a search), predict or invert a formula, so that the library is a tool,
+not the answer.
 
-``ONE_CALL`` names, for every task known to remain one-call, the call that answers it; the test runs
-that call and asks the judge, so the table cannot go stale: a task that stops being one-call fails
-here until its row goes. ``REWORKED`` holds, for each task that was one-call and was reworked, the
-call that used to answer it: the judge gives it no mark on any answer it gives. Exercises that still have
-more than one one-call task are listed in ``NOT_YET`` with those tasks; their count test is an
-expected failure (strict: it fails as soon as the exercise is mended, so the entry must go then).
+Every task of every exercise is in exactly one of three tables, so that a one-call task cannot go
+unnoticed:
+
+* ``ONE_CALL`` names, for every task known to remain one-call, the call that answers it; the test runs
+  that call and asks the judge, so the table cannot go stale: a task that stops being one-call fails
+  here until its row goes.
+* ``REWORKED`` holds, for each task that was one-call and was reworked, the call that used to answer
+  it: the judge gives it no mark on any answer it gives.
+* ``NOT_ONE_CALL`` says, for every other task, what the student must do that no single call does.
+
+Exercises that still have more than one one-call task are listed in ``NOT_YET`` with those tasks; their
+count test is an expected failure (strict: it fails as soon as the exercise is mended, so the entry
+must go then).
 """
 from __future__ import annotations
 
@@ -211,6 +219,82 @@ def _c_16_3():
     return {name: row[name] for name in ("precision", "recall", "error_mrad")}
 
 
+def _c_01_1():
+    adjust, A, z = _plane()
+    res = adjust(A, z)
+    return {"sigma0": res.sigma0, "std_x": res.sigma0 * np.sqrt(np.diag(res.Qxx))}
+
+
+def _c_02_3():
+    from numphot.parallax import POINTS6, relative_orientation
+
+    ds = _hallert("C", "Dowdy")
+    ro = relative_orientation(ds.parallaxes(), ds.b, ds.d, ds.h, use=POINTS6)
+    return {"vv": ro.vv, "mu": ro.mu, "v6": np.array([ro.residuals[k] for k in POINTS6])}
+
+
+_CANDIDATES_02 = {"S1": ["11", "13", "31", "51", "53"], "S2": ["11", "12", "13", "31", "33"],
+                  "S3": ["21", "23", "31", "41", "43"]}
+
+
+def _c_02_4():
+    from numphot.parallax import inseparable_elements
+
+    ds = _hallert("C", "Dowdy")
+    return {"usable": [k for k, names in _CANDIDATES_02.items() if not inseparable_elements(names, ds.b, ds.d, ds.h)]}
+
+
+def _c_02_5():
+    from numphot.parallax import inseparable_elements
+
+    ds = _hallert("C", "Dowdy")
+    return {"confused": list(inseparable_elements(_CANDIDATES_02["S2"], ds.b, ds.d, ds.h)[0])}
+
+
+def _c_03_4():
+    from numphot.parallax import POINTS6, POINTS9, weight_numbers
+
+    ds = _hallert("C", "Mahoney")
+    return {f"m{len(P)}": 0.008 * np.sqrt(np.diag(weight_numbers(P, ds.b, ds.d, ds.h))) for P in (POINTS6, POINTS9)}
+
+
+def _c_04_2():
+    from numphot.appendix import symmetry_rms
+    from numphot.parallax import POINTS6, POINTS15, relative_orientation
+
+    cb = _hallert("B", "Mahoney")
+    ro = relative_orientation(cb.parallaxes(), cb.b, cb.d, cb.h, use=POINTS6)
+    rms = symmetry_rms(ro.residuals)
+    return {"v15": np.array([ro.residuals[k] for k in POINTS15]), "largest": max(rms, key=rms.get)}
+
+
+def _c_04_4():
+    from numphot.appendix import distortion_parallaxes
+    from numphot.parallax import POINTS6, POINTS15, relative_orientation
+
+    field = distortion_parallaxes(POINTS15, 90, 90, [1e-7, 1e-11])
+    return {"mu6_dist": relative_orientation(field, 90, 90, 153, use=POINTS6).mu,
+            "mu15_dist": relative_orientation(field, 90, 90, 153).mu}
+
+
+def _c_10_3():
+    from numphot.checks.tasks.ex10 import data
+    from numphot.homogenization import homogenize_strip
+
+    _, weak = data()
+    return {"cond_planes": homogenize_strip(weak, "planes").condition,
+            "cond_hyp": homogenize_strip(weak, "hyperboloids").condition,
+            "cond_hyp_weighted": homogenize_strip(weak, "hyperboloids", sigma_prior=1e-3).condition,
+            "cond_ok": homogenize_strip(weak, "omega-kappa").condition}
+
+
+def _c_15_2():
+    from numphot.pipeline import photo, planted_strip
+
+    _, camera, measurements = planted_strip()
+    return {"torsion_x": photo(measurements[2], camera, t=0.010).fiducials.torsion_x}
+
+
 #: task -> (the call that answers it, a function giving the answers that call gives)
 ONE_CALL = {
     "01.4": ("res.v, res.scaled_residuals, res.leave_one_out_residuals() (the setup hands res over)", _c_01_4),
@@ -228,10 +312,26 @@ ONE_CALL = {
     "13.1": ("experiments.layout_qvv('C'), read at 2050 (the setup hands it over)", _c_13_1),
     "14.4": ("significance.baarda_delta0 and minimal_detectable_blunder", _c_14_4),
     "16.3": ("realpair.detect.detection_table(..., names=('data snooping',)): precision, recall, error_mrad", _c_16_3),
+    # found when every task was classified; their exercises are in NOT_YET until one of two is reworked
+    "01.1": ("adjust(A, data.z).sigma0, and times sqrt(diag(Qxx)) for std_x", _c_01_1),
+    "02.3": ("relative_orientation(p, ..., use=POINTS6): .vv, .mu, .residuals (w is the text's own sum)", _c_02_3),
+    "02.4": ("parallax.inseparable_elements(names, b, d, h) of each candidate", _c_02_4),
+    "02.5": ("parallax.inseparable_elements(S2, b, d, h)[0]", _c_02_5),
+    "03.4": ("mu * sqrt(diag(parallax.weight_numbers(POINTS6 / POINTS9, b, d, h)))", _c_03_4),
+    "04.2": ("relative_orientation(pb, ..., use=POINTS6).residuals and symmetry_rms of them", _c_04_2),
+    "04.4": ("relative_orientation(field, 90, 90, 153, use=POINTS6).mu and that of the fifteen points", _c_04_4),
+    "10.3": ("homogenize_strip(weak, ...).condition of the four variants", _c_10_3),
+    "15.2": ("photo(measurements[2], camera, t=t).fiducials.torsion_x", _c_15_2),
 }
 
 #: exercises that still have more than one one-call task (see the module docstring)
-NOT_YET: dict[str, str] = {}
+NOT_YET: dict[str, str] = {
+    "01": "01.1 (sigma0 of adjust) beside 01.4",
+    "02": "02.3 (.vv, .mu, .residuals), 02.4 and 02.5 (inseparable_elements) beside 02.1",
+    "03": "03.4 (weight_numbers) beside 03.2",
+    "04": "04.2 (.residuals, symmetry_rms) and 04.4 (.mu) beside 04.3",
+    "10": "10.3 (.condition) beside 10.2",
+}
 
 
 # ----------------------------------------------------------------------------- the reworked tasks
@@ -431,6 +531,48 @@ def _r_09_3():
     return {"rms_Y_mZ": float(_ex09().rms[1])}
 
 
+def _r_12_5():
+    from numphot.experiments import layout_qvv
+
+    names, Q = layout_qvv("C")
+    i, j = list(names).index("1030"), list(names).index("2030")
+    return {"rho_pair": Q[i, j] / np.sqrt(Q[i, i] * Q[j, j])}
+
+
+def _r_08_4():
+    names, left, right, c, relative_orientation = _relor()
+    ro = relative_orientation(left, right, c, names=names, method="molnar")
+    Q = np.asarray(ro.adjustment.Qvv, float)
+    return {"q_diag": np.diag(Q), "ratio": Q[:, 0] / Q[0, 0], "rank_Qvv": ro.adjustment.r,
+            "predict_rank": ro.adjustment.r}
+
+
+def _r_11_5():
+    from numphot.distortion_effects import distortion_y_parallaxes
+    from numphot.parallax import POINTS6, relative_orientation
+
+    ro = relative_orientation(distortion_y_parallaxes(92.0, 92.0, 210.0, c3=-2e-9), 92.0, 92.0, 210.0, use=POINTS6)
+    return {"ratio": ro.dbz / ro.dphi}
+
+
+def _r_13_2():
+    from numphot.adjust import adjust
+    from numphot.layouts import molnar, simulate_parallaxes
+
+    _, xy = molnar("C", 90.0, 90.0)
+    res = adjust(*simulate_parallaxes(xy, 90.0, 152.0, sigma=0.01, seed=12, blunder=(3, 0.06))[:2])
+    return {"v_bar": res.scaled_residuals, "v_minus": res.leave_one_out_residuals()}
+
+
+def _r_15_4():
+    from numphot.pipeline import model, photo, planted_strip
+
+    _, camera, ms = planted_strip(blunders={}, reading_blunders={}, fiducial_blunders={})
+    m4 = model([photo(m, camera, t=0.010) for m in ms], camera, t=0.010).models[3]
+    q = m4.orientation.adjustment.redundancy_numbers[list(m4.names).index("4020")]
+    return {"q_4020": q, "dy_catch": 3 * 0.010 / np.sqrt(q)}
+
+
 #: task -> (the call that answered it before the rework, a function giving what that call gives now)
 REWORKED = {
     "01.2": ("adjust(A, z).redundancy_numbers, .r of the ten single readings", _r_01_2),
@@ -464,6 +606,32 @@ REWORKED = {
              _r_15_1),
     "16.1": ("realpair.load.image_coordinates(Lc), image_coordinates(Rc, 'right') of the crops' pixels", _r_16_1),
     "16.2": ("truth.counts()['x_only'] / ['mismatches']: the library's 2 px instead of three robust sigmas", _r_16_2),
+    "08.4": ("ro.adjustment.Qvv, its diagonal, .r and ro.v / ro.v[0]: the six single readings, not a read twice",
+             _r_08_4),
+    "11.5": ("relative_orientation(p, 92, 92, 210, use=POINTS6): .dbz / .dphi of the pair of Task 4", _r_11_5),
+    "13.2": ("an adjustment of the setup's own simulation: .scaled_residuals, .leave_one_out_residuals()", _r_13_2),
+    "15.4": ("res_0.models[3].orientation.adjustment.redundancy_numbers at 4020: all fifteen rows, 4010 kept",
+             _r_15_4),
+    "12.5": ("experiments.layout_qvv('C') (or 'D'): rho = q_ij / sqrt(q_ii q_jj) of 1030, 2030 in a printed layout",
+             _r_12_5),
+}
+
+#: task -> what the student must do that no single call does (every task not in ONE_CALL or REWORKED)
+NOT_ONE_CALL = {
+    "03.5": "two propagations (seven and six points) compared element by element",
+    "03.6": "design parallaxes whose two readings of (8) differ by a factor stated in advance",
+    "05.5": "a variance share from the squared entries of two error matrices",
+    "06.2": "sum (32) from the nine-point Qxx, which the accumulation functions do not take",
+    "06.4": "a search over the number of models",
+    "06.6": "two propagations (with and without correlation) compared for every strip length",
+    "07.3": "x''_0 again with y' of point a moved (x0_gain keeps y''_0 of the unmoved data); (1.14) gives zero",
+    "08.3": "the gap m (y' - y''_0) that model_coordinates does not return, and px0 = x' - x''_0; X_model not asked",
+    "12.3": "a search over six candidate eighth points",
+    "13.4": "a loop over the columns of Qvv, ties within 0.1 % counted as wrong",
+    "14.2": "the normal approximation of the interval solved for n",
+    "14.3": "a loop over the columns of Qvv for the points blamed; the plateau (asymptotic_mistake_rates) not asked",
+    "14.5": "a search for the size from which the Wilson bound stays below 5 %",
+    "15.3": "a blunder planted and the strip processed a second time",
 }
 
 
@@ -475,8 +643,9 @@ def _exercises():
 def test_the_call_named_for_a_one_call_task_answers_it(task):
     call, answers = ONE_CALL[task]
     got = answers()
-    assert set(got) == set(_expected_values(task)), f"{task}: the table names other answers than the task's"
-    wrong = [(name, msg) for name, msg in verdicts(task, got) if msg]
+    # the answers the call gives; the task's others (a prediction, a name it spells out) are left out of its row
+    assert got and set(got) <= set(_expected_values(task)), f"{task}: the table names other answers than the task's"
+    wrong = [(name, msg) for name, msg in verdicts(task, got) if msg and name in got]
     assert not wrong, f"{task} is no longer answered by {call}: {wrong}; remove its row from ONE_CALL"
 
 
@@ -501,3 +670,19 @@ def test_the_old_shortcut_of_a_reworked_task_gets_no_mark(task):
 def test_the_tables_do_not_overlap():
     assert not set(ONE_CALL) & set(REWORKED)
     assert set(NOT_YET) <= set(_exercises())
+
+
+TABLES = {"ONE_CALL": ONE_CALL, "REWORKED": REWORKED, "NOT_ONE_CALL": NOT_ONE_CALL}
+
+
+@pytest.mark.parametrize("task", task_ids())
+def test_every_task_is_classified_once(task):
+    found = [name for name, table in TABLES.items() if task in table]
+    assert found, f"task {task} is in none of ONE_CALL, REWORKED, NOT_ONE_CALL: run its obvious call and list it"
+    assert len(found) == 1, f"task {task} is in {' and '.join(found)}; it belongs in one of them"
+
+
+def test_the_tables_name_only_tasks_that_exist():
+    unknown = sorted(set().union(*TABLES.values()) - set(task_ids()))
+    assert not unknown, f"no such task: {', '.join(unknown)}"
+    assert all(isinstance(why, str) and why.strip() for why in NOT_ONE_CALL.values())
