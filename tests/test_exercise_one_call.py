@@ -251,13 +251,6 @@ def _c_02_5():
     return {"confused": list(inseparable_elements(_CANDIDATES_02["S2"], ds.b, ds.d, ds.h)[0])}
 
 
-def _c_03_4():
-    from numphot.parallax import POINTS6, POINTS9, weight_numbers
-
-    ds = _hallert("C", "Mahoney")
-    return {f"m{len(P)}": 0.008 * np.sqrt(np.diag(weight_numbers(P, ds.b, ds.d, ds.h))) for P in (POINTS6, POINTS9)}
-
-
 def _c_04_2():
     from numphot.appendix import symmetry_rms
     from numphot.parallax import POINTS6, POINTS15, relative_orientation
@@ -317,7 +310,6 @@ ONE_CALL = {
     "02.3": ("relative_orientation(p, ..., use=POINTS6): .vv, .mu, .residuals (w is the text's own sum)", _c_02_3),
     "02.4": ("parallax.inseparable_elements(names, b, d, h) of each candidate", _c_02_4),
     "02.5": ("parallax.inseparable_elements(S2, b, d, h)[0]", _c_02_5),
-    "03.4": ("mu * sqrt(diag(parallax.weight_numbers(POINTS6 / POINTS9, b, d, h)))", _c_03_4),
     "04.2": ("relative_orientation(pb, ..., use=POINTS6).residuals and symmetry_rms of them", _c_04_2),
     "04.4": ("relative_orientation(field, 90, 90, 153, use=POINTS6).mu and that of the fifteen points", _c_04_4),
     "10.3": ("homogenize_strip(weak, ...).condition of the four variants", _c_10_3),
@@ -328,7 +320,6 @@ ONE_CALL = {
 NOT_YET: dict[str, str] = {
     "01": "01.1 (sigma0 of adjust) beside 01.4",
     "02": "02.3 (.vv, .mu, .residuals), 02.4 and 02.5 (inseparable_elements) beside 02.1",
-    "03": "03.4 (weight_numbers) beside 03.2",
     "04": "04.2 (.residuals, symmetry_rms) and 04.4 (.mu) beside 04.3",
     "10": "10.3 (.condition) beside 10.2",
 }
@@ -531,6 +522,13 @@ def _r_09_3():
     return {"rms_Y_mZ": float(_ex09().rms[1])}
 
 
+def _r_03_4():
+    from numphot.parallax import POINTS9, weight_numbers
+
+    ds = _hallert("C", "Mahoney")
+    return {"m9_twice": 0.008 * np.sqrt(np.diag(weight_numbers(POINTS9, ds.b, ds.d, ds.h)))}
+
+
 def _r_12_5():
     from numphot.experiments import layout_qvv
 
@@ -612,6 +610,7 @@ REWORKED = {
     "13.2": ("an adjustment of the setup's own simulation: .scaled_residuals, .leave_one_out_residuals()", _r_13_2),
     "15.4": ("res_0.models[3].orientation.adjustment.redundancy_numbers at 4020: all fifteen rows, 4010 kept",
              _r_15_4),
+    "03.4": ("mu * sqrt(diag(parallax.weight_numbers(POINTS6 / POINTS9, b, d, h))): equal weights", _r_03_4),
     "12.5": ("experiments.layout_qvv('C') (or 'D'): rho = q_ij / sqrt(q_ii q_jj) of 1030, 2030 in a printed layout",
              _r_12_5),
 }

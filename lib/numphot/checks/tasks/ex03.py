@@ -74,19 +74,27 @@ def _t3():
     }
 
 
+#: Task 4: the points read twice, whose means enter the nine-point adjustment with weight 2
+READ_TWICE = ("12", "32", "52")
+
+
 @register("03.4")
 def _t4():
     ds, p, _ = data()
     mu = 0.008
-    out = {}
-    for key, pts in (("m6", POINTS6), ("m9", POINTS9)):
-        A = design_matrix(pts, ds.b, ds.d, ds.h)
-        Q = np.linalg.inv(A.T @ A)
-        out[key] = Expect(mu * np.sqrt(np.diag(Q)), "array", rtol=1e-9, mistakes=(
-            Mistake(mu * np.diag(Q), "take the square root of the weight numbers: m = mu sqrt(Q_ii)."),
-            Mistake(mu * np.sqrt(np.diag(A.T @ A)), "that is the diagonal of the normal-equation matrix A^T A; the weight numbers are those of its inverse."),
-        ))
-    return out
+    A = design_matrix(POINTS9, ds.b, ds.d, ds.h)
+    P = np.array([2.0 if k in READ_TWICE else 1.0 for k in POINTS9])
+    Q = np.linalg.inv(A.T @ (P[:, None] * A))
+    Q1 = np.linalg.inv(A.T @ A)                         # parallax.weight_numbers(POINTS9, ...): equal weights
+    Q_half = np.linalg.inv(A.T @ (A / P[:, None]))
+    return {"m9_twice": Expect(mu * np.sqrt(np.diag(Q)), "array", rtol=1e-9, mistakes=(
+        Mistake(mu * np.sqrt(np.diag(Q1)), "that is m9 with equal weights (parallax.weight_numbers); the means of the "
+                                           "middle column enter with weight 2."),
+        Mistake(mu * np.sqrt(np.diag(Q_half)), "a mean of two readings has half the variance, so weight 2, not 1/2."),
+        Mistake(mu * np.diag(Q), "take the square root of the weight numbers: m = mu sqrt(Q_ii)."),
+        Mistake(mu * np.sqrt(np.diag(A.T @ (P[:, None] * A))),
+                "that is the diagonal of the normal-equation matrix A^T P A; the weight numbers are those of its inverse."),
+    ))}
 
 
 def _standard_errors(points, ds, mu=0.008):
