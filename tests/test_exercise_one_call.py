@@ -261,15 +261,6 @@ def _c_04_2():
     return {"v15": np.array([ro.residuals[k] for k in POINTS15]), "largest": max(rms, key=rms.get)}
 
 
-def _c_04_4():
-    from numphot.appendix import distortion_parallaxes
-    from numphot.parallax import POINTS6, POINTS15, relative_orientation
-
-    field = distortion_parallaxes(POINTS15, 90, 90, [1e-7, 1e-11])
-    return {"mu6_dist": relative_orientation(field, 90, 90, 153, use=POINTS6).mu,
-            "mu15_dist": relative_orientation(field, 90, 90, 153).mu}
-
-
 def _c_10_3():
     from numphot.checks.tasks.ex10 import data
     from numphot.homogenization import homogenize_strip
@@ -311,7 +302,6 @@ ONE_CALL = {
     "02.4": ("parallax.inseparable_elements(names, b, d, h) of each candidate", _c_02_4),
     "02.5": ("parallax.inseparable_elements(S2, b, d, h)[0]", _c_02_5),
     "04.2": ("relative_orientation(pb, ..., use=POINTS6).residuals and symmetry_rms of them", _c_04_2),
-    "04.4": ("relative_orientation(field, 90, 90, 153, use=POINTS6).mu and that of the fifteen points", _c_04_4),
     "10.3": ("homogenize_strip(weak, ...).condition of the four variants", _c_10_3),
     "15.2": ("photo(measurements[2], camera, t=t).fiducials.torsion_x", _c_15_2),
 }
@@ -320,7 +310,7 @@ ONE_CALL = {
 NOT_YET: dict[str, str] = {
     "01": "01.1 (sigma0 of adjust) beside 01.4",
     "02": "02.3 (.vv, .mu, .residuals), 02.4 and 02.5 (inseparable_elements) beside 02.1",
-    "04": "04.2 (.residuals, symmetry_rms) and 04.4 (.mu) beside 04.3",
+    "04": "04.2 (.residuals, symmetry_rms) beside 04.3",
     "10": "10.3 (.condition) beside 10.2",
 }
 
@@ -619,6 +609,7 @@ REWORKED = {
 NOT_ONE_CALL = {
     "03.5": "two propagations (seven and six points) compared element by element",
     "03.6": "design parallaxes whose two readings of (8) differ by a factor stated in advance",
+    "04.4": "k2_max from mu15 in proportion to k2 (the r^3 part leaves none); the .mu of each run no longer asked",
     "05.5": "a variance share from the squared entries of two error matrices",
     "06.2": "sum (32) from the nine-point Qxx, which the accumulation functions do not take",
     "06.4": "a search over the number of models",

@@ -90,17 +90,25 @@ def _t3():
     }
 
 
+#: Task 4: the largest standard error (mm) the fifteen points may show, mu15 <= MU15_MAX, and the lens's k1
+MU15_MAX = 0.003
+K1 = 1e-7
+
+
 @register("04.4")
 def _t4():
-    field = distortion_parallaxes(POINTS15, 90, 90, [1e-7, 1e-11])
+    field = distortion_parallaxes(POINTS15, 90, 90, [K1, 1e-11])
     mu6 = relative_orientation(field, 90, 90, 153, use=POINTS6).mu
-    mu15 = relative_orientation(field, 90, 90, 153).mu
-    only_r5 = relative_orientation(distortion_parallaxes(POINTS15, 90, 90, [1e-7, 0.0]), 90, 90, 153).mu
+    # mu is the norm of a linear function of the field, the field is linear in (k1, k2), and (as the run shows)
+    # the orientation takes up the r^3 part whole: mu15 is |k2| times that of k2 = 1
+    per_k2 = relative_orientation(distortion_parallaxes(POINTS15, 90, 90, [K1, 1e-11]), 90, 90, 153).mu / 1e-11
+    k2_max = MU15_MAX / per_k2
     return {
         "predict_mu6_zero": Expect(bool(abs(mu6) < 1e-12), "bool",
                                    hint="Look at the symmetry of a radial distortion field on the six points."),
-        "mu6_dist": Expect(mu6, atol=1e-12),
-        "mu15_dist": Expect(mu15, rtol=1e-9, mistakes=(
-            Mistake(only_r5, "that is the field of the r^3 term alone; use k = [1e-7, 1e-11]."),
+        "k2_max": Expect(k2_max, rtol=1e-6, mistakes=(
+            Mistake(per_k2 / MU15_MAX, "that is the ratio upside down: mu15 grows in proportion to k2."),
+            Mistake(np.sqrt(k2_max * 1e-11), "mu15 is proportional to k2 itself, not to its square root."),
+            Mistake(-k2_max, "a negative k2 gives the same mu15; the task asks for the largest k2."),
         )),
     }
