@@ -261,17 +261,6 @@ def _c_04_2():
     return {"v15": np.array([ro.residuals[k] for k in POINTS15]), "largest": max(rms, key=rms.get)}
 
 
-def _c_10_3():
-    from numphot.checks.tasks.ex10 import data
-    from numphot.homogenization import homogenize_strip
-
-    _, weak = data()
-    return {"cond_planes": homogenize_strip(weak, "planes").condition,
-            "cond_hyp": homogenize_strip(weak, "hyperboloids").condition,
-            "cond_hyp_weighted": homogenize_strip(weak, "hyperboloids", sigma_prior=1e-3).condition,
-            "cond_ok": homogenize_strip(weak, "omega-kappa").condition}
-
-
 def _c_15_2():
     from numphot.pipeline import photo, planted_strip
 
@@ -302,7 +291,6 @@ ONE_CALL = {
     "02.4": ("parallax.inseparable_elements(names, b, d, h) of each candidate", _c_02_4),
     "02.5": ("parallax.inseparable_elements(S2, b, d, h)[0]", _c_02_5),
     "04.2": ("relative_orientation(pb, ..., use=POINTS6).residuals and symmetry_rms of them", _c_04_2),
-    "10.3": ("homogenize_strip(weak, ...).condition of the four variants", _c_10_3),
     "15.2": ("photo(measurements[2], camera, t=t).fiducials.torsion_x", _c_15_2),
 }
 
@@ -311,7 +299,6 @@ NOT_YET: dict[str, str] = {
     "01": "01.1 (sigma0 of adjust) beside 01.4",
     "02": "02.3 (.vv, .mu, .residuals), 02.4 and 02.5 (inseparable_elements) beside 02.1",
     "04": "04.2 (.residuals, symmetry_rms) beside 04.3",
-    "10": "10.3 (.condition) beside 10.2",
 }
 
 
@@ -616,6 +603,7 @@ NOT_ONE_CALL = {
     "06.6": "two propagations (with and without correlation) compared for every strip length",
     "07.3": "x''_0 again with y' of point a moved (x0_gain keeps y''_0 of the unmoved data); (1.14) gives zero",
     "08.3": "the gap m (y' - y''_0) that model_coordinates does not return, and px0 = x' - x''_0; X_model not asked",
+    "10.3": "a search for the sigma_prior that matches omega-kappa's condition; the four .condition not asked",
     "12.3": "a search over six candidate eighth points",
     "13.4": "a loop over the columns of Qvv, ties within 0.1 % counted as wrong",
     "14.2": "the normal approximation of the interval solved for n",

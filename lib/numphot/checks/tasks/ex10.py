@@ -53,18 +53,35 @@ def _t2():
     return out
 
 
+#: Task 3: the weight of the hyperboloids' unknowns the chapter's text proposes (sigma_prior)
+SIGMA_PRIOR = 1e-3
+
+
+def _sigma_prior_at(weak, target, lo=1e-6, hi=1e-1, steps=30):
+    """The sigma_prior at which the weighted hyperboloids' condition number is ``target`` (bisection in log)."""
+    def cond(s):
+        return homogenize_strip(weak, "hyperboloids", sigma_prior=s).condition
+    assert cond(lo) < target < cond(hi)
+    for _ in range(steps):
+        mid = np.sqrt(lo * hi)
+        lo, hi = (mid, hi) if cond(mid) < target else (lo, mid)
+    return float(np.sqrt(lo * hi))
+
+
 @register("10.3")
 def _t3():
     _, weak = data()
-    cp = homogenize_strip(weak, "planes").condition
-    ch = homogenize_strip(weak, "hyperboloids").condition
-    cw = homogenize_strip(weak, "hyperboloids", sigma_prior=1e-3).condition
+    cw = homogenize_strip(weak, "hyperboloids", sigma_prior=SIGMA_PRIOR).condition
     cok = homogenize_strip(weak, "omega-kappa").condition
+    cp = homogenize_strip(weak, "planes").condition
+    s_eq = _sigma_prior_at(weak, cok)
     return {
         "predict_weighted_better": Expect(bool(cw < cok), "bool",
-                                          hint="Compare cond_hyp_weighted with cond_ok once you have them, and think about why."),
-        "cond_planes": Expect(cp, rtol=1e-6),
-        "cond_hyp": Expect(ch, rtol=1e-6),
-        "cond_hyp_weighted": Expect(cw, rtol=1e-6),
-        "cond_ok": Expect(cok, rtol=1e-6),
+                                          hint="Compare the condition numbers of the weighted hyperboloids and of "
+                                               "omega-kappa once you have them, and think about why."),
+        "sigma_prior_eq": Expect(s_eq, rtol=1e-2, mistakes=(
+            Mistake(SIGMA_PRIOR, "that is the sigma_prior of the first run; the task asks where the condition number "
+                                 "comes down to that of omega-kappa."),
+            Mistake(_sigma_prior_at(weak, cp), "that sigma_prior matches the planes; the task compares with omega-kappa."),
+        )),
     }
