@@ -251,16 +251,6 @@ def _c_02_5():
     return {"confused": list(inseparable_elements(_CANDIDATES_02["S2"], ds.b, ds.d, ds.h)[0])}
 
 
-def _c_04_2():
-    from numphot.appendix import symmetry_rms
-    from numphot.parallax import POINTS6, POINTS15, relative_orientation
-
-    cb = _hallert("B", "Mahoney")
-    ro = relative_orientation(cb.parallaxes(), cb.b, cb.d, cb.h, use=POINTS6)
-    rms = symmetry_rms(ro.residuals)
-    return {"v15": np.array([ro.residuals[k] for k in POINTS15]), "largest": max(rms, key=rms.get)}
-
-
 def _c_15_2():
     from numphot.pipeline import photo, planted_strip
 
@@ -290,7 +280,6 @@ ONE_CALL = {
     "02.3": ("relative_orientation(p, ..., use=POINTS6): .vv, .mu, .residuals (w is the text's own sum)", _c_02_3),
     "02.4": ("parallax.inseparable_elements(names, b, d, h) of each candidate", _c_02_4),
     "02.5": ("parallax.inseparable_elements(S2, b, d, h)[0]", _c_02_5),
-    "04.2": ("relative_orientation(pb, ..., use=POINTS6).residuals and symmetry_rms of them", _c_04_2),
     "15.2": ("photo(measurements[2], camera, t=t).fiducials.torsion_x", _c_15_2),
 }
 
@@ -298,7 +287,6 @@ ONE_CALL = {
 NOT_YET: dict[str, str] = {
     "01": "01.1 (sigma0 of adjust) beside 01.4",
     "02": "02.3 (.vv, .mu, .residuals), 02.4 and 02.5 (inseparable_elements) beside 02.1",
-    "04": "04.2 (.residuals, symmetry_rms) beside 04.3",
 }
 
 
@@ -506,6 +494,14 @@ def _r_03_4():
     return {"m9_twice": 0.008 * np.sqrt(np.diag(weight_numbers(POINTS9, ds.b, ds.d, ds.h)))}
 
 
+def _r_04_2():
+    from numphot.parallax import POINTS6, POINTS15, relative_orientation
+
+    cb = _hallert("B", "Mahoney")
+    ro = relative_orientation(cb.parallaxes(), cb.b, cb.d, cb.h, use=POINTS6)
+    return {"v15": np.array([ro.residuals[k] for k in POINTS15])}
+
+
 def _r_12_5():
     from numphot.experiments import layout_qvv
 
@@ -588,6 +584,8 @@ REWORKED = {
     "15.4": ("res_0.models[3].orientation.adjustment.redundancy_numbers at 4020: all fifteen rows, 4010 kept",
              _r_15_4),
     "03.4": ("mu * sqrt(diag(parallax.weight_numbers(POINTS6 / POINTS9, b, d, h))): equal weights", _r_03_4),
+    "04.2": ("relative_orientation(pb, ..., use=POINTS6).residuals: equal weights, not 51 at the weight 1/4",
+             _r_04_2),
     "12.5": ("experiments.layout_qvv('C') (or 'D'): rho = q_ij / sqrt(q_ii q_jj) of 1030, 2030 in a printed layout",
              _r_12_5),
 }

@@ -6,7 +6,7 @@ import numpy as np
 from numphot.checks._core import Expect, Mistake, register
 from numphot.data import hallert_dataset
 from numphot.parallax import ELEMENTS, POINTS6, POINTS15, design_matrix, relative_orientation
-from numphot.appendix import distortion_parallaxes, smallest_parallax_change, symmetry_rms
+from numphot.appendix import distortion_parallaxes, smallest_parallax_change
 
 
 @cache
@@ -63,16 +63,32 @@ def _t1():
     }
 
 
+#: Task 2: Mahoney doubts his reading of point 51 of camera B (its standard error twice the others'),
+#: so 51 carries the weight 1/4 in the six-point solution, every other point the weight 1
+DOUBTFUL = ("51", 0.25)
+
+
 @register("04.2")
 def _t2():
     _, cb = data()
-    ro = relative_orientation(cb.parallaxes(), cb.b, cb.d, cb.h, use=POINTS6)
-    v15 = np.array([ro.residuals[k] for k in POINTS15])
-    rms = symmetry_rms(ro.residuals)
-    order = sorted(rms, key=rms.get)
+    b, d, h = cb.b, cb.d, cb.h
+    pb = cb.parallaxes()
+    P6 = np.array([DOUBTFUL[1] if k == DOUBTFUL[0] else 1.0 for k in POINTS6])
+    A6, l6 = design_matrix(POINTS6, b, d, h), np.array([pb[k] for k in POINTS6])
+    x6 = np.linalg.solve(A6.T @ (P6[:, None] * A6), A6.T @ (P6 * l6))
+    l15 = np.array([pb[k] for k in POINTS15])
+    v15 = design_matrix(POINTS15, b, d, h) @ x6 - l15
+    ro = relative_orientation(pb, b, d, h, use=POINTS6)
+    equal = np.array([ro.residuals[k] for k in POINTS15])
+    inverse = np.linalg.solve(A6.T @ (A6 / P6[:, None]), A6.T @ (l6 / P6))
     return {
-        "v15": Expect(v15, "array", rtol=1e-8, atol=1e-12),
-        "largest": Expect(order[-1], "name", mistakes=(Mistake(order[0], "that is the class with the smallest rms."),)),
+        "v15": Expect(v15, "array", rtol=1e-8, atol=1e-12, mistakes=(
+            Mistake(equal, "those are the residuals of the equal-weight six-point solution (relative_orientation's "
+                           ".residuals); point 51 carries the weight 1/4."),
+            Mistake(-v15, "mind the sign: v = A x - p."),
+            Mistake(design_matrix(POINTS15, b, d, h) @ inverse - l15,
+                    "the weight multiplies the rows of 51 in A^T P A and A^T P p; you divided by it."),
+        )),
     }
 
 
