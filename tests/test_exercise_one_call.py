@@ -84,14 +84,6 @@ def _c_01_4():
             "i_loo": int(np.nanargmax(np.abs(res.leave_one_out_residuals())))}
 
 
-def _c_02_1():
-    from numphot.parallax import POINTS6, design_matrix, relative_orientation
-
-    ds = _hallert("C", "Dowdy")
-    adj = relative_orientation(ds.parallaxes(), ds.b, ds.d, ds.h, use=POINTS6).adjustment
-    return {"row51": design_matrix(["51"], ds.b, ds.d, ds.h)[0], "rank6": adj.u, "r6": adj.r}
-
-
 def _c_03_2():
     from numphot.parallax import POINTS6, weight_numbers
 
@@ -225,14 +217,6 @@ def _c_01_1():
     return {"sigma0": res.sigma0, "std_x": res.sigma0 * np.sqrt(np.diag(res.Qxx))}
 
 
-def _c_02_3():
-    from numphot.parallax import POINTS6, relative_orientation
-
-    ds = _hallert("C", "Dowdy")
-    ro = relative_orientation(ds.parallaxes(), ds.b, ds.d, ds.h, use=POINTS6)
-    return {"vv": ro.vv, "mu": ro.mu, "v6": np.array([ro.residuals[k] for k in POINTS6])}
-
-
 _CANDIDATES_02 = {"S1": ["11", "13", "31", "51", "53"], "S2": ["11", "12", "13", "31", "33"],
                   "S3": ["21", "23", "31", "41", "43"]}
 
@@ -242,13 +226,6 @@ def _c_02_4():
 
     ds = _hallert("C", "Dowdy")
     return {"usable": [k for k, names in _CANDIDATES_02.items() if not inseparable_elements(names, ds.b, ds.d, ds.h)]}
-
-
-def _c_02_5():
-    from numphot.parallax import inseparable_elements
-
-    ds = _hallert("C", "Dowdy")
-    return {"confused": list(inseparable_elements(_CANDIDATES_02["S2"], ds.b, ds.d, ds.h)[0])}
 
 
 def _c_15_2():
@@ -261,7 +238,6 @@ def _c_15_2():
 #: task -> (the call that answers it, a function giving the answers that call gives)
 ONE_CALL = {
     "01.4": ("res.v, res.scaled_residuals, res.leave_one_out_residuals() (the setup hands res over)", _c_01_4),
-    "02.1": ("parallax.design_matrix(['51'], b, d, h) and the six-point adjustment's u, r", _c_02_1),
     "03.2": ("parallax.weight_numbers(POINTS6, b, d, h)", _c_03_2),
     "04.3": ("appendix.smallest_parallax_change(...).max_change", _c_04_3),
     "05.3": ("corrections.standard_error_h(x, y, b, d, h, mu)", _c_05_3),
@@ -277,16 +253,13 @@ ONE_CALL = {
     "16.3": ("realpair.detect.detection_table(..., names=('data snooping',)): precision, recall, error_mrad", _c_16_3),
     # found when every task was classified; their exercises are in NOT_YET until one of two is reworked
     "01.1": ("adjust(A, data.z).sigma0, and times sqrt(diag(Qxx)) for std_x", _c_01_1),
-    "02.3": ("relative_orientation(p, ..., use=POINTS6): .vv, .mu, .residuals (w is the text's own sum)", _c_02_3),
     "02.4": ("parallax.inseparable_elements(names, b, d, h) of each candidate", _c_02_4),
-    "02.5": ("parallax.inseparable_elements(S2, b, d, h)[0]", _c_02_5),
     "15.2": ("photo(measurements[2], camera, t=t).fiducials.torsion_x", _c_15_2),
 }
 
 #: exercises that still have more than one one-call task (see the module docstring)
 NOT_YET: dict[str, str] = {
     "01": "01.1 (sigma0 of adjust) beside 01.4",
-    "02": "02.3 (.vv, .mu, .residuals), 02.4 and 02.5 (inseparable_elements) beside 02.1",
 }
 
 
@@ -502,6 +475,32 @@ def _r_04_2():
     return {"v15": np.array([ro.residuals[k] for k in POINTS15])}
 
 
+def _r_02_1():
+    from numphot.parallax import POINTS6, design_matrix, relative_orientation
+
+    ds = _hallert("C", "Dowdy")
+    ro = relative_orientation(ds.parallaxes(), ds.b, ds.d, ds.h, use=POINTS6)
+    square = ["41", "42", "51", "52"]          # Q has no name: its named neighbours, averaged
+    return {"row_q": design_matrix(square, ds.b, ds.d, ds.h).mean(axis=0),
+            "p_q": float(np.mean([ro.residuals[k] + ds.parallaxes()[k] for k in square]))}
+
+
+def _r_02_3():
+    from numphot.parallax import POINTS6, relative_orientation
+
+    ds = _hallert("C", "Dowdy")
+    ro = relative_orientation(ds.parallaxes(), ds.b, ds.d, ds.h, use=POINTS6)
+    return {"dp33_range": np.array([-ro.mu, ro.mu])}
+
+
+def _r_02_5():
+    from numphot.parallax import inseparable_elements
+
+    ds = _hallert("C", "Dowdy")
+    names = inseparable_elements(_CANDIDATES_02["S2"], ds.b, ds.d, ds.h)[0]      # names only, no amounts
+    return {"combo": np.ones(len(names) - 1)}
+
+
 def _r_12_5():
     from numphot.experiments import layout_qvv
 
@@ -586,6 +585,11 @@ REWORKED = {
     "03.4": ("mu * sqrt(diag(parallax.weight_numbers(POINTS6 / POINTS9, b, d, h))): equal weights", _r_03_4),
     "04.2": ("relative_orientation(pb, ..., use=POINTS6).residuals: equal weights, not 51 at the weight 1/4",
              _r_04_2),
+    "02.1": ("parallax.design_matrix of Q's named neighbours 41, 42, 51, 52 and the solution there, averaged",
+             _r_02_1),
+    "02.3": ("relative_orientation(p, ..., use=POINTS6).mu: the library gives mu, not the reading that keeps it "
+             "within 0.010 mm", _r_02_3),
+    "02.5": ("parallax.inseparable_elements(S2, b, d, h)[0]: the names of the elements, not their amounts", _r_02_5),
     "12.5": ("experiments.layout_qvv('C') (or 'D'): rho = q_ij / sqrt(q_ii q_jj) of 1030, 2030 in a printed layout",
              _r_12_5),
 }

@@ -21,23 +21,38 @@ def data():
     return ds, p, relative_orientation(p, ds.b, ds.d, ds.h, use=POINTS6)
 
 
+#: Task 1: a point Q that is not one of Hallert's fifteen: the centre of the square 41, 42, 52, 51, a quarter
+#: of the base from column 1 and halfway between rows 4 and 5; (x, y) as fractions of (b, d)
+Q_POINT = (0.25, -0.75)
+#: the named points around Q
+Q_SQUARE = ("41", "42", "51", "52")
+
+
+def _row(x, y, b, h):
+    """The y-parallax coefficients of a point at (x, y) for (dby, dbz, dkappa, dphi, domega), Hallert (1)."""
+    return np.array([-1.0, -y / h, b - x, -(b - x) * y / h, h * (1 + y**2 / h**2)])
+
+
 @register("02.1")
 def _t1():
     ds, p, ro = data()
     b, d, h = ds.b, ds.d, ds.h
-    row = design_matrix(["51"], b, d, h)[0]
-    A6 = design_matrix(POINTS6, b, d, h)
-    rank = int(np.linalg.matrix_rank(A6))
+    fx, fy = Q_POINT
+    row = _row(fx * b, fy * d, b, h)
+    square = design_matrix(list(Q_SQUARE), b, d, h)
+    mean_row = "the mean of the rows of 41, 42, 51, 52; the domega coefficient h (1 + y^2/h^2) is not linear in y."
     return {
-        "row51": Expect(row, "array", rtol=1e-9, atol=1e-12, mistakes=(
-            Mistake(design_matrix(["53"], b, d, h)[0], "that is the row of point 53: the first digit is the row, the second the column (x = 0 in column 1)."),
-            Mistake(design_matrix(["11"], b, d, h)[0], "that is the row of point 11: row 5 lies at y = -d."),
-            Mistake(design_matrix(["13"], b, d, h)[0], "that is the row of point 13: x and y are both wrong."),
+        "row_q": Expect(row, "array", rtol=1e-9, atol=1e-12, mistakes=(
+            Mistake(square.mean(axis=0), "that is " + mean_row),
+            Mistake(_row(fx * b, -fy * d, b, h), "y has the wrong sign: row 1 lies at y = +d, row 5 at y = -d."),
+            Mistake(_row((1 - fx) * b, fy * d, b, h), "x is measured from column 1 (x = 0), not from column 3."),
+            Mistake(_row(fy * d, fx * b, b, h), "x and y are swapped."),
         )),
-        "rank6": Expect(rank, "int", mistakes=(Mistake(A6.shape[0], "the rank cannot exceed the number of columns (five elements)."),)),
-        "r6": Expect(int(ro.adjustment.r), "int", mistakes=(
-            Mistake(A6.shape[0], "that is n; the redundancy is r = n - rank."),
-            Mistake(rank, "that is the rank (the number of unknowns); the redundancy is r = n - rank."),
+        "p_q": Expect(float(row @ ro.x), rtol=1e-6, atol=1e-9, unit="mm", mistakes=(
+            Mistake(float(np.mean([p[k] for k in Q_SQUARE])),
+                    "that is the mean of the measured parallaxes around Q; the task asks what the six-point solution gives at Q."),
+            Mistake(float(square.mean(axis=0) @ ro.x), "that is the solution's parallax with " + mean_row),
+            Mistake(float(-(row @ ro.x)), "mind the sign: with v = A x - p the solution's parallax is A x."),
         )),
     }
 
@@ -65,24 +80,29 @@ def _t2():
     }
 
 
+#: Task 3: the standard error of one y-parallax that the six points may show at most (mm), and the point
+#: whose reading is in doubt
+MU_MAX, DOUBT = 0.010, "33"
+
+
 @register("02.3")
 def _t3():
     ds, p, ro = data()
     w = float(PATTERN @ np.array([p[k] for k in POINTS6]))
-    vv = w**2 / 12
-    v6 = np.array([ro.residuals[k] for k in POINTS6])
+    n_k = float(PATTERN[POINTS6.index(DOUBT)])
+    # (6), (7): mu = |w| / sqrt(12); a change dp of the doubtful reading moves w by n_k dp
+    w_max = MU_MAX * np.sqrt(float(PATTERN @ PATTERN))
+    span = np.sort([(-w_max - w) / n_k, (w_max - w) / n_k])
     return {
         "w": Expect(w, rtol=1e-9, atol=1e-12),
-        "vv": Expect(ro.vv, rtol=1e-9, mistakes=(
-            Mistake(w**2, "Hallert (6) divides the squared misclosure by 12."),
-            Mistake(w**2 / 6, "Hallert (6) divides by 12 = [nn], the square sum of the pattern (1, -1, -2, 2, 1, -1)."),
-        )),
-        "mu": Expect(np.sqrt(vv), rtol=1e-9, mistakes=(
-            Mistake(np.sqrt(vv / 6), "you divided [vv] by n = 6; (7) divides by the redundancy r = 1."),
-            Mistake(np.sqrt(vv / 5), "you divided [vv] by the number of unknowns; (7) divides by the redundancy r = 1."),
-        )),
-        "v6": Expect(v6, "array", rtol=1e-9, atol=1e-12, mistakes=(
-            Mistake(-w / 6 * PATTERN, "the residuals are w/12 times the pattern, not w/6."),
+        "dp33_range": Expect(span, "array", rtol=1e-6, atol=1e-9, mistakes=(
+            Mistake(np.sort([-w_max - w, w_max - w]), f"p{DOUBT} enters the misclosure with the factor {n_k:g}."),
+            Mistake(np.array([-w_max, w_max]), "that is the interval of the misclosure itself; the task asks by how much "
+                                               f"p{DOUBT} may move from its reading."),
+            Mistake(np.sort([(-MU_MAX * 12 - w) / n_k, (MU_MAX * 12 - w) / n_k]),
+                    "(6) divides w^2 by 12, so |w| may reach mu sqrt(12), not 12 mu."),
+            Mistake(np.sort([(-MU_MAX * np.sqrt(6) - w) / n_k, (MU_MAX * np.sqrt(6) - w) / n_k]),
+                    "(7) divides [vv] by the redundancy r = 1, and [vv] = w^2 / 12."),
         )),
     }
 
@@ -101,12 +121,14 @@ def _t4():
 def _t5():
     ds, p, ro = data()
     A = design_matrix(CANDIDATES["S2"], ds.b, ds.d, ds.h)
-    null = np.linalg.svd(A)[2][-1]
-    involved = [e for e, z in zip(ELEMENT_NAMES, null, strict=True) if abs(z) > 1e-9 * np.abs(null).max()]
-    return {"confused": Expect(involved, "names", mistakes=(
-        Mistake(["dby", "domega"], "that is the pair that points on the two outer rows alone (y = +-d) confuse; "
-                "S2 has rows at two other heights: which patterns depend on y only?"),
-        Mistake(["dkappa", "dphi"], "dkappa and dphi vary with x, and S2 has points in all three columns; look at the rows."),
+    null = np.linalg.svd(A)[2][-1]          # (dby, dbz, dkappa, dphi, domega), the row of the zero singular value
+    i = {e: ELEMENT_NAMES.index(e) for e in ("dby", "dbz", "domega")}
+    combo = np.array([null[i["dbz"]], null[i["domega"]]]) / null[i["dby"]]
+    return {"combo": Expect(combo, "array", rtol=1e-6, atol=1e-12, mistakes=(
+        Mistake(1 / combo, "those are dby per unit of dbz and of domega; the task asks for dbz and domega per unit dby."),
+        Mistake(-combo, "mind the signs: put the combination into the row of a point at y = 0 and at y = d."),
+        Mistake(np.array([null[i["dbz"]], null[i["domega"]]]),
+                "that is the null vector scaled to length 1; scale it so that its dby is 1."),
     ))}
 
 
