@@ -85,7 +85,7 @@ def test_placeholder_says_no_value_yet():
 @pytest.mark.parametrize(
     "task, name, wrong, words",
     [
-        ("01.1", "sigma0", lambda e: e["sigma0"].mistakes[0].value, "divided [vv] by n"),      # n vs r
+        ("01.1", "sigma0", lambda e: e["sigma0"].mistakes[0].value, "divided [pvv] by n"),     # n vs r
         ("01.2", "r_i", lambda e: 1 - e["r_i"].value, "hat matrix"),                          # 1 - q vs q
         ("12.1", "p_half", lambda e: e["p_half"].mistakes[1].value, "2 + 1/h"),
         ("13.1", "absorbed", lambda e: e["kept"].value, "the part that stays"),

@@ -211,12 +211,6 @@ def _c_16_3():
     return {name: row[name] for name in ("precision", "recall", "error_mrad")}
 
 
-def _c_01_1():
-    adjust, A, z = _plane()
-    res = adjust(A, z)
-    return {"sigma0": res.sigma0, "std_x": res.sigma0 * np.sqrt(np.diag(res.Qxx))}
-
-
 _CANDIDATES_02 = {"S1": ["11", "13", "31", "51", "53"], "S2": ["11", "12", "13", "31", "33"],
                   "S3": ["21", "23", "31", "41", "43"]}
 
@@ -251,19 +245,22 @@ ONE_CALL = {
     "13.1": ("experiments.layout_qvv('C'), read at 2050 (the setup hands it over)", _c_13_1),
     "14.4": ("significance.baarda_delta0 and minimal_detectable_blunder", _c_14_4),
     "16.3": ("realpair.detect.detection_table(..., names=('data snooping',)): precision, recall, error_mrad", _c_16_3),
-    # found when every task was classified; their exercises are in NOT_YET until one of two is reworked
-    "01.1": ("adjust(A, data.z).sigma0, and times sqrt(diag(Qxx)) for std_x", _c_01_1),
+    # found when every task was classified; each is the one library task of its exercise
     "02.4": ("parallax.inseparable_elements(names, b, d, h) of each candidate", _c_02_4),
     "15.2": ("photo(measurements[2], camera, t=t).fiducials.torsion_x", _c_15_2),
 }
 
 #: exercises that still have more than one one-call task (see the module docstring)
-NOT_YET: dict[str, str] = {
-    "01": "01.1 (sigma0 of adjust) beside 01.4",
-}
+NOT_YET: dict[str, str] = {}
 
 
 # ----------------------------------------------------------------------------- the reworked tasks
+def _r_01_1():
+    adjust, A, z = _plane()
+    res = adjust(A, z)
+    return {"sigma0": res.sigma0, "std_x": res.sigma0 * np.sqrt(np.diag(res.Qxx))}
+
+
 def _r_01_2():
     adjust, A, z = _plane()
     res = adjust(A, z)
@@ -545,6 +542,8 @@ def _r_15_4():
 
 #: task -> (the call that answered it before the rework, a function giving what that call gives now)
 REWORKED = {
+    "01.1": ("adjust(A, data.z).sigma0, and times sqrt(diag(Qxx)) for std_x: ten equal readings, not P01 and P10 at "
+             "the weight 4", _r_01_1),
     "01.2": ("adjust(A, z).redundancy_numbers, .r of the ten single readings", _r_01_2),
     "01.3": ("adjust(A, z).leave_one_out_residuals()[2], the left-out residual instead of the height", _r_01_3),
     "01.5": ("the argmin of adjust(A, z).redundancy_numbers and the largest over the smallest of its "

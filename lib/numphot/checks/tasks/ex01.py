@@ -16,21 +16,44 @@ def data():
     return d, A, adjust(A, d.z)
 
 
+#: Task 1: P01 and P10 were levelled with half the standard error of the others: the weight 4
+PRECISE = (("P01", "P10"), 4.0)
+
+
+def _weighted(A, z, P):
+    """x, v, Qxx and sqrt([pvv]/r) of the weighted plane A x = z + v, from the normal equations."""
+    Qxx = np.linalg.inv(A.T @ (P[:, None] * A))
+    v = A @ (Qxx @ (A.T @ (P * z))) - z
+    return v, Qxx, float(np.sqrt(v @ (P * v) / (len(z) - A.shape[1])))
+
+
 @register("01.1")
 def _t1():
     d, A, res = data()
     n = len(d.z)
-    vv = float(res.v @ res.v)
-    sq = np.sqrt(np.diag(res.Qxx))
+    names, p = PRECISE
+    P = np.array([p if k in names else 1.0 for k in d.names])
+    v, Qxx, sigma0 = _weighted(A, d.z, P)
+    pvv = float(v @ (P * v))
+    sq = np.sqrt(np.diag(Qxx))
+    _, _, upside_down = _weighted(A, d.z, np.array([1 / p if k in names else 1.0 for k in d.names]))
+    equal = "that is sigma0 of the ten equal readings (the setup's v, or adjust(A, data.z).sigma0); P01 and P10 carry the weight 4."
     return {
-        "sigma0": Expect(res.sigma0, rtol=1e-8, mistakes=(
-            Mistake(np.sqrt(vv / n), "you divided [vv] by n, the number of observations; divide by the redundancy r = n - u."),
-            Mistake(np.sqrt(vv / (n - 1)), "you divided [vv] by n - 1; the plane has u = 3 unknowns, so r = n - 3."),
+        "sigma0": Expect(sigma0, rtol=1e-8, mistakes=(
+            Mistake(np.sqrt(pvv / n), "you divided [pvv] by n, the number of observations; divide by the redundancy r = n - u."),
+            Mistake(np.sqrt(pvv / (n - 1)), "you divided [pvv] by n - 1; the plane has u = 3 unknowns, so r = n - 3."),
+            Mistake(res.sigma0, equal),
+            Mistake(float(np.sqrt(v @ v / res.r)), "the weights belong in the square sum too: [pvv], not [vv]."),
+            Mistake(upside_down, "half the standard error means four times the weight (p = sigma_ref^2 / sigma^2), not 1/4."),
         )),
-        "std_x": Expect(res.sigma0 * sq, "array", rtol=1e-6, mistakes=(
-            Mistake(res.sigma0 * np.diag(res.Qxx), "take the square root of the diagonal of Qxx (a cofactor is a squared quantity)."),
+        "std_x": Expect(sigma0 * sq, "array", rtol=1e-6, mistakes=(
+            Mistake(sigma0 * np.diag(Qxx), "take the square root of the diagonal of Qxx (a cofactor is a squared quantity)."),
             Mistake(sq, "the square roots of the cofactors must still be multiplied by sigma0."),
-            Mistake(np.sqrt(vv / n) * sq, "sigma0 is [vv]/r under the root, not [vv]/n."),
+            Mistake(np.sqrt(pvv / n) * sq, "sigma0 is [pvv]/r under the root, not [pvv]/n."),
+            Mistake(sigma0 * np.sqrt(np.diag(res.Qxx)), "that Qxx is the one of equal weights (the setup's); with the "
+                                                        "weights it is (A^T P A)^-1."),
+            Mistake(res.sigma0 * np.sqrt(np.diag(res.Qxx)), "those are the standard errors of the ten equal readings; "
+                                                            "P01 and P10 carry the weight 4."),
         )),
     }
 
