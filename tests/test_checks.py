@@ -85,7 +85,7 @@ def test_placeholder_says_no_value_yet():
 @pytest.mark.parametrize(
     "task, name, wrong, words",
     [
-        ("01.1", "sigma0", lambda e: e["sigma0"].mistakes[0].value, "divided [vv] by n"),      # n vs r
+        ("01.1", "sigma0", lambda e: e["sigma0"].mistakes[0].value, "divided [pvv] by n"),     # n vs r
         ("01.2", "r_i", lambda e: 1 - e["r_i"].value, "hat matrix"),                          # 1 - q vs q
         ("12.1", "p_half", lambda e: e["p_half"].mistakes[1].value, "2 + 1/h"),
         ("13.1", "absorbed", lambda e: e["kept"].value, "the part that stays"),
@@ -105,7 +105,7 @@ def test_placeholder_says_no_value_yet():
         ("14.2", "n_needed", lambda e: e["n_needed"].mistakes[0].value, "half-width"),
         ("02.6", "r_corner", lambda e: e["r_corner"].mistakes[1].value, "hat matrix"),
         ("02.6", "r_31", lambda e: e["r_31"].mistakes[0].value, "equal weights"),
-        ("08.3", "X_model", lambda e: e["X_model"].value[:, ::-1].copy()[:, ::-1] * 1000, "1000"),  # units
+        ("08.3", "px0", lambda e: e["px0"].value[::-1].copy()[::-1] * 1000, "1000"),   # units
         ("08.1", "A1", lambda e: e["A1"].value.T, "transposed"),
         ("07.1", "dyt", lambda e: e["dyt"].mistakes[0].value, "that is p_y0 itself"),          # no derivative
         ("07.1", "dyt", lambda e: -e["dyt"].value, "y''_0 must grow by p_y0 = y' - y''_0"),       # v for p_y0
@@ -200,7 +200,7 @@ def test_a_failed_check_shows_its_report_without_a_library_traceback():
 
 def test_unknown_task_loads_every_exercise_and_a_known_one_only_its_own():
     code = ("import sys; from numphot.checks import check\n"
-            "try:\n    check('08.1', A1=..., l1=..., x1=...)\nexcept AssertionError:\n    pass\n"
+            "try:\n    check('08.1', A1=..., l1=..., v1=...)\nexcept AssertionError:\n    pass\n"
             "print(sorted(m.rsplit('.', 1)[1] for m in sys.modules if m.startswith('numphot.checks.tasks.')))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "['ex08']"

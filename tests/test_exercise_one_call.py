@@ -1,17 +1,25 @@
 """At most one task per exercise that one library call answers, and the reworked tasks refuse that call.
 
-A task is *one-call* when a student gets full marks with one ``numphot`` call per answer, using the
-exercise's own setup: the call's result read off (an entry, an attribute, an argmax, the ratio of two
-of its entries) or times a constant the task gives -- the call a student who wants the answer would
-try. Each exercise may keep one such task; the others ask to derive, build (a propagation, a plane, a
-search), predict or invert a formula, so that the library is a tool, not the answer.
+An answer is *one-call* when a student gets its mark with one ``numphot`` call, using the exercise's own
+setup: the call's result read off (an entry, an attribute, an argmax, the ratio of two of its entries)
+or times a constant the task gives -- the call a student who wants the answer would try. A task is
+one-call when one of its answers is. Each exercise may keep one such task; the others ask to derive,
+build (a propagation, a plane, a search), predict or invert a formula, so that the library is a tool,
+not the answer.
 
-``ONE_CALL`` names, for every task known to remain one-call, the call that answers it; the test runs
-that call and asks the judge, so the table cannot go stale: a task that stops being one-call fails
-here until its row goes. ``REWORKED`` holds, for each task that was one-call and was reworked, the
-call that used to answer it: the judge gives it no mark on any answer it gives. Exercises that still have
-more than one one-call task are listed in ``NOT_YET`` with those tasks; their count test is an
-expected failure (strict: it fails as soon as the exercise is mended, so the entry must go then).
+Every task of every exercise is in exactly one of three tables, so that a one-call task cannot go
+unnoticed:
+
+* ``ONE_CALL`` names, for every task known to remain one-call, the call that answers it; the test runs
+  that call and asks the judge, so the table cannot go stale: a task that stops being one-call fails
+  here until its row goes.
+* ``REWORKED`` holds, for each task that was one-call and was reworked, the call that used to answer
+  it: the judge gives it no mark on any answer it gives.
+* ``NOT_ONE_CALL`` says, for every other task, what the student must do that no single call does.
+
+Exercises that still have more than one one-call task are listed in ``NOT_YET`` with those tasks; their
+count test is an expected failure (strict: it fails as soon as the exercise is mended, so the entry
+must go then).
 """
 from __future__ import annotations
 
@@ -74,14 +82,6 @@ def _c_01_4():
     res = adjust(A, z)
     return {"i_v": int(np.argmax(np.abs(res.v))), "i_scaled": int(np.nanargmax(np.abs(res.scaled_residuals))),
             "i_loo": int(np.nanargmax(np.abs(res.leave_one_out_residuals())))}
-
-
-def _c_02_1():
-    from numphot.parallax import POINTS6, design_matrix, relative_orientation
-
-    ds = _hallert("C", "Dowdy")
-    adj = relative_orientation(ds.parallaxes(), ds.b, ds.d, ds.h, use=POINTS6).adjustment
-    return {"row51": design_matrix(["51"], ds.b, ds.d, ds.h)[0], "rank6": adj.u, "r6": adj.r}
 
 
 def _c_03_2():
@@ -211,10 +211,27 @@ def _c_16_3():
     return {name: row[name] for name in ("precision", "recall", "error_mrad")}
 
 
+_CANDIDATES_02 = {"S1": ["11", "13", "31", "51", "53"], "S2": ["11", "12", "13", "31", "33"],
+                  "S3": ["21", "23", "31", "41", "43"]}
+
+
+def _c_02_4():
+    from numphot.parallax import inseparable_elements
+
+    ds = _hallert("C", "Dowdy")
+    return {"usable": [k for k, names in _CANDIDATES_02.items() if not inseparable_elements(names, ds.b, ds.d, ds.h)]}
+
+
+def _c_15_2():
+    from numphot.pipeline import photo, planted_strip
+
+    _, camera, measurements = planted_strip()
+    return {"torsion_x": photo(measurements[2], camera, t=0.010).fiducials.torsion_x}
+
+
 #: task -> (the call that answers it, a function giving the answers that call gives)
 ONE_CALL = {
     "01.4": ("res.v, res.scaled_residuals, res.leave_one_out_residuals() (the setup hands res over)", _c_01_4),
-    "02.1": ("parallax.design_matrix(['51'], b, d, h) and the six-point adjustment's u, r", _c_02_1),
     "03.2": ("parallax.weight_numbers(POINTS6, b, d, h)", _c_03_2),
     "04.3": ("appendix.smallest_parallax_change(...).max_change", _c_04_3),
     "05.3": ("corrections.standard_error_h(x, y, b, d, h, mu)", _c_05_3),
@@ -228,6 +245,9 @@ ONE_CALL = {
     "13.1": ("experiments.layout_qvv('C'), read at 2050 (the setup hands it over)", _c_13_1),
     "14.4": ("significance.baarda_delta0 and minimal_detectable_blunder", _c_14_4),
     "16.3": ("realpair.detect.detection_table(..., names=('data snooping',)): precision, recall, error_mrad", _c_16_3),
+    # found when every task was classified; each is the one library task of its exercise
+    "02.4": ("parallax.inseparable_elements(names, b, d, h) of each candidate", _c_02_4),
+    "15.2": ("photo(measurements[2], camera, t=t).fiducials.torsion_x", _c_15_2),
 }
 
 #: exercises that still have more than one one-call task (see the module docstring)
@@ -235,6 +255,12 @@ NOT_YET: dict[str, str] = {}
 
 
 # ----------------------------------------------------------------------------- the reworked tasks
+def _r_01_1():
+    adjust, A, z = _plane()
+    res = adjust(A, z)
+    return {"sigma0": res.sigma0, "std_x": res.sigma0 * np.sqrt(np.diag(res.Qxx))}
+
+
 def _r_01_2():
     adjust, A, z = _plane()
     res = adjust(A, z)
@@ -244,6 +270,14 @@ def _r_01_2():
 def _r_01_3():
     adjust, A, z = _plane()
     return {"z_minus": adjust(A, z).leave_one_out_residuals()[2]}
+
+
+def _r_01_5():
+    adjust, A, z = _plane()
+    res = adjust(A, z)
+    mdb = res.minimal_detectable_blunder(0.01)
+    names = [f"P{i:02d}" for i in range(1, len(z) + 1)]
+    return {"least_checked": names[int(np.argmin(res.redundancy_numbers))], "mdb_ratio": mdb.max() / mdb.min()}
 
 
 def _r_15_1():
@@ -341,7 +375,7 @@ def _r_08_1():
 
     names, left, right, c, _ = _relor()
     A, l = st.observation_equations(left, right, c)
-    return {"A1": A, "l1": l, "x1": adjust(A, l).x}
+    return {"A1": A, "l1": l, "v1": adjust(A, l).v}
 
 
 def _r_10_1():
@@ -423,10 +457,97 @@ def _r_09_3():
     return {"rms_Y_mZ": float(_ex09().rms[1])}
 
 
+def _r_03_4():
+    from numphot.parallax import POINTS9, weight_numbers
+
+    ds = _hallert("C", "Mahoney")
+    return {"m9_twice": 0.008 * np.sqrt(np.diag(weight_numbers(POINTS9, ds.b, ds.d, ds.h)))}
+
+
+def _r_04_2():
+    from numphot.parallax import POINTS6, POINTS15, relative_orientation
+
+    cb = _hallert("B", "Mahoney")
+    ro = relative_orientation(cb.parallaxes(), cb.b, cb.d, cb.h, use=POINTS6)
+    return {"v15": np.array([ro.residuals[k] for k in POINTS15])}
+
+
+def _r_02_1():
+    from numphot.parallax import POINTS6, design_matrix, relative_orientation
+
+    ds = _hallert("C", "Dowdy")
+    ro = relative_orientation(ds.parallaxes(), ds.b, ds.d, ds.h, use=POINTS6)
+    square = ["41", "42", "51", "52"]          # Q has no name: its named neighbours, averaged
+    return {"row_q": design_matrix(square, ds.b, ds.d, ds.h).mean(axis=0),
+            "p_q": float(np.mean([ro.residuals[k] + ds.parallaxes()[k] for k in square]))}
+
+
+def _r_02_3():
+    from numphot.parallax import POINTS6, relative_orientation
+
+    ds = _hallert("C", "Dowdy")
+    ro = relative_orientation(ds.parallaxes(), ds.b, ds.d, ds.h, use=POINTS6)
+    return {"dp33_range": np.array([-ro.mu, ro.mu])}
+
+
+def _r_02_5():
+    from numphot.parallax import inseparable_elements
+
+    ds = _hallert("C", "Dowdy")
+    names = inseparable_elements(_CANDIDATES_02["S2"], ds.b, ds.d, ds.h)[0]      # names only, no amounts
+    return {"combo": np.ones(len(names) - 1)}
+
+
+def _r_12_5():
+    from numphot.experiments import layout_qvv
+
+    names, Q = layout_qvv("C")
+    i, j = list(names).index("1030"), list(names).index("2030")
+    return {"rho_pair": Q[i, j] / np.sqrt(Q[i, i] * Q[j, j])}
+
+
+def _r_08_4():
+    names, left, right, c, relative_orientation = _relor()
+    ro = relative_orientation(left, right, c, names=names, method="molnar")
+    Q = np.asarray(ro.adjustment.Qvv, float)
+    return {"q_diag": np.diag(Q), "ratio": Q[:, 0] / Q[0, 0], "rank_Qvv": ro.adjustment.r,
+            "predict_rank": ro.adjustment.r}
+
+
+def _r_11_5():
+    from numphot.distortion_effects import distortion_y_parallaxes
+    from numphot.parallax import POINTS6, relative_orientation
+
+    ro = relative_orientation(distortion_y_parallaxes(92.0, 92.0, 210.0, c3=-2e-9), 92.0, 92.0, 210.0, use=POINTS6)
+    return {"ratio": ro.dbz / ro.dphi}
+
+
+def _r_13_2():
+    from numphot.adjust import adjust
+    from numphot.layouts import molnar, simulate_parallaxes
+
+    _, xy = molnar("C", 90.0, 90.0)
+    res = adjust(*simulate_parallaxes(xy, 90.0, 152.0, sigma=0.01, seed=12, blunder=(3, 0.06))[:2])
+    return {"v_bar": res.scaled_residuals, "v_minus": res.leave_one_out_residuals()}
+
+
+def _r_15_4():
+    from numphot.pipeline import model, photo, planted_strip
+
+    _, camera, ms = planted_strip(blunders={}, reading_blunders={}, fiducial_blunders={})
+    m4 = model([photo(m, camera, t=0.010) for m in ms], camera, t=0.010).models[3]
+    q = m4.orientation.adjustment.redundancy_numbers[list(m4.names).index("4020")]
+    return {"q_4020": q, "dy_catch": 3 * 0.010 / np.sqrt(q)}
+
+
 #: task -> (the call that answered it before the rework, a function giving what that call gives now)
 REWORKED = {
+    "01.1": ("adjust(A, data.z).sigma0, and times sqrt(diag(Qxx)) for std_x: ten equal readings, not P01 and P10 at "
+             "the weight 4", _r_01_1),
     "01.2": ("adjust(A, z).redundancy_numbers, .r of the ten single readings", _r_01_2),
     "01.3": ("adjust(A, z).leave_one_out_residuals()[2], the left-out residual instead of the height", _r_01_3),
+    "01.5": ("the argmin of adjust(A, z).redundancy_numbers and the largest over the smallest of its "
+             ".minimal_detectable_blunder(sigma): the ten single readings, not the point read again", _r_01_5),
     "02.2": ("relative_orientation(p, b, d, h, use=POINTS6).dkappa", _r_02_2),
     "02.6": ("relative_orientation(p, ..., use=POINTS6).adjustment.redundancy_numbers", _r_02_6),
     "03.1": ("relative_orientation(p, b, d, h, use=POINTS9).vv", _r_03_1),
@@ -437,6 +558,8 @@ REWORKED = {
     "05.4": ("corrections.mean_square_h_printed / worked_figures", _r_05_4),
     "06.3": ("accumulation.weight_numbers(10, b, d, h)['dX']", _r_06_3),
     "07.1": ("stereogram.normal_stereogram(ro, left, right)", _r_07_1),
+    # the first step's increments x1 were the answer too, but Molnar's iteration from the start holds them
+    # (relative_orientation(..., initial=start, method="molnar").history[0]); its residuals v1 it does not
     "08.1": ("stereogram.observation_equations(left, right, c) and adjust", _r_08_1),
     "09.2": ("strip.connect_model(P_strip, P_model).m", _r_09_2),
     "09.3": ("strip.connect_model(P_strip, P_model).rms", _r_09_3),
@@ -452,6 +575,42 @@ REWORKED = {
              _r_15_1),
     "16.1": ("realpair.load.image_coordinates(Lc), image_coordinates(Rc, 'right') of the crops' pixels", _r_16_1),
     "16.2": ("truth.counts()['x_only'] / ['mismatches']: the library's 2 px instead of three robust sigmas", _r_16_2),
+    "08.4": ("ro.adjustment.Qvv, its diagonal, .r and ro.v / ro.v[0]: the six single readings, not a read twice",
+             _r_08_4),
+    "11.5": ("relative_orientation(p, 92, 92, 210, use=POINTS6): .dbz / .dphi of the pair of Task 4", _r_11_5),
+    "13.2": ("an adjustment of the setup's own simulation: .scaled_residuals, .leave_one_out_residuals()", _r_13_2),
+    "15.4": ("res_0.models[3].orientation.adjustment.redundancy_numbers at 4020: all fifteen rows, 4010 kept",
+             _r_15_4),
+    "03.4": ("mu * sqrt(diag(parallax.weight_numbers(POINTS6 / POINTS9, b, d, h))): equal weights", _r_03_4),
+    "04.2": ("relative_orientation(pb, ..., use=POINTS6).residuals: equal weights, not 51 at the weight 1/4",
+             _r_04_2),
+    "02.1": ("parallax.design_matrix of Q's named neighbours 41, 42, 51, 52 and the solution there, averaged",
+             _r_02_1),
+    "02.3": ("relative_orientation(p, ..., use=POINTS6).mu: the library gives mu, not the reading that keeps it "
+             "within 0.010 mm", _r_02_3),
+    "02.5": ("parallax.inseparable_elements(S2, b, d, h)[0]: the names of the elements, not their amounts", _r_02_5),
+    "12.5": ("experiments.layout_qvv('C') (or 'D'): rho = q_ij / sqrt(q_ii q_jj) of 1030, 2030 in a printed layout",
+             _r_12_5),
+}
+
+#: task -> what the student must do that no single call does (every task not in ONE_CALL or REWORKED)
+NOT_ONE_CALL = {
+    "03.5": "two propagations (seven and six points) compared element by element",
+    "03.6": "design parallaxes whose two readings of (8) differ by a factor stated in advance",
+    "04.4": "k2_max from mu15 in proportion to k2 (the r^3 part leaves none); the .mu of each run no longer asked",
+    "05.5": "a variance share from the squared entries of two error matrices",
+    "06.2": "sum (32) from the nine-point Qxx, which the accumulation functions do not take",
+    "06.4": "a search over the number of models",
+    "06.6": "two propagations (with and without correlation) compared for every strip length",
+    "07.3": "x''_0 again with y' of point a moved (x0_gain keeps y''_0 of the unmoved data); (1.14) gives zero",
+    "08.3": "the gap m (y' - y''_0) that model_coordinates does not return, and px0 = x' - x''_0; X_model not asked",
+    "10.3": "a search for the sigma_prior that matches omega-kappa's condition; the four .condition not asked",
+    "12.3": "a search over six candidate eighth points",
+    "13.4": "a loop over the columns of Qvv, ties within 0.1 % counted as wrong",
+    "14.2": "the normal approximation of the interval solved for n",
+    "14.3": "a loop over the columns of Qvv for the points blamed; the plateau (asymptotic_mistake_rates) not asked",
+    "14.5": "a search for the size from which the Wilson bound stays below 5 %",
+    "15.3": "a blunder planted and the strip processed a second time",
 }
 
 
@@ -463,8 +622,9 @@ def _exercises():
 def test_the_call_named_for_a_one_call_task_answers_it(task):
     call, answers = ONE_CALL[task]
     got = answers()
-    assert set(got) == set(_expected_values(task)), f"{task}: the table names other answers than the task's"
-    wrong = [(name, msg) for name, msg in verdicts(task, got) if msg]
+    # the answers the call gives; the task's others (a prediction, a name it spells out) are left out of its row
+    assert got and set(got) <= set(_expected_values(task)), f"{task}: the table names other answers than the task's"
+    wrong = [(name, msg) for name, msg in verdicts(task, got) if msg and name in got]
     assert not wrong, f"{task} is no longer answered by {call}: {wrong}; remove its row from ONE_CALL"
 
 
@@ -489,3 +649,19 @@ def test_the_old_shortcut_of_a_reworked_task_gets_no_mark(task):
 def test_the_tables_do_not_overlap():
     assert not set(ONE_CALL) & set(REWORKED)
     assert set(NOT_YET) <= set(_exercises())
+
+
+TABLES = {"ONE_CALL": ONE_CALL, "REWORKED": REWORKED, "NOT_ONE_CALL": NOT_ONE_CALL}
+
+
+@pytest.mark.parametrize("task", task_ids())
+def test_every_task_is_classified_once(task):
+    found = [name for name, table in TABLES.items() if task in table]
+    assert found, f"task {task} is in none of ONE_CALL, REWORKED, NOT_ONE_CALL: run its obvious call and list it"
+    assert len(found) == 1, f"task {task} is in {' and '.join(found)}; it belongs in one of them"
+
+
+def test_the_tables_name_only_tasks_that_exist():
+    unknown = sorted(set().union(*TABLES.values()) - set(task_ids()))
+    assert not unknown, f"no such task: {', '.join(unknown)}"
+    assert all(isinstance(why, str) and why.strip() for why in NOT_ONE_CALL.values())

@@ -16,21 +16,44 @@ def data():
     return d, A, adjust(A, d.z)
 
 
+#: Task 1: P01 and P10 were levelled with half the standard error of the others: the weight 4
+PRECISE = (("P01", "P10"), 4.0)
+
+
+def _weighted(A, z, P):
+    """x, v, Qxx and sqrt([pvv]/r) of the weighted plane A x = z + v, from the normal equations."""
+    Qxx = np.linalg.inv(A.T @ (P[:, None] * A))
+    v = A @ (Qxx @ (A.T @ (P * z))) - z
+    return v, Qxx, float(np.sqrt(v @ (P * v) / (len(z) - A.shape[1])))
+
+
 @register("01.1")
 def _t1():
     d, A, res = data()
     n = len(d.z)
-    vv = float(res.v @ res.v)
-    sq = np.sqrt(np.diag(res.Qxx))
+    names, p = PRECISE
+    P = np.array([p if k in names else 1.0 for k in d.names])
+    v, Qxx, sigma0 = _weighted(A, d.z, P)
+    pvv = float(v @ (P * v))
+    sq = np.sqrt(np.diag(Qxx))
+    _, _, upside_down = _weighted(A, d.z, np.array([1 / p if k in names else 1.0 for k in d.names]))
+    equal = "that is sigma0 of the ten equal readings (the setup's v, or adjust(A, data.z).sigma0); P01 and P10 carry the weight 4."
     return {
-        "sigma0": Expect(res.sigma0, rtol=1e-8, mistakes=(
-            Mistake(np.sqrt(vv / n), "you divided [vv] by n, the number of observations; divide by the redundancy r = n - u."),
-            Mistake(np.sqrt(vv / (n - 1)), "you divided [vv] by n - 1; the plane has u = 3 unknowns, so r = n - 3."),
+        "sigma0": Expect(sigma0, rtol=1e-8, mistakes=(
+            Mistake(np.sqrt(pvv / n), "you divided [pvv] by n, the number of observations; divide by the redundancy r = n - u."),
+            Mistake(np.sqrt(pvv / (n - 1)), "you divided [pvv] by n - 1; the plane has u = 3 unknowns, so r = n - 3."),
+            Mistake(res.sigma0, equal),
+            Mistake(float(np.sqrt(v @ v / res.r)), "the weights belong in the square sum too: [pvv], not [vv]."),
+            Mistake(upside_down, "half the standard error means four times the weight (p = sigma_ref^2 / sigma^2), not 1/4."),
         )),
-        "std_x": Expect(res.sigma0 * sq, "array", rtol=1e-6, mistakes=(
-            Mistake(res.sigma0 * np.diag(res.Qxx), "take the square root of the diagonal of Qxx (a cofactor is a squared quantity)."),
+        "std_x": Expect(sigma0 * sq, "array", rtol=1e-6, mistakes=(
+            Mistake(sigma0 * np.diag(Qxx), "take the square root of the diagonal of Qxx (a cofactor is a squared quantity)."),
             Mistake(sq, "the square roots of the cofactors must still be multiplied by sigma0."),
-            Mistake(np.sqrt(vv / n) * sq, "sigma0 is [vv]/r under the root, not [vv]/n."),
+            Mistake(np.sqrt(pvv / n) * sq, "sigma0 is [pvv]/r under the root, not [pvv]/n."),
+            Mistake(sigma0 * np.sqrt(np.diag(res.Qxx)), "that Qxx is the one of equal weights (the setup's); with the "
+                                                        "weights it is (A^T P A)^-1."),
+            Mistake(res.sigma0 * np.sqrt(np.diag(res.Qxx)), "those are the standard errors of the ten equal readings; "
+                                                            "P01 and P10 carry the weight 4."),
         )),
     }
 
@@ -83,17 +106,39 @@ def _t4():
     }
 
 
+def _second_reading(A, k):
+    """Redundancy numbers of the ten readings with point ``k`` read a second time (its row again, last)."""
+    A2 = np.vstack([A, A[k]])
+    return np.diag(np.eye(len(A2)) - A2 @ np.linalg.solve(A2.T @ A2, A2.T))
+
+
 @register("01.5")
 def _t5():
     d, A, res = data()
     q = res.redundancy_numbers
     names = list(d.names)
+    k = int(np.argmin(q))                      # the least checked of the ten single readings is read again
+    q2 = _second_reading(A, k)
+    names2 = [*names, names[k]]
+    # (2.14) 3 sigma / sqrt(q): sigma and the factor 3 (or delta0) cancel in the ratio after / before
+    ratio = float(np.sqrt(q[k] / q2[k]))
+    p03 = 2                                    # the point of Task 2
+    two_points = ("that compares the least and the best checked point of the ten single readings; the task "
+                  "compares one point with itself, after and before its second reading.")
     return {
-        "least_checked": Expect(names[int(np.argmin(q))], "name", mistakes=(
-            Mistake(names[int(np.argmax(q))], "that point has the largest redundancy number: it is the best checked."),
+        "least_checked": Expect(names2[int(np.argmin(q2))], "name", mistakes=(
+            Mistake(names[k], "that point was the least checked of the ten single readings; with its second "
+                              "reading it is checked better. Look at the redundancy numbers of the eleven readings."),
+            Mistake(names2[int(np.argmax(q2))], "that point has the largest redundancy number: it is the best checked."),
         )),
-        "mdb_ratio": Expect(float(np.max(1 / np.sqrt(q)) / np.min(1 / np.sqrt(q))), rtol=1e-6, mistakes=(
-            Mistake(float(np.max(1 / q) / np.min(1 / q)), "(2.14) divides by sqrt(q_ii), not by q_ii."),
-            Mistake(float(np.min(1 / np.sqrt(q)) / np.max(1 / np.sqrt(q))), "that is the ratio upside down (smallest over largest)."),
+        "mdb_ratio": Expect(ratio, rtol=1e-6, mistakes=(
+            Mistake(float(np.sqrt(q.max() / q.min())), two_points),
+            Mistake(float(np.sqrt(q.min() / q.max())), two_points),
+            Mistake(1 / ratio, "that is the ratio upside down (before over after)."),
+            Mistake(float(q[k] / q2[k]), "(2.14) divides by sqrt(q_ii), not by q_ii."),
+            Mistake(float(np.sqrt((1 - q[k]) / (1 - q2[k]))),
+                    "these come from the diagonal of the hat matrix H = A (A^T A)^-1 A^T; Qvv is I - H."),
+            Mistake(float(np.sqrt(q[p03] / _second_reading(A, p03)[p03])),
+                    "that is what the second reading of P03 (Task 2) gives P03; here the least checked point is read again."),
         )),
     }

@@ -6,7 +6,7 @@ import numpy as np
 from numphot.checks._core import Expect, Mistake, register
 from numphot.data import hallert_dataset
 from numphot.parallax import ELEMENTS, POINTS6, POINTS15, design_matrix, relative_orientation
-from numphot.appendix import distortion_parallaxes, smallest_parallax_change, symmetry_rms
+from numphot.appendix import distortion_parallaxes, smallest_parallax_change
 
 
 @cache
@@ -63,16 +63,32 @@ def _t1():
     }
 
 
+#: Task 2: Mahoney doubts his reading of point 51 of camera B (its standard error twice the others'),
+#: so 51 carries the weight 1/4 in the six-point solution, every other point the weight 1
+DOUBTFUL = ("51", 0.25)
+
+
 @register("04.2")
 def _t2():
     _, cb = data()
-    ro = relative_orientation(cb.parallaxes(), cb.b, cb.d, cb.h, use=POINTS6)
-    v15 = np.array([ro.residuals[k] for k in POINTS15])
-    rms = symmetry_rms(ro.residuals)
-    order = sorted(rms, key=rms.get)
+    b, d, h = cb.b, cb.d, cb.h
+    pb = cb.parallaxes()
+    P6 = np.array([DOUBTFUL[1] if k == DOUBTFUL[0] else 1.0 for k in POINTS6])
+    A6, l6 = design_matrix(POINTS6, b, d, h), np.array([pb[k] for k in POINTS6])
+    x6 = np.linalg.solve(A6.T @ (P6[:, None] * A6), A6.T @ (P6 * l6))
+    l15 = np.array([pb[k] for k in POINTS15])
+    v15 = design_matrix(POINTS15, b, d, h) @ x6 - l15
+    ro = relative_orientation(pb, b, d, h, use=POINTS6)
+    equal = np.array([ro.residuals[k] for k in POINTS15])
+    inverse = np.linalg.solve(A6.T @ (A6 / P6[:, None]), A6.T @ (l6 / P6))
     return {
-        "v15": Expect(v15, "array", rtol=1e-8, atol=1e-12),
-        "largest": Expect(order[-1], "name", mistakes=(Mistake(order[0], "that is the class with the smallest rms."),)),
+        "v15": Expect(v15, "array", rtol=1e-8, atol=1e-12, mistakes=(
+            Mistake(equal, "those are the residuals of the equal-weight six-point solution (relative_orientation's "
+                           ".residuals); point 51 carries the weight 1/4."),
+            Mistake(-v15, "mind the sign: v = A x - p."),
+            Mistake(design_matrix(POINTS15, b, d, h) @ inverse - l15,
+                    "the weight multiplies the rows of 51 in A^T P A and A^T P p; you divided by it."),
+        )),
     }
 
 
@@ -90,17 +106,25 @@ def _t3():
     }
 
 
+#: Task 4: the largest standard error (mm) the fifteen points may show, mu15 <= MU15_MAX, and the lens's k1
+MU15_MAX = 0.003
+K1 = 1e-7
+
+
 @register("04.4")
 def _t4():
-    field = distortion_parallaxes(POINTS15, 90, 90, [1e-7, 1e-11])
+    field = distortion_parallaxes(POINTS15, 90, 90, [K1, 1e-11])
     mu6 = relative_orientation(field, 90, 90, 153, use=POINTS6).mu
-    mu15 = relative_orientation(field, 90, 90, 153).mu
-    only_r5 = relative_orientation(distortion_parallaxes(POINTS15, 90, 90, [1e-7, 0.0]), 90, 90, 153).mu
+    # mu is the norm of a linear function of the field, the field is linear in (k1, k2), and (as the run shows)
+    # the orientation takes up the r^3 part whole: mu15 is |k2| times that of k2 = 1
+    per_k2 = relative_orientation(distortion_parallaxes(POINTS15, 90, 90, [K1, 1e-11]), 90, 90, 153).mu / 1e-11
+    k2_max = MU15_MAX / per_k2
     return {
         "predict_mu6_zero": Expect(bool(abs(mu6) < 1e-12), "bool",
                                    hint="Look at the symmetry of a radial distortion field on the six points."),
-        "mu6_dist": Expect(mu6, atol=1e-12),
-        "mu15_dist": Expect(mu15, rtol=1e-9, mistakes=(
-            Mistake(only_r5, "that is the field of the r^3 term alone; use k = [1e-7, 1e-11]."),
+        "k2_max": Expect(k2_max, rtol=1e-6, mistakes=(
+            Mistake(per_k2 / MU15_MAX, "that is the ratio upside down: mu15 grows in proportion to k2."),
+            Mistake(np.sqrt(k2_max * 1e-11), "mu15 is proportional to k2 itself, not to its square root."),
+            Mistake(-k2_max, "a negative k2 gives the same mu15; the task asks for the largest k2."),
         )),
     }
