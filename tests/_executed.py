@@ -7,20 +7,13 @@ second run reads it. ``output_text(cell)`` is what a code cell showed, as text.
 """
 from __future__ import annotations
 
-import importlib.util
 import re
 import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-_spec = importlib.util.spec_from_file_location("executed_notebooks", ROOT / "tools" / "executed_notebooks.py")
-_mod = sys.modules.get("executed_notebooks") or importlib.util.module_from_spec(_spec)
-if "executed_notebooks" not in sys.modules:
-    sys.modules["executed_notebooks"] = _mod
-    _spec.loader.exec_module(_mod)
-executed = _mod.executed
-CACHE = _mod.CACHE
-CELL_TIMEOUT = _mod.CELL_TIMEOUT
+sys.path.insert(0, str(ROOT / "tools"))
+from executed_notebooks import CACHE, CELL_TIMEOUT, executed  # noqa: E402,F401
 
 
 def output_text(cell) -> str:

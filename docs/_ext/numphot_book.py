@@ -12,14 +12,12 @@
   search box keep ``1.21``, ``(2.18)``, ``IV.15`` or ``2.2.3.1.2`` as one word
   (Sphinx's English splitter would cut them into ``1`` and ``21``, and drop both);
 * hands Sphinx every notebook as executed once by ``tools/executed_notebooks.py`` (the run that
-  ``make test`` shares; MyST-NB executes nothing itself);
-* leaves the saved widget state out of the pages: with no widget JavaScript on a
-  static page it would only add weight (half a megabyte in chapter 02); the widgets
-  are shown as the pictures ``docs/_kernel/static_widgets.py`` makes.
+  ``make test`` shares; MyST-NB executes nothing itself). The runs keep no widget state: with
+  no widget JavaScript on a static page it would only add weight (half a megabyte in chapter
+  02); the widgets are shown as the pictures ``docs/_kernel/static_widgets.py`` makes.
 """
 from __future__ import annotations
 
-import importlib.util
 import re
 import shutil
 import sys
@@ -31,6 +29,9 @@ from docutils import nodes
 from sphinx import addnodes
 from sphinx.transforms.post_transforms import SphinxPostTransform
 from sphinx.search.en import SearchEnglish
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tools"))
+from executed_notebooks import executed  # noqa: E402  (the runs make test shares)
 
 MARKER = "{numphot-chapters}"
 # What the pages load from MathJax 3 (tex-chtml): the component, the TeX extensions it
@@ -77,22 +78,11 @@ def _toctree(app):
 HTML_ANCHOR = re.compile(r'^<a id="([A-Za-z0-9_-]+)"></a>[ \t]*$', re.M)
 
 
-def _executed_notebooks():
-    """``tools/executed_notebooks.py`` of the repository, imported once."""
-    if "executed_notebooks" not in sys.modules:
-        path = Path(__file__).resolve().parents[2] / "tools" / "executed_notebooks.py"
-        spec = importlib.util.spec_from_file_location("executed_notebooks", path)
-        module = importlib.util.module_from_spec(spec)
-        sys.modules["executed_notebooks"] = module
-        spec.loader.exec_module(module)
-    return sys.modules["executed_notebooks"]
-
-
 def on_source_read(app, docname, source):
     path = Path(app.env.doc2path(docname))
     if path.suffix == ".ipynb":
         # the notebook as one run from a fresh kernel left it (a failing cell raises: the build fails)
-        source[0] = nbformat.writes(_executed_notebooks().executed(path))
+        source[0] = nbformat.writes(executed(path))
         return
     if docname == app.config.root_doc and MARKER in source[0]:
         source[0] = source[0].replace(MARKER, _toctree(app))
@@ -174,22 +164,7 @@ def write_root_index(app, exception):
         f'<body><p><a href="{target}">numphot — the web edition</a></p></body></html>\n', encoding="utf-8")
 
 
-def _drop_widget_state():
-    from myst_nb.core.render import NbElementRenderer
-
-    original = NbElementRenderer.render_nb_finalise
-    if getattr(original, "_numphot", False):
-        return
-
-    def render_nb_finalise(self, metadata):
-        return original(self, {k: v for k, v in metadata.items() if k != "widgets"})
-
-    render_nb_finalise._numphot = True
-    NbElementRenderer.render_nb_finalise = render_nb_finalise
-
-
 def setup(app):
-    _drop_widget_state()
     app.add_search_language(SearchEnglishEquations)
     app.add_config_value("numphot_chapters", [], "env")
     app.add_config_value("numphot_has_references", False, "env")

@@ -5,6 +5,7 @@ import numpy as np
 
 from numphot.adjust import adjust
 from numphot.checks._core import Expect, Mistake, register
+from numphot.checks._lsq import redundancy_numbers, sigma0 as sigma0_of, weighted_solution
 from numphot.examples import plane_design_matrix, spot_heights
 
 
@@ -21,10 +22,9 @@ PRECISE = (("P01", "P10"), 4.0)
 
 
 def _weighted(A, z, P):
-    """x, v, Qxx and sqrt([pvv]/r) of the weighted plane A x = z + v, from the normal equations."""
-    Qxx = np.linalg.inv(A.T @ (P[:, None] * A))
-    v = A @ (Qxx @ (A.T @ (P * z))) - z
-    return v, Qxx, float(np.sqrt(v @ (P * v) / (len(z) - A.shape[1])))
+    """v, Qxx and sqrt([pvv]/r) of the weighted plane A x = z + v, from the normal equations."""
+    _, v, Qxx = weighted_solution(A, z, P)
+    return v, Qxx, sigma0_of(v, P, len(z) - A.shape[1])
 
 
 @register("01.1")
@@ -62,7 +62,7 @@ def _t1():
 def _t2():
     d, A, res = data()
     A2 = np.vstack([A, A[2]])                  # P03 read twice: its second reading is an eleventh row
-    q = np.diag(np.eye(len(A2)) - A2 @ np.linalg.solve(A2.T @ A2, A2.T))
+    q = redundancy_numbers(A2)
     return {
         "r_i": Expect(q, "array", rtol=1e-8, mistakes=(
             Mistake(1 - q, "these are the diagonal elements of the hat matrix H = A (A^T A)^-1 A^T; Qvv is I - H."),
@@ -108,8 +108,7 @@ def _t4():
 
 def _second_reading(A, k):
     """Redundancy numbers of the ten readings with point ``k`` read a second time (its row again, last)."""
-    A2 = np.vstack([A, A[k]])
-    return np.diag(np.eye(len(A2)) - A2 @ np.linalg.solve(A2.T @ A2, A2.T))
+    return redundancy_numbers(np.vstack([A, A[k]]))
 
 
 @register("01.5")

@@ -4,6 +4,7 @@ from functools import cache
 import numpy as np
 
 from numphot.checks._core import Expect, Mistake, register
+from numphot.checks._lsq import qvv
 from numphot.data import hallert_dataset
 from numphot.parallax import POINTS6, design_matrix, relative_orientation, six_point_coefficients
 
@@ -139,7 +140,7 @@ WEIGHTS6 = {"31": 2.0}
 def _redundancy_numbers(P):
     ds, _, _ = data()
     A = design_matrix(POINTS6, ds.b, ds.d, ds.h)
-    Qvv = np.diag(1 / P) - A @ np.linalg.solve(A.T @ (P[:, None] * A), A.T)
+    Qvv = qvv(A, P)
     return Qvv, np.diag(Qvv * P)
 
 

@@ -4,6 +4,7 @@ from functools import cache
 import numpy as np
 
 from numphot.checks._core import Expect, Mistake, register
+from numphot.checks._lsq import sigma0, weighted_solution
 from numphot.data import hallert_dataset
 from numphot.parallax import ELEMENTS, POINTS6, POINTS15, design_matrix, relative_orientation
 from numphot.appendix import distortion_parallaxes, smallest_parallax_change
@@ -30,9 +31,7 @@ def _reread():
 
 def _mu(A, l, P, r):
     """sqrt([pvv]/r) of the weighted adjustment A x = l + v, from the normal equations."""
-    x = np.linalg.solve(A.T @ (P[:, None] * A), A.T @ (P * l))
-    v = A @ x - l
-    return float(np.sqrt(v @ (P * v) / r))
+    return sigma0(weighted_solution(A, l, P)[1], P, r)
 
 
 @register("04.1")
@@ -75,12 +74,12 @@ def _t2():
     pb = cb.parallaxes()
     P6 = np.array([DOUBTFUL[1] if k == DOUBTFUL[0] else 1.0 for k in POINTS6])
     A6, l6 = design_matrix(POINTS6, b, d, h), np.array([pb[k] for k in POINTS6])
-    x6 = np.linalg.solve(A6.T @ (P6[:, None] * A6), A6.T @ (P6 * l6))
+    x6 = weighted_solution(A6, l6, P6)[0]
     l15 = np.array([pb[k] for k in POINTS15])
     v15 = design_matrix(POINTS15, b, d, h) @ x6 - l15
     ro = relative_orientation(pb, b, d, h, use=POINTS6)
     equal = np.array([ro.residuals[k] for k in POINTS15])
-    inverse = np.linalg.solve(A6.T @ (A6 / P6[:, None]), A6.T @ (l6 / P6))
+    inverse = weighted_solution(A6, l6, 1 / P6)[0]
     return {
         "v15": Expect(v15, "array", rtol=1e-8, atol=1e-12, mistakes=(
             Mistake(equal, "those are the residuals of the equal-weight six-point solution (relative_orientation's "

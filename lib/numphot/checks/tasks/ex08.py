@@ -7,6 +7,7 @@ from numphot import stereogram as st
 from numphot.orientation import relative_orientation, relor_sample
 from numphot.rotation import project, rotation_matrix
 from numphot.checks._core import Expect, Mistake, register
+from numphot.checks._lsq import qvv as _qvv
 
 
 @cache
@@ -80,11 +81,6 @@ def _t3():
 
 #: Task 4: the point read a second time; the new reading joins as a seventh row of (1.21)
 READ_AGAIN = "a"
-
-
-def _qvv(A):
-    """Cofactors of the residuals, Q_vv = I - A (A^T A)^-1 A^T (unit weights, Molnar 2.1)."""
-    return np.eye(len(A)) - A @ np.linalg.solve(A.T @ A, A.T)
 
 
 @register("08.4")

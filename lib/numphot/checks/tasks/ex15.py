@@ -6,6 +6,7 @@ import numpy as np
 
 from numphot.tolerances import mu_xy, mu_z, tolerance_relative_orientation
 from numphot.checks._core import Expect, Mistake, register
+from numphot.checks._lsq import redundancy_numbers as _redundancy_numbers
 from numphot.pipeline import PLANTED_FIDUCIALS, model, photo, planted_strip
 from numphot.pipeline_report import compare_with_truth, flagged
 
@@ -81,11 +82,6 @@ def _t3():
 
 #: Task 4: the point of model 4 that was not read on photograph 5 (its row leaves A)
 LEFT_OUT = "4010"
-
-
-def _redundancy_numbers(A):
-    """Diagonal of Q_vv = I - A (A^T A)^-1 A^T (unit weights, Molnar 2.1)."""
-    return np.diag(np.eye(len(A)) - A @ np.linalg.solve(A.T @ A, A.T))
 
 
 @register("15.4")
